@@ -1,0 +1,4 @@
+add_library(qdstar_analysis STATIC exact.cpp)
+add_library(qdstar::analysis ALIAS qdstar_analysis)
+target_include_directories(qdstar_analysis PUBLIC ${PROJECT_SOURCE_DIR}/engine)
+target_link_libraries(qdstar_analysis PRIVATE qdstar::warnings PUBLIC qdstar::options qdstar::riemann)

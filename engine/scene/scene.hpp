@@ -1,0 +1,85 @@
+// qdstar engine: the plain-data scene. The server maps proto/qdstar/v1/scene.proto onto these types
+// (one file: server/convert.cpp); validate() checks every field and names it on error.
+// Units: SI throughout (m, kg, s, J/kg, Pa) unless a comment says the problem is dimensionless.
+#pragma once
+#include <optional>
+#include <string>
+#include <variant>
+
+namespace qdstar::scene {
+
+enum class Scheme { kGSPH, kSPH };
+/// V_ij^2 interpolation of the specific volume across the pair (physics.md section 1).
+enum class Interpolation { kPoint, kLinear, kCubic };
+enum class RiemannSolver { kExact, kVanLeer, kAcoustic };
+/// How a Tillotson pair is turned into a Riemann problem.
+enum class TillotsonRiemann { kEffectiveGammaArithmetic, kEffectiveGammaGeometric, kAcoustic };
+
+struct Solver {
+  Scheme scheme = Scheme::kGSPH;
+  int order = 2;                                   ///< 1 or 2 (GSPH only)
+  Interpolation interpolation = Interpolation::kLinear;
+  RiemannSolver riemann = RiemannSolver::kExact;   ///< for ideal-gas pairs
+  TillotsonRiemann tillotson = TillotsonRiemann::kEffectiveGammaArithmetic;
+  double cfl = 0.3;               ///< Courant factor, dimensionless, (0, 1]
+  double force_factor = 0.25;     ///< C_f in dt <= C_f sqrt(h/|a|), dimensionless, (0, 1]
+  double eta = 0;                 ///< h = eta (m/rho)^(1/d); 0 = the scheme's default
+  double av_alpha = 1.0;          ///< Monaghan AV alpha (SPH only), >= 0
+  double av_beta = 2.0;           ///< Monaghan AV beta (SPH only), >= 0
+  double dt_min = 0;              ///< fail below this dt, s; 0 = 1e-9 of t_end
+  int threads = 0;                ///< OpenMP threads; 0 = all
+};
+
+/// One side of a tube. Ideal gas: density, velocity, pressure. Material tube: density, velocity,
+/// internal_energy (pressure is then derived).
+struct TubeState {
+  double density = 0;                    ///< kg/m^3 (or dimensionless for ideal-gas tests)
+  double velocity = 0;                   ///< along x, m/s
+  std::optional<double> pressure;        ///< Pa
+  std::optional<double> internal_energy; ///< J/kg
+};
+
+struct ShockTube {
+  TubeState left, right;
+  double gamma = 1.4;         ///< ideal gas, when material is empty
+  std::string material;       ///< named Tillotson material, or empty for an ideal gas
+  double interface = 0.5;     ///< position of the discontinuity, m
+  double length = 1.0;        ///< tube is [0, length), m
+  int particles = 800;        ///< in total along x (equal masses)
+  bool periodic = false;      ///< periodic in x (a mirrored interface at x = 0), else open ends
+};
+
+/// Noh (1987) implosion: rho = 1, |v| = 1 towards the origin, P -> 0 (dimensionless).
+struct Noh {
+  int particles = 100;        ///< along one axis of [-1, 1]^d
+  double gamma = 5.0 / 3.0;
+};
+
+/// Sedov-Taylor point blast in 3D (dimensionless, rho = 1, E = 1 deposited at the centre).
+struct Sedov {
+  int particles = 32;         ///< along one axis of [-0.5, 0.5)^3, periodic
+  double gamma = 5.0 / 3.0;
+  double energy = 1.0;
+};
+
+/// Gresho-Chan vortex in 2D (dimensionless, rho = 1, gamma = 5/3).
+struct Gresho {
+  int particles = 64;         ///< along one axis of [-0.5, 0.5)^2, periodic
+};
+
+using Problem = std::variant<ShockTube, Noh, Sedov, Gresho>;
+
+struct Scene {
+  std::string name;           ///< free text, for logs
+  int dimension = 1;          ///< 1, 2 or 3
+  double t_end = 0.2;         ///< s (or dimensionless time)
+  int snapshots = 1;          ///< number of snapshots written after t = 0, >= 1 (the last is at t_end)
+  Solver solver;
+  Problem problem;
+};
+
+/// Fill defaults that depend on the problem (e.g. t_end) and check every field; throws
+/// qdstar::InvalidInput naming the field and the allowed range.
+void validate(const Scene& s);
+
+}  // namespace qdstar::scene

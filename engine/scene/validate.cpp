@@ -1,0 +1,115 @@
+// qdstar engine: scene validation. Every field is checked before a run starts; errors name the field
+// as written in the scene JSON and the allowed range.
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "core/error.hpp"
+#include "eos/eos.hpp"
+#include "scene/scene.hpp"
+
+namespace qdstar::scene {
+namespace {
+
+constexpr double kMaxParticles = 2e7;  ///< per scene, all particles
+
+void check_range(const std::string& field, double v, double lo, double hi, bool lo_open = false) {
+  std::ostringstream os;
+  const bool bad = !std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi);
+  if (bad) {
+    os << "must be a finite number in " << (lo_open ? "(" : "[") << lo << ", " << hi << "], got " << v;
+    throw InvalidInput(field, os.str());
+  }
+}
+
+void check_int(const std::string& field, long long v, long long lo, long long hi) {
+  if (v < lo || v > hi) {
+    std::ostringstream os;
+    os << "must be an integer in [" << lo << ", " << hi << "], got " << v;
+    throw InvalidInput(field, os.str());
+  }
+}
+
+void check_total(const std::string& field, double total) {
+  if (total > kMaxParticles) {
+    std::ostringstream os;
+    os << "gives " << total << " particles; at most " << kMaxParticles << " are allowed";
+    throw InvalidInput(field, os.str());
+  }
+}
+
+void check_state(const std::string& side, const TubeState& s, bool material) {
+  check_range("shock_tube." + side + ".density", s.density, 0.0, 1e6, true);
+  check_range("shock_tube." + side + ".velocity", s.velocity, -1e6, 1e6);
+  if (material) {
+    if (s.pressure) throw InvalidInput("shock_tube." + side + ".pressure", "a material tube takes internal_energy (J/kg), not pressure");
+    if (!s.internal_energy) throw InvalidInput("shock_tube." + side + ".internal_energy", "is required for a material tube (J/kg, >= 0)");
+    check_range("shock_tube." + side + ".internal_energy", *s.internal_energy, 0.0, 1e12);
+  } else {
+    if (s.internal_energy && s.pressure) throw InvalidInput("shock_tube." + side, "give pressure or internal_energy, not both");
+    if (!s.pressure && !s.internal_energy) throw InvalidInput("shock_tube." + side + ".pressure", "is required for an ideal-gas tube (> 0)");
+    if (s.pressure) check_range("shock_tube." + side + ".pressure", *s.pressure, 0.0, 1e15, true);
+    if (s.internal_energy) check_range("shock_tube." + side + ".internal_energy", *s.internal_energy, 0.0, 1e15, true);
+  }
+}
+
+}  // namespace
+
+void validate(const Scene& s) {
+  check_int("dimension", s.dimension, 1, 3);
+  check_range("t_end", s.t_end, 0.0, 1e12, true);
+  check_int("snapshots", s.snapshots, 1, 10000);
+  const Solver& v = s.solver;
+  check_int("solver.order", v.order, 1, 2);
+  check_range("solver.cfl", v.cfl, 0.0, 1.0, true);
+  check_range("solver.force_factor", v.force_factor, 0.0, 1.0, true);
+  if (v.eta != 0) check_range("solver.eta", v.eta, 0.5, 3.0);
+  check_range("solver.av_alpha", v.av_alpha, 0.0, 10.0);
+  check_range("solver.av_beta", v.av_beta, 0.0, 20.0);
+  check_range("solver.dt_min", v.dt_min, 0.0, s.t_end);
+  check_int("solver.threads", v.threads, 0, 1024);
+  const int d = s.dimension;
+  if (const auto* t = std::get_if<ShockTube>(&s.problem)) {
+    const bool material = !t->material.empty();
+    if (material) {
+      eos::Material m;
+      if (!eos::named_material(t->material, m)) {
+        std::string names;
+        for (const auto& n : eos::material_names()) names += (names.empty() ? "" : ", ") + n;
+        throw InvalidInput("shock_tube.material", "unknown material '" + t->material + "'; known: " + names);
+      }
+    } else {
+      check_range("shock_tube.gamma", t->gamma, 1.0, 10.0, true);
+    }
+    check_state("left", t->left, material);
+    check_state("right", t->right, material);
+    check_range("shock_tube.length", t->length, 0.0, 1e9, true);
+    if (!(t->interface > 0 && t->interface < t->length)) {
+      std::ostringstream os;
+      os << "must lie inside the tube, in (0, " << t->length << "), got " << t->interface;
+      throw InvalidInput("shock_tube.interface", os.str());
+    }
+    check_int("shock_tube.particles", t->particles, 16, 20000000);
+    // Rough total for D > 1: a row times the transverse layers (~ 10 per axis on the coarse side,
+    // times the density-ratio factor on the fine side).
+    const double ratio = std::max(t->left.density / t->right.density, t->right.density / t->left.density);
+    check_total("shock_tube.particles", t->particles * std::pow(10.0 * std::pow(ratio, 1.0 / d), d - 1));
+    if (ratio > 1e4) throw InvalidInput("shock_tube.right.density", "density ratio between the sides must be at most 1e4 (equal-mass particles)");
+  } else if (const auto* n = std::get_if<Noh>(&s.problem)) {
+    if (d < 1) throw InvalidInput("dimension", "Noh needs dimension 1, 2 or 3");
+    check_int("noh.particles", n->particles, 8, 20000000);
+    check_total("noh.particles", std::pow(static_cast<double>(n->particles), d));
+    check_range("noh.gamma", n->gamma, 1.0, 10.0, true);
+  } else if (const auto* se = std::get_if<Sedov>(&s.problem)) {
+    if (d != 3) throw InvalidInput("dimension", "the Sedov scene is three-dimensional: dimension must be 3");
+    check_int("sedov.particles", se->particles, 8, 1000);
+    check_total("sedov.particles", std::pow(static_cast<double>(se->particles), d));
+    check_range("sedov.gamma", se->gamma, 1.0, 10.0, true);
+    check_range("sedov.energy", se->energy, 0.0, 1e6, true);
+  } else if (const auto* g = std::get_if<Gresho>(&s.problem)) {
+    if (d != 2) throw InvalidInput("dimension", "the Gresho vortex is two-dimensional: dimension must be 2");
+    check_int("gresho.particles", g->particles, 8, 4000);
+  }
+}
+
+}  // namespace qdstar::scene

@@ -1,0 +1,176 @@
+// qdstar engine: run one scene to its end: build, initialise, step to each output time, measure the
+// error against the exact solution where one exists. Numerical failure ends the run with a reason.
+#include "sim/run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "core/error.hpp"
+#include "riemann/riemann.hpp"
+#include "scene/builders.hpp"
+#include "sim/simulation.hpp"
+
+namespace qdstar::sim {
+namespace {
+
+template <int D>
+Snapshot make_snapshot(const Simulation<D>& s) {
+  const auto& p = s.particles();
+  Snapshot out;
+  out.time = s.time();
+  out.dimension = D;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) n += p.fixed[i] ? 0 : 1;
+  out.x.assign(3 * n, 0.0);
+  out.v.assign(3 * n, 0.0);
+  out.box.assign(3, 0.0);
+  for (int k = 0; k < D; ++k) out.box[static_cast<std::size_t>(k)] = s.domain().box[k];
+  for (std::size_t i = 0, o = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
+    for (int k = 0; k < D; ++k) {
+      out.x[3 * o + static_cast<std::size_t>(k)] = p.x[k][i];
+      out.v[3 * o + static_cast<std::size_t>(k)] = p.v[k][i];
+    }
+    out.m.push_back(p.m[i]);
+    out.rho.push_back(p.rho[i]);
+    out.p.push_back(p.p[i]);
+    out.u.push_back(p.u[i]);
+    out.h.push_back(p.h[i]);
+    out.id.push_back(p.id[i]);
+    out.material.push_back(p.mat[i]);
+    ++o;
+  }
+  return out;
+}
+
+const char* scheme_name(const scene::Solver& s) { return s.scheme == scene::Scheme::kGSPH ? "GSPH" : "SPH"; }
+
+std::string describe_solver(const scene::Solver& s, bool tillotson) {
+  std::ostringstream os;
+  if (s.scheme == scene::Scheme::kSPH) {
+    os << "hydro: standard SPH, Wendland C2 kernel, Monaghan viscosity alpha = " << s.av_alpha << ", beta = " << s.av_beta;
+    return os.str();
+  }
+  static const char* interp[] = {"point", "linear", "cubic"};
+  static const char* solver[] = {"exact", "van Leer", "acoustic"};
+  static const char* till[] = {"effective gamma (arithmetic mean)", "effective gamma (geometric mean)", "acoustic"};
+  os << "hydro: Godunov SPH order " << s.order << ", Gaussian kernel, " << interp[static_cast<int>(s.interpolation)]
+     << " V^2 interpolation, ";
+  if (tillotson) os << "Tillotson pairs: " << till[static_cast<int>(s.tillotson)] << " Riemann solver";
+  else os << solver[static_cast<int>(s.riemann)] << " Riemann solver";
+  return os.str();
+}
+
+/// Shock tube: particle-averaged L1 against the exact Riemann solution, over the window
+/// |x - interface| < 0.45 length (open tube) or < 0.25 length (periodic, mirrored interface).
+template <int D>
+void tube_errors(const Simulation<D>& s, const scene::ShockTube& t, Result& r) {
+  const auto& p = s.particles();
+  const auto& mat = s.materials()[0];
+  if (mat.kind != eos::Kind::kIdealGas) return;  // material tubes are checked against the Hugoniot in tests
+  auto pr = [&](const scene::TubeState& st) {
+    return st.pressure ? *st.pressure : (t.gamma - 1.0) * st.density * *st.internal_energy;
+  };
+  const riemann::State L{t.left.density, t.left.velocity, pr(t.left), 0};
+  const riemann::State R{t.right.density, t.right.velocity, pr(t.right), 0};
+  riemann::State Lc = L, Rc = R;
+  Lc.c = std::sqrt(t.gamma * L.p / L.rho);
+  Rc.c = std::sqrt(t.gamma * R.p / R.rho);
+  const riemann::ExactSolution ex(Lc, Rc, t.gamma);
+  const double half = (t.periodic ? 0.25 : 0.45) * t.length;
+  double e_rho = 0, e_v = 0, e_p = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
+    const double x = p.x[0][i];
+    if (std::abs(x - t.interface) >= half) continue;
+    const auto q = ex.at((x - t.interface) / s.time());
+    e_rho += std::abs(p.rho[i] - q.rho);
+    e_v += std::abs(p.v[0][i] - q.u);
+    e_p += std::abs(p.p[i] - q.p);
+    ++n;
+  }
+  if (n == 0) return;
+  r.has_l1 = true;
+  const double dn = static_cast<double>(n);
+  r.l1 = {e_rho / dn, e_v / dn, e_p / dn};
+  r.metrics["l1_window_half_width"] = half;
+}
+
+template <int D>
+Result run_dim(const scene::Scene& sc, Observer& obs) {
+  Result r;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver.scheme, D);
+  scene::Setup<D> setup;
+  if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) setup = scene::build_shock_tube<D>(*t, eta, sc.solver.scheme);
+  else if (const auto* n = std::get_if<scene::Noh>(&sc.problem)) setup = scene::build_noh<D>(*n, eta);
+  else if (const auto* se = std::get_if<scene::Sedov>(&sc.problem)) setup = scene::build_sedov<D>(*se, eta);
+  else if (const auto* g = std::get_if<scene::Gresho>(&sc.problem)) {
+    if constexpr (D == 2) setup = scene::build_gresho<D>(*g, eta);
+  }
+  bool tillotson = false;
+  for (std::size_t m = 0; m < setup.materials.size(); ++m)
+    tillotson = tillotson || setup.materials[static_cast<std::uint16_t>(m)].kind == eos::Kind::kTillotson;
+  r.physics.push_back(describe_solver(sc.solver, tillotson));
+  r.physics.push_back("self-gravity: off (not needed: no bound bodies in this scene)");
+  for (auto& note : setup.notes) r.physics.push_back(note);
+  std::int64_t moving = 0;
+  for (auto f : setup.particles.fixed) moving += f ? 0 : 1;
+  r.particles = moving;
+
+  Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), sc.solver, eta);
+  const double dt_min = sc.solver.dt_min > 0 ? sc.solver.dt_min : 1e-9 * sc.t_end;
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  try {
+    sim.initialise();
+    obs.on_snapshot(make_snapshot(sim));
+    int next = 1;
+    while (next <= sc.snapshots) {
+      const double t_out = sc.t_end * next / sc.snapshots;
+      const double dt = sim.step(t_out - sim.time(), dt_min);
+      if (sim.time() >= t_out * (1 - 1e-12)) {
+        obs.on_snapshot(make_snapshot(sim));
+        ++next;
+      }
+      Progress pg{sim.steps(), sim.time(), dt, sc.t_end, sim.energy_relative_error(), elapsed()};
+      obs.on_progress(pg);
+      if (obs.should_stop()) throw NumericalFailure("cancelled at t = " + std::to_string(sim.time()));
+    }
+    r.ok = true;
+  } catch (const NumericalFailure& e) {
+    r.ok = false;
+    r.error = e.what();
+  }
+  r.steps = sim.steps();
+  r.t_end = sim.time();
+  r.energy_relative_error = sim.energy_relative_error();
+  r.metrics["boundary_work"] = sim.boundary_work();
+  if (r.ok) {
+    if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) tube_errors<D>(sim, *t, r);
+  }
+  r.wall_seconds = elapsed();
+  (void)scheme_name;
+  return r;
+}
+
+}  // namespace
+
+Result run(const scene::Scene& scene, Observer& observer) {
+  scene::validate(scene);
+#ifdef _OPENMP
+  if (scene.solver.threads > 0) omp_set_num_threads(scene.solver.threads);
+#endif
+  switch (scene.dimension) {
+    case 1: return run_dim<1>(scene, observer);
+    case 2: return run_dim<2>(scene, observer);
+    default: return run_dim<3>(scene, observer);
+  }
+}
+
+}  // namespace qdstar::sim

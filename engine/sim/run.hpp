@@ -1,0 +1,63 @@
+// qdstar engine: run one scene to its end. Files are not written here: the caller's Observer gets
+// snapshots as plain arrays and progress as numbers.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "scene/scene.hpp"
+
+namespace qdstar::sim {
+
+/// Particle data copied out for output, padded to 3 components (SI units).
+struct Snapshot {
+  double time = 0;                      ///< s
+  int dimension = 1;
+  std::vector<double> x, v;             ///< positions (m) and velocities (m/s), 3 per particle
+  std::vector<double> m, rho, p, u, h;  ///< kg, kg/m^3, Pa, J/kg, m
+  std::vector<std::uint64_t> id;
+  std::vector<std::int32_t> material;
+  std::vector<double> box;              ///< periodic box lengths (0 where open), 3 values, m
+};
+
+struct Progress {
+  std::int64_t step = 0;
+  double t = 0, dt = 0, t_end = 0;      ///< s
+  double energy_relative_error = 0;
+  double wall_seconds = 0;
+};
+
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void on_progress(const Progress&) {}
+  /// Called for the initial state and each requested output time.
+  virtual void on_snapshot(const Snapshot&) {}
+  /// Polled every step: return true to stop early (cancel).
+  virtual bool should_stop() { return false; }
+};
+
+struct L1Error {
+  double density = 0, velocity = 0, pressure = 0;
+};
+
+struct Result {
+  bool ok = false;
+  std::string error;                    ///< reason when !ok
+  std::int64_t steps = 0;
+  double wall_seconds = 0;
+  std::int64_t particles = 0;
+  double t_end = 0;                     ///< time reached, s
+  double energy_relative_error = 0;     ///< |E(t) - E(0)| / |E(0)| (or / E scale)
+  bool has_l1 = false;
+  L1Error l1;
+  std::map<std::string, double> metrics; ///< scene-specific (e.g. sedov_shock_radius)
+  std::vector<std::string> physics;     ///< what the run chose to model, in words
+};
+
+/// Validate and run. Never throws for numerical trouble: Result.ok = false with the reason.
+/// Throws qdstar::InvalidInput for bad scenes.
+Result run(const scene::Scene& scene, Observer& observer);
+
+}  // namespace qdstar::sim

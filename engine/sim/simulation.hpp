@@ -1,0 +1,215 @@
+// qdstar engine: one hydro simulation. step() reads like the scheme (physics.md section 1):
+//   1. dt from the CFL and force criteria (signal speeds and accelerations of the last pass)
+//   2. forces: a_i and du_i/dt at time t with the time-centred velocity xdot* = v + a dt/2
+//   3. update: x += dt xdot*; v += dt a; u += dt du/dt   (conserves total energy to round-off)
+//   4. neighbours, density and h, EOS, gradients at the new positions; NaN / sign checks
+#pragma once
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "core/particles.hpp"
+#include "eos/eos.hpp"
+#include "neighbors/kdtree.hpp"
+#include "scene/scene.hpp"
+#include "sph/hydro.hpp"
+
+namespace qdstar::sim {
+
+template <int D>
+class Simulation {
+ public:
+  Simulation(Particles<D> p, Domain<D> dom, eos::MaterialTable mats, const scene::Solver& solver, double eta)
+      : p_(std::move(p)), dom_(dom), mats_(std::move(mats)), solver_(solver), eta_(eta) {
+    gsph_.order = solver.order;
+    gsph_.interpolation = solver.interpolation;
+    gsph_.solver.ideal = solver.riemann;
+    gsph_.solver.tillotson = solver.tillotson;
+    sph_.alpha = solver.av_alpha;
+    sph_.beta = solver.av_beta;
+    support_ = scene::force_support(solver.scheme);
+  }
+
+  /// Density, EOS and first forces at t = 0; throws NumericalFailure.
+  void initialise() {
+    prepare();
+    forces(0.0);
+    e0_ = total_energy();
+  }
+
+  /// Advance by one step of at most dt_max (s). Returns the dt taken; throws NumericalFailure.
+  double step(double dt_max, double dt_min) {
+    const double dt = choose_dt(dt_max);
+    if (!(dt >= dt_min)) {
+      std::ostringstream os;
+      os << "time step " << dt << " s fell below the minimum " << dt_min << " s at step " << steps_ << ", t = " << t_
+         << " s (limited by particle " << p_.id[limiter_] << ", " << limiter_reason_ << ")";
+      throw NumericalFailure(os.str());
+    }
+    forces(dt);
+    update(dt);
+    t_ += dt;
+    ++steps_;
+    dt_prev_ = dt;
+    prepare();
+    return dt;
+  }
+
+  double time() const { return t_; }
+  std::int64_t steps() const { return steps_; }
+  const Particles<D>& particles() const { return p_; }
+  const Domain<D>& domain() const { return dom_; }
+  const eos::MaterialTable& materials() const { return mats_; }
+
+  /// Total energy of the moving particles, J: sum m (v^2/2 + u).
+  double total_energy() const {
+    double e = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (p_.fixed[i]) continue;
+      double v2 = 0;
+      for (int k = 0; k < D; ++k) v2 += p_.v[k][i] * p_.v[k][i];
+      e += p_.m[i] * (0.5 * v2 + p_.u[i]);
+    }
+    return e;
+  }
+  /// Work done on the moving particles by the frozen boundary layers so far, J.
+  double boundary_work() const { return boundary_work_; }
+  /// |E(t) - W_boundary - E(0)| / |E(0)|.
+  double energy_relative_error() const {
+    return std::abs(total_energy() - boundary_work_ - e0_) / std::max(std::abs(e0_), 1e-300);
+  }
+  /// Total momentum of the moving particles, kg m/s.
+  Vec<D> momentum() const {
+    Vec<D> P{};
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (!p_.fixed[i])
+        for (int k = 0; k < D; ++k) P[k] += p_.m[i] * p_.v[k][i];
+    return P;
+  }
+
+  /// Forces at the current state with step dt (exposed for tests).
+  void forces(double dt) {
+    if (solver_.scheme == scene::Scheme::kGSPH) sph::gsph_force<D>(p_, dom_, nl_, mats_, gsph_, dt, ws_);
+    else sph::sph_force<D>(p_, dom_, nl_, sph_, dt);
+  }
+  const neighbors::NeighborList& neighbor_list() const { return nl_; }
+
+ private:
+  /// Neighbour lists, density and h, EOS, gradients at the current positions.
+  void prepare() {
+    const std::size_t n = p_.size();
+    radius_.resize(n);
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      for (std::size_t i = 0; i < n; ++i) radius_[i] = support_ * p_.h[i] * 1.1;
+      tree_.build(p_, dom_, radius_);
+      neighbors::build_lists<D>(tree_, p_, radius_, true, nl_);
+      const bool ok = solver_.scheme == scene::Scheme::kGSPH
+                          ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, radius_, eta_)
+                          : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, radius_, eta_);
+      if (ok && fits()) break;
+    }
+    check_density();
+    sph::eos_pass<D>(p_, mats_);
+    if (solver_.scheme == scene::Scheme::kGSPH &&
+        (solver_.order >= 2 || solver_.interpolation == scene::Interpolation::kCubic))
+      sph::gradient_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_);
+  }
+
+  /// True if every force support still lies inside the search radius used for the lists.
+  bool fits() const {
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (support_ * p_.h[i] > radius_[i]) return false;
+    return true;
+  }
+
+  double choose_dt(double dt_max) {
+    double dt = dt_max;
+    limiter_reason_ = "output time";
+    limiter_ = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (p_.fixed[i]) continue;
+      const double dc = solver_.cfl * p_.h[i] / p_.vsig[i];
+      if (dc < dt) { dt = dc; limiter_ = i; limiter_reason_ = "CFL"; }
+      double a2 = 0;
+      for (int k = 0; k < D; ++k) a2 += p_.a[k][i] * p_.a[k][i];
+      if (a2 > 0) {
+        const double df = solver_.force_factor * std::sqrt(p_.h[i] / std::sqrt(a2));
+        if (df < dt) { dt = df; limiter_ = i; limiter_reason_ = "force criterion"; }
+      }
+    }
+    if (dt_prev_ > 0 && dt > 1.5 * dt_prev_ && dt < dt_max) { dt = 1.5 * dt_prev_; limiter_reason_ = "growth limit"; }
+    return dt;
+  }
+
+  void update(double dt) {
+    const std::size_t n = p_.size();
+    double wb = 0;
+#pragma omp parallel for schedule(static) reduction(+ : wb)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p_.fixed[i]) {
+        // Energy the moving particles received from this frozen particle (see boundary_work()).
+        double xa = 0;
+        for (int k = 0; k < D; ++k) xa += p_.v[k][i] * p_.a[k][i];
+        wb -= p_.m[i] * (xa + p_.du[i]) * dt;
+        for (int k = 0; k < D; ++k) p_.x[k][i] = dom_.wrap(k, p_.x[k][i] + dt * p_.v[k][i]);
+        continue;
+      }
+      for (int k = 0; k < D; ++k) {
+        const double vs = p_.v[k][i] + 0.5 * dt * p_.a[k][i];
+        p_.x[k][i] = dom_.wrap(k, p_.x[k][i] + dt * vs);
+        p_.v[k][i] += dt * p_.a[k][i];
+      }
+      p_.u[i] += dt * p_.du[i];
+    }
+    boundary_work_ += wb;
+    check_state();
+  }
+
+  [[noreturn]] void fail(std::size_t i, const std::string& field, double value) const {
+    std::ostringstream os;
+    os << field << " = " << value << " at particle " << p_.id[i] << " (step " << steps_ << ", t = " << t_ << " s)";
+    throw NumericalFailure(os.str());
+  }
+
+  void check_density() const {
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (!(p_.rho[i] > 0) || !std::isfinite(p_.rho[i])) fail(i, "density", p_.rho[i]);
+      if (!(p_.h[i] > 0) || !std::isfinite(p_.h[i])) fail(i, "smoothing length", p_.h[i]);
+    }
+  }
+
+  void check_state() const {
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (!std::isfinite(p_.u[i])) fail(i, "internal energy", p_.u[i]);
+      if (p_.u[i] < 0) fail(i, "negative internal energy", p_.u[i]);
+      for (int k = 0; k < D; ++k) {
+        if (!std::isfinite(p_.v[k][i])) fail(i, "velocity", p_.v[k][i]);
+        if (!std::isfinite(p_.x[k][i])) fail(i, "position", p_.x[k][i]);
+      }
+    }
+  }
+
+  Particles<D> p_;
+  Domain<D> dom_;
+  eos::MaterialTable mats_;
+  scene::Solver solver_;
+  double eta_;
+  double support_ = 3;
+  sph::GsphOptions gsph_;
+  sph::SphOptions sph_;
+  neighbors::KdTree<D> tree_;
+  neighbors::NeighborList nl_;
+  sph::PairWorkspace<D> ws_;
+  std::vector<double> radius_;
+  double t_ = 0, dt_prev_ = 0, e0_ = 0, boundary_work_ = 0;
+  std::int64_t steps_ = 0;
+  std::size_t limiter_ = 0;
+  std::string limiter_reason_;
+};
+
+}  // namespace qdstar::sim

@@ -1,0 +1,82 @@
+// qdstar engine: SPH kernels as small pure functions of (r^2, h).
+//  - Gaussian, truncated at q = r/h = 3 and renormalised (seed eq. 2; Inutsuka 2002): the GSPH kernel.
+//  - Wendland C2 (Wendland 1995; Dehnen & Aly 2012) with support 2h: the standard-SPH kernel.
+// Units: r, h in m; W in m^-d; grad W in m^-(d+1).
+#pragma once
+#include <cmath>
+#include <numbers>
+
+namespace qdstar::sph {
+
+template <int D>
+struct GaussianKernel {
+  static constexpr double kSupport = 3.0;  ///< support radius in units of h
+  static constexpr double kE9 = 1.2340980408667956e-4;  ///< exp(-9): the shift that makes W continuous at q = 3
+  /// Integral over q < 3 of (exp(-q^2) - exp(-9)) in units of pi^(d/2): the normalisation of the
+  /// shifted, truncated Gaussian (1D erf 3 - 6 e^-9/sqrt(pi); 2D 1 - 10 e^-9; 3D erf 3 - 42 e^-9/sqrt(pi)).
+  static constexpr double kInside = D == 1   ? 0.9995601503471612
+                                    : D == 2 ? 0.9987659019591333
+                                             : 0.9970535954121197;
+  static double norm(double h) {
+    const double s = 1.0 / (h * std::sqrt(std::numbers::pi));
+    double n = s;
+    for (int k = 1; k < D; ++k) n *= s;
+    return n / kInside;
+  }
+  /// W(r, h) = N_d (h sqrt(pi))^-d (exp(-r^2/h^2) - exp(-9)) for r < 3h (seed eq. 2, truncated and
+  /// shifted so that W and therefore rho(h) are continuous; the gradient is the Gaussian's).
+  static double w(double r2, double h) {
+    const double q2 = r2 / (h * h);
+    return q2 < kSupport * kSupport ? norm(h) * (std::exp(-q2) - kE9) : 0.0;
+  }
+  /// (1/r) dW/dr, so that grad W = r_vec * dw_over_r.
+  static double dw_over_r(double r2, double h) {
+    const double q2 = r2 / (h * h);
+    return q2 < kSupport * kSupport ? -2.0 / (h * h) * norm(h) * std::exp(-q2) : 0.0;
+  }
+  /// W and dW/dh at fixed r with one exponential: dW/dh = -d W/h + 2 q^2/h N exp(-q^2).
+  static void w_and_dh(double r2, double h, double& wv, double& dwh) {
+    const double q2 = r2 / (h * h);
+    if (q2 >= kSupport * kSupport) { wv = 0; dwh = 0; return; }
+    const double g = norm(h) * std::exp(-q2);
+    wv = g - norm(h) * kE9;
+    dwh = (-D * wv + 2.0 * q2 * g) / h;
+  }
+  static double dw_dh(double r2, double h) { double a, b; w_and_dh(r2, h, a, b); return b; }
+};
+
+template <int D>
+struct WendlandC2Kernel {
+  static constexpr double kSupport = 2.0;  ///< support radius in units of h
+  /// sigma_d for W = sigma_d / h^d f(q), q = r/h < 2.
+  static constexpr double kSigma = D == 1 ? 5.0 / 8.0
+                                   : D == 2 ? 7.0 / (4.0 * std::numbers::pi)
+                                            : 21.0 / (16.0 * std::numbers::pi);
+  static double hd(double h) { double r = h; for (int k = 1; k < D; ++k) r *= h; return r; }
+  // With t = 1 - q/2: 1D f = t^3 (1 + 1.5 q); 2D, 3D f = t^4 (1 + 2 q).
+  static double w(double r2, double h) {
+    const double q = std::sqrt(r2) / h;
+    if (q >= 2.0) return 0.0;
+    const double t = 1.0 - 0.5 * q;
+    const double f = D == 1 ? t * t * t * (1.0 + 1.5 * q) : t * t * t * t * (1.0 + 2.0 * q);
+    return kSigma / hd(h) * f;
+  }
+  static double dw_over_r(double r2, double h) {
+    const double q = std::sqrt(r2) / h;
+    if (q >= 2.0) return 0.0;
+    const double t = 1.0 - 0.5 * q;
+    // (1/q) df/dq: 1D -3 t^2; 2D, 3D -5 t^3 (finite at q = 0).
+    const double g = D == 1 ? -3.0 * t * t : -5.0 * t * t * t;
+    return kSigma / hd(h) * g / (h * h);
+  }
+  static double dw_dh(double r2, double h) {
+    // W = sigma h^-d f(r/h): dW/dh = -(d W + r dW/dr)/h.
+    return -(D * w(r2, h) + r2 * dw_over_r(r2, h)) / h;
+  }
+  static void w_and_dh(double r2, double h, double& wv, double& dwh) {
+    wv = w(r2, h);
+    dwh = dw_dh(r2, h);
+  }
+};
+
+}  // namespace qdstar::sph

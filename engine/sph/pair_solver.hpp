@@ -1,0 +1,57 @@
+// qdstar engine: which Riemann problem a pair solves (physics.md section 2). Ideal-gas pairs use the
+// chosen ideal solver; a pair with a Tillotson particle uses the seed's effective-gamma ideal gas
+// (arithmetic or geometric mean of rho c^2/P, seed eqs. 10-11) or the EOS-agnostic acoustic solver.
+// Guard: the effective gamma is undefined for P <= 0 and blows up near P = 0 (a solid at rest), so
+// such pairs fall back to the acoustic solver, which needs only rho, P and c.
+#pragma once
+#include <cmath>
+
+#include "eos/eos.hpp"
+#include "riemann/riemann.hpp"
+#include "scene/scene.hpp"
+
+namespace qdstar::sph {
+
+struct PairSolver {
+  scene::RiemannSolver ideal = scene::RiemannSolver::kExact;
+  scene::TillotsonRiemann tillotson = scene::TillotsonRiemann::kEffectiveGammaArithmetic;
+  /// An effective gamma above this means P << rho c^2 (near-zero pressure): use the acoustic solver.
+  double gamma_guard = 50.0;
+  /// Below this relative jump in p and u (|dp| / (p_L + p_R), |du| / (c_L + c_R)) the iterative
+  /// solvers are replaced by the acoustic one, whose p* then differs from the exact by O(jump^2),
+  /// i.e. < 1e-8 relative (physics.md section 2: cheap solver for small jumps). 0 disables it.
+  double small_jump = 1e-4;
+
+  static riemann::Star ideal_solve(scene::RiemannSolver s, riemann::State L, riemann::State R, double g) {
+    switch (s) {
+      case scene::RiemannSolver::kVanLeer: return riemann::van_leer(L, R, g);
+      case scene::RiemannSolver::kAcoustic: return riemann::acoustic(L, R);
+      case scene::RiemannSolver::kExact: break;
+    }
+    return riemann::exact_ideal(L, R, g, 1e-12, 30);
+  }
+
+  /// L, R: reconstructed states (rho, u, p) with c set from the particles. gL, gR: each particle's
+  /// gamma (the ideal-gas gamma, or the effective gamma of a Tillotson particle). tillotson_pair:
+  /// at least one of the two is a Tillotson material.
+  riemann::Star solve(riemann::State L, riemann::State R, double gL, double gR, bool tillotson_pair) const {
+    if (!tillotson_pair) {
+      const double g = 0.5 * (gL + gR);
+      L.c = std::sqrt(g * L.p / L.rho);
+      R.c = std::sqrt(g * R.p / R.rho);
+      if (std::abs(L.p - R.p) <= small_jump * (L.p + R.p) && std::abs(L.u - R.u) <= small_jump * (L.c + R.c))
+        return riemann::acoustic(L, R);
+      return ideal_solve(ideal, L, R, g);
+    }
+    if (tillotson == scene::TillotsonRiemann::kAcoustic || L.p <= 0 || R.p <= 0 || gL > gamma_guard ||
+        gR > gamma_guard)
+      return riemann::acoustic(L, R);
+    const double g = tillotson == scene::TillotsonRiemann::kEffectiveGammaGeometric ? std::sqrt(gL * gR)
+                                                                                   : 0.5 * (gL + gR);
+    L.c = std::sqrt(g * L.p / L.rho);
+    R.c = std::sqrt(g * R.p / R.rho);
+    return riemann::exact_ideal(L, R, g, 1e-12, 30);
+  }
+};
+
+}  // namespace qdstar::sph

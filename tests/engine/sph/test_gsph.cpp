@@ -1,0 +1,145 @@
+// Godunov SPH and standard SPH invariants: V^2 interpolation identities, pair antisymmetry
+// (momentum conserved to round-off), total energy conserved to round-off by the time-centred update,
+// left-right mirror symmetry.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "scene/builders.hpp"
+#include "sim/simulation.hpp"
+#include "sph/gsph_pair.hpp"
+
+namespace qdstar {
+namespace {
+
+TEST(GsphPair, V2InterpolationIdentities) {
+  // Equal volumes: every interpolation gives 1/rho^2.
+  EXPECT_DOUBLE_EQ(sph::v2_linear(0.5, 0.5, 0.1, 0.2), 0.25);
+  EXPECT_NEAR(sph::v2_cubic(0.5, 0.5, 0.0, 0.0, 0.1, 0.2), 0.25, 1e-15);
+  // A linear V(s) is reproduced exactly by the Hermite cubic, so both give the same V^2.
+  const double Va = 0.4, Vb = 0.7, ds = 0.05, slope = (Vb - Va) / ds, h = 0.06;
+  EXPECT_NEAR(sph::v2_cubic(Va, Vb, slope, slope, ds, h), sph::v2_linear(Vb, Va, ds, h), 1e-13);
+  // Linear: <V^2> = h^2 C^2 / 4 + D^2 exceeds the square of the mean.
+  EXPECT_GT(sph::v2_linear(Vb, Va, ds, h), 0.25 * (Va + Vb) * (Va + Vb));
+}
+
+TEST(GsphPair, LimiterKeepsInterfaceBetweenNeighbours) {
+  EXPECT_EQ(sph::limited_slope(1.0, -0.5), 0.0);   // opposite sign: zero
+  EXPECT_EQ(sph::limited_slope(3.0, 1.0), 2.0);    // limited to twice the pair slope
+  EXPECT_EQ(sph::limited_slope(-0.5, -1.0), -0.5); // small slopes kept
+  EXPECT_EQ(sph::trace_distance(1.0, 5.0, 1.0), 0.0);
+}
+
+/// A disordered periodic box: perturbed lattice, random velocities, internal energies.
+template <int D>
+scene::Setup<D> random_box(int n_per_axis, unsigned seed) {
+  scene::Setup<D> s;
+  eos::Material mat;
+  mat.name = "ideal_gas";
+  mat.ideal.gamma = 5.0 / 3.0;
+  s.materials.add(mat);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  Vec<D> lo{}, d{};
+  std::array<int, D> n{};
+  for (int k = 0; k < D; ++k) { d[k] = 1.0 / n_per_axis; n[k] = n_per_axis; s.domain.box[k] = 1.0; }
+  double vol = 1;
+  for (int k = 0; k < D; ++k) vol *= d[k];
+  scene::lattice<D>(lo, n, d, [&](Vec<D> x) {
+    Vec<D> v;
+    for (int k = 0; k < D; ++k) { x[k] = s.domain.wrap(k, x[k] + 0.2 * d[k] * uni(rng)); v[k] = 0.3 * uni(rng); }
+    s.particles.push(x, v, vol * (1 + 0.2 * uni(rng)), 1.0, 1.0 + 0.5 * uni(rng), d[0], 0);
+  });
+  return s;
+}
+
+template <int D>
+void check_conservation(scene::Solver solver, int n_per_axis, int steps) {
+  auto setup = random_box<D>(n_per_axis, 7);
+  const double eta = solver.eta > 0 ? solver.eta : scene::default_eta(solver.scheme, D);
+  sim::Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), solver, eta);
+  sim.initialise();
+  // Pair antisymmetry: the sum of m a vanishes to round-off relative to the sum of |m a|.
+  const auto& p = sim.particles();
+  Vec<D> sum{};
+  double scale = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int k = 0; k < D; ++k) { sum[k] += p.m[i] * p.a[k][i]; scale += std::abs(p.m[i] * p.a[k][i]); }
+  ASSERT_GT(scale, 0.0);
+  for (int k = 0; k < D; ++k) EXPECT_LT(std::abs(sum[k]), 1e-13 * scale);
+  const double e0 = sim.total_energy();
+  const Vec<D> p0 = sim.momentum();
+  for (int s = 0; s < steps; ++s) sim.step(1.0, 1e-12);
+  EXPECT_LT(std::abs(sim.total_energy() - e0), 1e-12 * e0) << "energy drift over " << steps << " steps";
+  const Vec<D> p1 = sim.momentum();
+  for (int k = 0; k < D; ++k) EXPECT_NEAR(p1[k], p0[k], 1e-13 * scale * 1e-3 + 1e-14);
+  // The run moved: the test would notice a scheme that does nothing.
+  EXPECT_GT(sim.time(), 0.0);
+  EXPECT_GT(std::abs(sim.particles().u[0] - 1.0) + std::abs(sim.particles().v[0][0]), 0.0);
+}
+
+scene::Solver gsph(int order, scene::Interpolation interp, scene::RiemannSolver rs = scene::RiemannSolver::kExact) {
+  scene::Solver s;
+  s.order = order;
+  s.interpolation = interp;
+  s.riemann = rs;
+  return s;
+}
+
+TEST(GsphConservation, Order2Linear2D) { check_conservation<2>(gsph(2, scene::Interpolation::kLinear), 24, 30); }
+TEST(GsphConservation, Order1Point3D) { check_conservation<3>(gsph(1, scene::Interpolation::kPoint), 10, 10); }
+TEST(GsphConservation, Order2Cubic3DVanLeer) {
+  check_conservation<3>(gsph(2, scene::Interpolation::kCubic, scene::RiemannSolver::kVanLeer), 10, 10);
+}
+TEST(GsphConservation, Order2Linear1DAcoustic) {
+  check_conservation<1>(gsph(2, scene::Interpolation::kLinear, scene::RiemannSolver::kAcoustic), 200, 50);
+}
+TEST(SphConservation, Monaghan2D) {
+  scene::Solver s;
+  s.scheme = scene::Scheme::kSPH;
+  check_conservation<2>(s, 24, 30);
+}
+
+/// Two equal streams colliding at x = 0.5: the solution is mirror-symmetric about the interface.
+template <int D>
+void check_mirror(scene::Solver solver) {
+  scene::ShockTube t;
+  t.left = {1.0, 1.0, 1.0, {}};
+  t.right = {1.0, -1.0, 1.0, {}};
+  t.particles = 200;
+  const double eta = scene::default_eta(solver.scheme, D);
+  auto setup = scene::build_shock_tube<D>(t, eta, solver.scheme);
+  sim::Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), solver, eta);
+  sim.initialise();
+  while (sim.time() < 0.1) sim.step(0.1 - sim.time(), 1e-9);
+  const auto& p = sim.particles();
+  std::vector<std::pair<double, double>> xs;  // (x, rho) of the moving particles
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) xs.push_back({p.x[0][i], p.rho[i]});
+  std::sort(xs.begin(), xs.end());
+  // Mirror images agree to what the scheme's inner solves allow: h from Newton to 1e-10, p* to 1e-12,
+  // the small-jump acoustic switch (p* within 1e-8 of the exact solver), amplified over ~150 steps.
+  const double tol = 1e-8;
+  double max_rho = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const auto& a = xs[i];
+    const auto& b = xs[xs.size() - 1 - i];
+    EXPECT_NEAR(a.first - 0.5, 0.5 - b.first, tol);
+    EXPECT_NEAR(a.second, b.second, tol * a.second);
+    max_rho = std::max(max_rho, a.second);
+  }
+  EXPECT_GT(max_rho, 1.5);  // the collision did compress the gas
+}
+
+TEST(Mirror, GsphOrder2) { check_mirror<1>(gsph(2, scene::Interpolation::kLinear)); }
+TEST(Mirror, GsphCubic) { check_mirror<1>(gsph(2, scene::Interpolation::kCubic)); }
+TEST(Mirror, Sph) {
+  scene::Solver s;
+  s.scheme = scene::Scheme::kSPH;
+  check_mirror<1>(s);
+}
+
+}  // namespace
+}  // namespace qdstar

@@ -1,0 +1,64 @@
+// Kernel normalisation, gradients and h-derivatives against quadrature and finite differences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "sph/kernel.hpp"
+
+namespace qdstar::sph {
+namespace {
+
+/// Integral of W over R^d by radial quadrature (Simpson on [0, support h]).
+template <class K, int D>
+double integral(double h) {
+  const int n = 20000;
+  const double R = K::kSupport * h, dr = R / n;
+  double s = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double r = k * dr;
+    const double wgt = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+    const double shell = D == 1 ? 2.0 : D == 2 ? 2 * std::numbers::pi * r : 4 * std::numbers::pi * r * r;
+    s += wgt * shell * K::w(r * r, h);
+  }
+  return s * dr / 3;
+}
+
+template <class K>
+void check_derivatives(double h) {
+  for (double q : {0.1, 0.7, 1.3, 1.9, 2.5}) {
+    if (q >= K::kSupport) continue;
+    const double r = q * h, e = 1e-6 * h;
+    const double dwdr = (K::w((r + e) * (r + e), h) - K::w((r - e) * (r - e), h)) / (2 * e);
+    EXPECT_NEAR(K::dw_over_r(r * r, h) * r, dwdr, 1e-6 * std::abs(dwdr) + 1e-9) << "q = " << q;
+    const double dwdh = (K::w(r * r, h + e) - K::w(r * r, h - e)) / (2 * e);
+    EXPECT_NEAR(K::dw_dh(r * r, h), dwdh, 1e-6 * std::abs(dwdh) + 1e-9) << "q = " << q;
+  }
+}
+
+TEST(Kernel, GaussianNormalised) {
+  EXPECT_NEAR((integral<GaussianKernel<1>, 1>(0.3)), 1.0, 1e-10);
+  EXPECT_NEAR((integral<GaussianKernel<2>, 2>(0.3)), 1.0, 1e-10);
+  EXPECT_NEAR((integral<GaussianKernel<3>, 3>(0.3)), 1.0, 1e-10);
+}
+TEST(Kernel, GaussianContinuousAtTruncation) {
+  const double h = 1.0;
+  EXPECT_NEAR(GaussianKernel<3>::w(9.0 * (1 - 1e-12), h), 0.0, 1e-12);
+  EXPECT_EQ(GaussianKernel<3>::w(9.0, h), 0.0);
+}
+TEST(Kernel, WendlandNormalised) {
+  EXPECT_NEAR((integral<WendlandC2Kernel<1>, 1>(0.3)), 1.0, 1e-10);
+  EXPECT_NEAR((integral<WendlandC2Kernel<2>, 2>(0.3)), 1.0, 1e-10);
+  EXPECT_NEAR((integral<WendlandC2Kernel<3>, 3>(0.3)), 1.0, 1e-10);
+}
+TEST(Kernel, DerivativesMatchFiniteDifferences) {
+  check_derivatives<GaussianKernel<1>>(0.5);
+  check_derivatives<GaussianKernel<2>>(0.5);
+  check_derivatives<GaussianKernel<3>>(0.5);
+  check_derivatives<WendlandC2Kernel<1>>(0.5);
+  check_derivatives<WendlandC2Kernel<2>>(0.5);
+  check_derivatives<WendlandC2Kernel<3>>(0.5);
+}
+
+}  // namespace
+}  // namespace qdstar::sph
