@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
+#include "riemann/riemann.hpp"
 #include "scene/scene.hpp"
 
 namespace qdstar::scene {
@@ -28,8 +29,9 @@ inline double default_eta(Scheme s, int d) {
   return d == 1 ? 1.3 : d == 2 ? 1.45 : 1.55;
 }
 
-/// Support radius of the force kernel in units of h (Gaussian with sqrt2 h for GSPH).
-inline double force_support(Scheme s) { return s == Scheme::kGSPH ? 3.0 * 1.4142135623730951 : 2.0; }
+/// Support radius of the neighbour search in units of h: the GSPH force kernel reaches 2.5 sqrt2 h
+/// (and the density kernel 3 h); the Wendland kernel of standard SPH 2 h.
+inline double force_support(Scheme s) { return s == Scheme::kGSPH ? 2.5 * 1.4142135623730951 : 2.0; }
 
 template <int D>
 void lattice(const Vec<D>& lo, const std::array<int, D>& n, const Vec<D>& d, auto&& emit) {
@@ -50,8 +52,37 @@ inline double tube_energy(const TubeState& s, const ShockTube& t) {
   return *s.pressure / ((t.gamma - 1.0) * s.density);
 }
 
+/// Fastest speed, relative to each side's own fluid, at which a wave from the interface runs into
+/// that side (left, right), m/s. Ideal gas: from the exact Riemann solution (shock speed or
+/// rarefaction head). Material tube: a generous acoustic bound c + 2 (|dv| + |dp| / (rho c)).
+struct WaveReach { double left = 0, right = 0; };
+inline WaveReach tube_wave_reach(const ShockTube& t, const eos::Material& mat) {
+  auto state = [&](const TubeState& s) {
+    const double u = tube_energy(s, t);
+    const eos::State e = eos::evaluate(mat, s.density, u);
+    return riemann::State{s.density, s.velocity, e.p, std::sqrt(e.c2)};
+  };
+  const riemann::State L = state(t.left), R = state(t.right);
+  WaveReach w;
+  if (mat.kind == eos::Kind::kIdealGas) {
+    const double g = t.gamma;
+    const riemann::Star st = riemann::exact_ideal(L, R, g);
+    auto rel = [&](const riemann::State& k) {
+      if (st.p <= k.p) return k.c;  // rarefaction head
+      return k.c * std::sqrt((g + 1) / (2 * g) * st.p / k.p + (g - 1) / (2 * g));
+    };
+    w.left = rel(L);
+    w.right = rel(R);
+  } else {
+    const double dv = std::abs(L.u - R.u), dp = std::abs(L.p - R.p);
+    w.left = L.c + 2 * (dv + dp / (L.rho * L.c));
+    w.right = R.c + 2 * (dv + dp / (R.rho * R.c));
+  }
+  return w;
+}
+
 template <int D>
-Setup<D> build_shock_tube(const ShockTube& t, double eta, Scheme scheme) {
+Setup<D> build_shock_tube(const ShockTube& t, double eta, Scheme scheme, double t_end) {
   Setup<D> out;
   eos::Material mat;
   if (t.material.empty()) {
@@ -94,6 +125,22 @@ Setup<D> build_shock_tube(const ShockTube& t, double eta, Scheme scheme) {
   };
   add_block(0.0, nl, dxl, ntl, tl, ml, rl, t.left.velocity, ul, false);
   add_block(x0, nr, dxr, ntr, tr, mr, rr, t.right.velocity, ur, false);
+  // Open ends: where a wave would reach the end of the fluid before t_end (e.g. Toro's test 5, whose
+  // states stream towards the interface), extend the fluid beyond [0, length) with the end state.
+  int pad_l = 0, pad_r = 0;
+  if (!t.periodic) {
+    const WaveReach reach = tube_wave_reach(t, mat);
+    const double margin = 3.0 * force_support(scheme) * eta * std::max(dxl, dxr);
+    const double need_l = reach.left * t_end * 1.2 + margin - x0;
+    const double need_r = reach.right * t_end * 1.2 + margin - (L - x0);
+    if (need_l > 0) pad_l = static_cast<int>(std::ceil(need_l / dxl));
+    if (need_r > 0) pad_r = static_cast<int>(std::ceil(need_r / dxr));
+    if (pad_l > 0) add_block(-pad_l * dxl, pad_l, dxl, ntl, tl, ml, rl, t.left.velocity, ul, false);
+    if (pad_r > 0) add_block(L, pad_r, dxr, ntr, tr, mr, rr, t.right.velocity, ur, false);
+    if (pad_l + pad_r > 0)
+      out.notes.push_back("waves would reach the tube ends before t_end: " + std::to_string(pad_l) + " (left) and " +
+                          std::to_string(pad_r) + " (right) particle layers of the end states added beyond [0, length)");
+  }
   if (t.periodic) {
     out.domain.box[0] = L;
     out.notes.push_back("tube periodic in x: a mirrored interface sits at x = 0");
@@ -103,8 +150,8 @@ Setup<D> build_shock_tube(const ShockTube& t, double eta, Scheme scheme) {
     const double hl = eta * std::pow(ml / rl, 1.0 / D), hr = eta * std::pow(mr / rr, 1.0 / D);
     const int gl = static_cast<int>(std::ceil(1.3 * force_support(scheme) * hl / dxl)) + 1;
     const int gr = static_cast<int>(std::ceil(1.3 * force_support(scheme) * hr / dxr)) + 1;
-    add_block(-gl * dxl, gl, dxl, ntl, tl, ml, rl, t.left.velocity, ul, true);
-    add_block(L, gr, dxr, ntr, tr, mr, rr, t.right.velocity, ur, true);
+    add_block(-(gl + pad_l) * dxl, gl, dxl, ntl, tl, ml, rl, t.left.velocity, ul, true);
+    add_block(L + pad_r * dxr, gr, dxr, ntr, tr, mr, rr, t.right.velocity, ur, true);
     out.notes.push_back("open tube ends: " + std::to_string(gl) + " and " + std::to_string(gr) +
                         " frozen boundary layers that move with the end states");
   }
@@ -129,8 +176,9 @@ Setup<D> build_noh(const Noh& s, double eta) {
     double r = 0;
     for (int k = 0; k < D; ++k) r += x[k] * x[k];
     r = std::sqrt(r);
-    Vec<D> v;
-    for (int k = 0; k < D; ++k) v[k] = -x[k] / r;
+    Vec<D> v{};
+    if (r > 0)  // a particle at the origin (odd counts) stays at rest
+      for (int k = 0; k < D; ++k) v[k] = -x[k] / r;
     out.particles.push(x, v, m, 1.0, u0, h, mid);
   });
   out.notes.push_back("Noh: lattice in [-1, 1]^d, open outer boundary, P0 = 1e-6");

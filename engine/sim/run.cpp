@@ -11,6 +11,7 @@
 #endif
 
 #include "core/error.hpp"
+#include "analysis/exact.hpp"
 #include "riemann/riemann.hpp"
 #include "scene/builders.hpp"
 #include "sim/simulation.hpp"
@@ -103,12 +104,115 @@ void tube_errors(const Simulation<D>& s, const scene::ShockTube& t, Result& r) {
 }
 
 template <int D>
+double radius_of(const Particles<D>& p, std::size_t i) {
+  double r2 = 0;
+  for (int k = 0; k < D; ++k) r2 += p.x[k][i] * p.x[k][i];
+  return std::sqrt(r2);
+}
+
+template <int D>
+double radial_velocity(const Particles<D>& p, std::size_t i, double r) {
+  if (r <= 0) return 0;
+  double vr = 0;
+  for (int k = 0; k < D; ++k) vr += p.v[k][i] * p.x[k][i];
+  return vr / r;
+}
+
+/// Noh: L1 of density, radial velocity and pressure over r < min(0.5, 1 - t): the largest ball that
+/// the inflow from the box fills at time t (the box's outer edge moves in at speed 1; PySPH's box
+/// has the same limit).
+template <int D>
+void noh_errors(const Simulation<D>& s, const scene::Noh& n, Result& r) {
+  const auto& p = s.particles();
+  const double t = s.time(), rmax = std::min(0.5, 1.0 - t);
+  double e[3] = {0, 0, 0};
+  std::size_t cnt = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double ri = radius_of<D>(p, i);
+    if (ri >= rmax) continue;
+    const auto q = analysis::noh_exact(D, n.gamma, ri, t);
+    e[0] += std::abs(p.rho[i] - q.rho);
+    e[1] += std::abs(radial_velocity<D>(p, i, ri) - q.v);
+    e[2] += std::abs(p.p[i] - q.p);
+    ++cnt;
+  }
+  if (cnt == 0) return;
+  const double dn = static_cast<double>(cnt);
+  r.has_l1 = true;
+  r.l1 = {e[0] / dn, e[1] / dn, e[2] / dn};
+  r.metrics["l1_window_radius"] = rmax;
+  r.metrics["shock_radius_exact"] = analysis::noh_shock_radius(n.gamma, t);
+}
+
+/// Sedov: shock radius = radius of the peak of the shell-averaged density (shells one spacing thick),
+/// and L1 of density, radial velocity, pressure over r < min(1.25 R_exact, 0.5).
+template <int D>
+void sedov_errors(const Simulation<D>& s, const scene::Sedov& se, Result& r) {
+  const auto& p = s.particles();
+  const double t = s.time();
+  const analysis::SedovSolution ex(D, se.gamma, se.energy, 1.0);
+  const double R = ex.shock_radius(t);
+  const int nb = se.particles / 2;
+  std::vector<double> mass(static_cast<std::size_t>(nb), 0.0), rho(static_cast<std::size_t>(nb), 0.0);
+  double e[3] = {0, 0, 0};
+  std::size_t cnt = 0;
+  const double rmax = std::min(1.25 * R, 0.5);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double ri = radius_of<D>(p, i);
+    const auto b = static_cast<std::size_t>(ri / 0.5 * nb);
+    if (b < mass.size()) { mass[b] += p.m[i]; rho[b] += p.m[i] * p.rho[i]; }
+    if (ri >= rmax) continue;
+    const auto q = ex.at(ri, t);
+    e[0] += std::abs(p.rho[i] - q.rho);
+    e[1] += std::abs(radial_velocity<D>(p, i, ri) - q.v);
+    e[2] += std::abs(p.p[i] - q.p);
+    ++cnt;
+  }
+  std::size_t best = 0;
+  for (std::size_t b = 0; b < mass.size(); ++b)
+    if (mass[b] > 0 && rho[b] / mass[b] > (mass[best] > 0 ? rho[best] / mass[best] : 0.0)) best = b;
+  r.metrics["shock_radius"] = (static_cast<double>(best) + 0.5) * 0.5 / nb;
+  r.metrics["shock_radius_exact"] = R;
+  r.metrics["peak_density"] = mass[best] > 0 ? rho[best] / mass[best] : 0.0;
+  r.metrics["peak_density_exact"] = (se.gamma + 1) / (se.gamma - 1);
+  if (cnt == 0) return;
+  const double dn = static_cast<double>(cnt);
+  r.has_l1 = true;
+  r.l1 = {e[0] / dn, e[1] / dn, e[2] / dn};
+}
+
+/// Gresho: L1 of density (against 1), azimuthal velocity and pressure over r < 0.5.
+template <int D>
+void gresho_errors(const Simulation<D>& s, Result& r) {
+  if constexpr (D == 2) {
+    const auto& p = s.particles();
+    double e[3] = {0, 0, 0};
+    std::size_t cnt = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double x = p.x[0][i], y = p.x[1][i], ri = std::sqrt(x * x + y * y);
+      if (ri >= 0.5 || ri <= 0) continue;
+      const double vphi = (-p.v[0][i] * y + p.v[1][i] * x) / ri;
+      e[0] += std::abs(p.rho[i] - 1.0);
+      e[1] += std::abs(vphi - analysis::gresho_v_phi(ri));
+      e[2] += std::abs(p.p[i] - analysis::gresho_pressure(ri));
+      ++cnt;
+    }
+    if (cnt == 0) return;
+    const double dn = static_cast<double>(cnt);
+    r.has_l1 = true;
+    r.l1 = {e[0] / dn, e[1] / dn, e[2] / dn};
+  } else {
+    (void)s; (void)r;
+  }
+}
+
+template <int D>
 Result run_dim(const scene::Scene& sc, Observer& obs) {
   Result r;
   const auto t0 = std::chrono::steady_clock::now();
   const double eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver.scheme, D);
   scene::Setup<D> setup;
-  if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) setup = scene::build_shock_tube<D>(*t, eta, sc.solver.scheme);
+  if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) setup = scene::build_shock_tube<D>(*t, eta, sc.solver.scheme, sc.t_end);
   else if (const auto* n = std::get_if<scene::Noh>(&sc.problem)) setup = scene::build_noh<D>(*n, eta);
   else if (const auto* se = std::get_if<scene::Sedov>(&sc.problem)) setup = scene::build_sedov<D>(*se, eta);
   else if (const auto* g = std::get_if<scene::Gresho>(&sc.problem)) {
@@ -151,8 +255,12 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
   r.t_end = sim.time();
   r.energy_relative_error = sim.energy_relative_error();
   r.metrics["boundary_work"] = sim.boundary_work();
+  r.metrics["cold_floor_energy"] = sim.floor_energy();
   if (r.ok) {
     if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) tube_errors<D>(sim, *t, r);
+    else if (const auto* n = std::get_if<scene::Noh>(&sc.problem)) noh_errors<D>(sim, *n, r);
+    else if (const auto* se = std::get_if<scene::Sedov>(&sc.problem)) sedov_errors<D>(sim, *se, r);
+    else if (std::holds_alternative<scene::Gresho>(sc.problem)) gresho_errors<D>(sim, r);
   }
   r.wall_seconds = elapsed();
   (void)scheme_name;

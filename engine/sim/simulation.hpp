@@ -44,14 +44,23 @@ class Simulation {
 
   /// Advance by one step of at most dt_max (s). Returns the dt taken; throws NumericalFailure.
   double step(double dt_max, double dt_min) {
-    const double dt = choose_dt(dt_max);
-    if (!(dt >= dt_min)) {
-      std::ostringstream os;
-      os << "time step " << dt << " s fell below the minimum " << dt_min << " s at step " << steps_ << ", t = " << t_
-         << " s (limited by particle " << p_.id[limiter_] << ", " << limiter_reason_ << ")";
-      throw NumericalFailure(os.str());
+    double dt = choose_dt(dt_max);
+    // A step that would drive some internal energy negative (e.g. a cold particle struck by a
+    // blast: du = -S - xdot*.a loses a^2 dt/2) is retried with half the dt.
+    for (int attempt = 0;; ++attempt) {
+      if (!(dt >= dt_min)) {
+        std::ostringstream os;
+        os << "time step " << dt << " s fell below the minimum " << dt_min << " s at step " << steps_ << ", t = " << t_
+           << " s (limited by particle " << p_.id[limiter_] << ", " << limiter_reason_ << ")";
+        throw NumericalFailure(os.str());
+      }
+      forces(dt);
+      const std::size_t bad = energy_goes_negative(dt);
+      if (bad == p_.size() || attempt == 20) break;
+      dt *= 0.5;
+      limiter_ = bad;
+      limiter_reason_ = "internal energy would become negative";
     }
-    forces(dt);
     update(dt);
     t_ += dt;
     ++steps_;
@@ -79,10 +88,14 @@ class Simulation {
   }
   /// Work done on the moving particles by the frozen boundary layers so far, J.
   double boundary_work() const { return boundary_work_; }
-  /// |E(t) - W_boundary - E(0)| / |E(0)|.
+  /// Energy added by the cold-state floor of Tillotson particles so far, J.
+  double floor_energy() const { return floor_energy_; }
+  /// |E(t) - W_boundary - E_floor - E(0)| / |E(0)|.
   double energy_relative_error() const {
-    return std::abs(total_energy() - boundary_work_ - e0_) / std::max(std::abs(e0_), 1e-300);
+    return std::abs(total_energy() - boundary_work_ - floor_energy_ - e0_) / std::max(std::abs(e0_), 1e-300);
   }
+  /// Largest negative u (as a fraction of A/rho0) that the cold-state floor absorbs.
+  static constexpr double kColdFloor = 1e-6;
   /// Total momentum of the moving particles, kg m/s.
   Vec<D> momentum() const {
     Vec<D> P{};
@@ -105,7 +118,7 @@ class Simulation {
     const std::size_t n = p_.size();
     radius_.resize(n);
     for (int attempt = 0; attempt < 4; ++attempt) {
-      for (std::size_t i = 0; i < n; ++i) radius_[i] = support_ * p_.h[i] * 1.1;
+      for (std::size_t i = 0; i < n; ++i) radius_[i] = support_ * p_.h[i] * 1.03;
       tree_.build(p_, dom_, radius_);
       neighbors::build_lists<D>(tree_, p_, radius_, true, nl_);
       const bool ok = solver_.scheme == scene::Scheme::kGSPH
@@ -146,10 +159,24 @@ class Simulation {
     return dt;
   }
 
+  /// The first moving particle whose u + dt du/dt would fall below what the cold floor absorbs,
+  /// or size() if none.
+  std::size_t energy_goes_negative(double dt) const {
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (p_.fixed[i]) continue;
+      const double un = p_.u[i] + dt * p_.du[i];
+      if (un >= 0) continue;
+      const eos::Material& mat = mats_[p_.mat[i]];
+      if (mat.kind == eos::Kind::kTillotson && un > -kColdFloor * mat.till.A / mat.till.rho0) continue;
+      return i;
+    }
+    return p_.size();
+  }
+
   void update(double dt) {
     const std::size_t n = p_.size();
-    double wb = 0;
-#pragma omp parallel for schedule(static) reduction(+ : wb)
+    double wb = 0, fe = 0;
+#pragma omp parallel for schedule(static) reduction(+ : wb, fe)
     for (std::size_t i = 0; i < n; ++i) {
       if (p_.fixed[i]) {
         // Energy the moving particles received from this frozen particle (see boundary_work()).
@@ -165,8 +192,19 @@ class Simulation {
         p_.v[k][i] += dt * p_.a[k][i];
       }
       p_.u[i] += dt * p_.du[i];
+      // Cold-state floor (docs/physics.md): a Tillotson particle at u ~ 0 (a solid at its reference
+      // state) can dip below zero by a round-off-sized amount; it is set to 0 and the energy added
+      // is booked, so the energy error still measures the scheme. Anything larger fails the run.
+      if (p_.u[i] < 0) {
+        const eos::Material& mat = mats_[p_.mat[i]];
+        if (mat.kind == eos::Kind::kTillotson && p_.u[i] > -kColdFloor * mat.till.A / mat.till.rho0) {
+          fe -= p_.m[i] * p_.u[i];
+          p_.u[i] = 0;
+        }
+      }
     }
     boundary_work_ += wb;
+    floor_energy_ += fe;
     check_state();
   }
 
@@ -206,7 +244,7 @@ class Simulation {
   neighbors::NeighborList nl_;
   sph::PairWorkspace<D> ws_;
   std::vector<double> radius_;
-  double t_ = 0, dt_prev_ = 0, e0_ = 0, boundary_work_ = 0;
+  double t_ = 0, dt_prev_ = 0, e0_ = 0, boundary_work_ = 0, floor_energy_ = 0;
   std::int64_t steps_ = 0;
   std::size_t limiter_ = 0;
   std::string limiter_reason_;

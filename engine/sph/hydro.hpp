@@ -211,7 +211,7 @@ template <int D>
 inline bool gsph_pair(const Particles<D>& p, const eos::MaterialTable& mats, const GsphOptions& opt,
                       std::size_t i, std::size_t j, const Vec<D>& r, double r2, double dt, double& Q,
                       double& ustar) {
-  using K = GaussianKernel<D>;
+  using K = GaussianForceKernel<D>;
   constexpr double kSqrt2 = std::numbers::sqrt2;
   const double hi = p.h[i], hj = p.h[j];
   const double gwi = K::dw_over_r(r2, kSqrt2 * hi);

@@ -45,6 +45,41 @@ struct GaussianKernel {
   static double dw_dh(double r2, double h) { double a, b; w_and_dh(r2, h, a, b); return b; }
 };
 
+/// The GSPH force kernel: grad W(x, H) with H = sqrt2 h (physics.md section 1), a Gaussian cut at
+/// q = r/H = 2.5 with a C1 taper, f(q) = exp(-q^2) - exp(-qc^2) (1 + qc^2 - q^2), so that the
+/// force goes to zero smoothly at r = 2.5 sqrt2 h = 3.54 h (a plain cut at 3 sqrt2 h would need
+/// 2.2 times as many neighbours in 3D for a 0.2% tail). Normalised so that W integrates to 1.
+template <int D>
+struct GaussianForceKernel {
+  static constexpr double kCut = 2.5;  ///< in units of H
+  static double inv_integral() {
+    static const double value = [] {
+      const double qc = kCut, e = std::exp(-qc * qc), pi = std::numbers::pi;
+      double I;
+      if constexpr (D == 1) I = std::sqrt(pi) * std::erf(qc) - e * (2 * qc * (1 + qc * qc) - 2 * qc * qc * qc / 3);
+      else if constexpr (D == 2) I = pi * (1 - e) - e * 2 * pi * ((1 + qc * qc) * qc * qc / 2 - qc * qc * qc * qc / 4);
+      else I = std::pow(pi, 1.5) * std::erf(qc) - 2 * pi * qc * e -
+               e * 4 * pi * ((1 + qc * qc) * qc * qc * qc / 3 - std::pow(qc, 5) / 5);
+      return 1.0 / I;
+    }();
+    return value;
+  }
+  static double dw_over_r(double r2, double H) {
+    const double q2 = r2 / (H * H);
+    if (q2 >= kCut * kCut) return 0.0;
+    double hd = H * H;
+    for (int k = 0; k < D; ++k) hd *= H;
+    return -2.0 * (std::exp(-q2) - std::exp(-kCut * kCut)) * inv_integral() / hd;
+  }
+  static double w(double r2, double H) {
+    const double q2 = r2 / (H * H), qc2 = kCut * kCut;
+    if (q2 >= qc2) return 0.0;
+    double hd = 1;
+    for (int k = 0; k < D; ++k) hd *= H;
+    return (std::exp(-q2) - std::exp(-qc2) * (1 + qc2 - q2)) * inv_integral() / hd;
+  }
+};
+
 template <int D>
 struct WendlandC2Kernel {
   static constexpr double kSupport = 2.0;  ///< support radius in units of h

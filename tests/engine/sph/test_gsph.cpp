@@ -110,7 +110,7 @@ void check_mirror(scene::Solver solver) {
   t.right = {1.0, -1.0, 1.0, {}};
   t.particles = 200;
   const double eta = scene::default_eta(solver.scheme, D);
-  auto setup = scene::build_shock_tube<D>(t, eta, solver.scheme);
+  auto setup = scene::build_shock_tube<D>(t, eta, solver.scheme, 0.1);
   sim::Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), solver, eta);
   sim.initialise();
   while (sim.time() < 0.1) sim.step(0.1 - sim.time(), 1e-9);

@@ -46,6 +46,20 @@ TEST(Kernel, GaussianContinuousAtTruncation) {
   EXPECT_NEAR(GaussianKernel<3>::w(9.0 * (1 - 1e-12), h), 0.0, 1e-12);
   EXPECT_EQ(GaussianKernel<3>::w(9.0, h), 0.0);
 }
+// The force kernel's support is kCut H; integrate it with the same radial quadrature.
+struct K1 : GaussianForceKernel<1> { static constexpr double kSupport = kCut; };
+struct K3 : GaussianForceKernel<3> { static constexpr double kSupport = kCut; };
+
+TEST(Kernel, GaussianForceKernelNormalisedAndC1) {
+  EXPECT_NEAR((integral<K1, 1>(0.3)), 1.0, 1e-10);
+  EXPECT_NEAR((integral<K3, 3>(0.3)), 1.0, 1e-10);
+  const double H = 0.4, r = 1.1 * H, e = 1e-6 * H;
+  const double fd = (GaussianForceKernel<2>::w((r + e) * (r + e), H) - GaussianForceKernel<2>::w((r - e) * (r - e), H)) / (2 * e);
+  EXPECT_NEAR(GaussianForceKernel<2>::dw_over_r(r * r, H) * r, fd, 1e-6 * std::abs(fd));
+  // The gradient vanishes continuously at the cut.
+  const double rc = GaussianForceKernel<3>::kCut * H;
+  EXPECT_LT(std::abs(GaussianForceKernel<3>::dw_over_r(rc * rc * (1 - 1e-9), H)), 1e-8);
+}
 TEST(Kernel, WendlandNormalised) {
   EXPECT_NEAR((integral<WendlandC2Kernel<1>, 1>(0.3)), 1.0, 1e-10);
   EXPECT_NEAR((integral<WendlandC2Kernel<2>, 2>(0.3)), 1.0, 1e-10);

@@ -1,0 +1,198 @@
+// qdstard: run scenes from the command line (the gRPC service comes later).
+//   qdstard run SCENE.json --out DIR [--threads N]   one scene; snapshots + summary.json in DIR
+//   qdstard demo [--out DIR] [--threads N]           Sod tube and a small 3D Sedov blast vs exact
+// Data on stdout, progress and errors on stderr. Exit codes: 0 ok, 1 I/O or internal error,
+// 2 usage error or invalid scene, 3 the run failed numerically, 130 interrupted.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "convert.hpp"
+#include "core/error.hpp"
+#include "demo.hpp"
+#include "runner.hpp"
+
+#ifndef QDSTAR_VERSION
+#define QDSTAR_VERSION "unknown"
+#endif
+
+namespace {
+
+using namespace qdstar;
+using namespace qdstar::server;
+
+/// Read a scene file ("-" = standard input). Returns false with a message on failure.
+bool read_text(const std::string& path, std::string& text, std::string& error) {
+  std::ifstream file;
+  if (path != "-") {
+    file.open(path, std::ios::binary);
+    if (!file) {
+      error = "cannot read " + path;
+      return false;
+    }
+  }
+  std::istream& in = path == "-" ? std::cin : file;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  text = ss.str();
+  if (in.bad()) {
+    error = "cannot read " + path;
+    return false;
+  }
+  return true;
+}
+
+struct Prepared {
+  scene::Scene scene;
+  std::string canonical;
+};
+
+/// JSON -> validated engine scene (with the command line's thread count). Prints the error naming the
+/// field and returns nullopt for an invalid scene.
+std::optional<Prepared> prepare(const std::string& source, const std::string& text, std::optional<int> threads) {
+  try {
+    const v1::Scene msg = parse_scene_json(text);
+    Prepared p{to_engine(msg), canonical_json(msg)};
+    if (threads) p.scene.solver.threads = *threads;
+    scene::validate(p.scene);
+    return p;
+  } catch (const InvalidInput& e) {
+    std::fprintf(stderr, "qdstard: invalid scene %s: %s\n", source == "-" ? "<stdin>" : source.c_str(), e.what());
+    return std::nullopt;
+  }
+}
+
+std::string fmt(const char* f, double v) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+void print_result(const RunOutcome& o) {
+  const auto& r = o.result;
+  std::printf("ok                     %s\n", r.ok ? "true" : "false");
+  if (!r.error.empty()) std::printf("error                  %s\n", r.error.c_str());
+  std::printf("steps                  %lld\n", static_cast<long long>(r.steps));
+  std::printf("particles              %lld\n", static_cast<long long>(r.particles));
+  std::printf("t_end                  %s\n", fmt("%.6g", r.t_end).c_str());
+  std::printf("wall_seconds           %s\n", fmt("%.3f", r.wall_seconds).c_str());
+  std::printf("energy_relative_error  %s\n", fmt("%.3e", r.energy_relative_error).c_str());
+  if (r.has_l1) {
+    std::printf("l1 density             %s\n", fmt("%.4e", r.l1.density).c_str());
+    std::printf("l1 velocity            %s\n", fmt("%.4e", r.l1.velocity).c_str());
+    std::printf("l1 pressure            %s\n", fmt("%.4e", r.l1.pressure).c_str());
+  }
+  for (const auto& [k, v] : r.metrics) std::printf("%-22s %s\n", k.c_str(), fmt("%.6g", v).c_str());
+  if (!o.final_snapshot.empty()) std::printf("final_snapshot         %s\n", o.final_snapshot.c_str());
+  if (!o.summary.empty()) std::printf("summary                %s\n", o.summary.c_str());
+}
+
+int cmd_run(const std::string& scene_path, const std::string& out_dir, std::optional<int> threads) {
+  std::string text, error;
+  if (!read_text(scene_path, text, error)) {
+    std::fprintf(stderr, "qdstard: %s\n", error.c_str());
+    return kExitUsage;
+  }
+  const auto prepared = prepare(scene_path, text, threads);
+  if (!prepared) return kExitUsage;
+  const std::string label = prepared->scene.name.empty() ? std::filesystem::path(scene_path).stem().string()
+                                                         : prepared->scene.name;
+  const RunOutcome o = run_scene(prepared->scene, {out_dir, label, prepared->canonical});
+  print_result(o);
+  return o.exit_code;
+}
+
+const double* metric(const sim::Result& r, std::initializer_list<const char*> keys) {
+  for (const char* k : keys) {
+    if (auto it = r.metrics.find(k); it != r.metrics.end()) return &it->second;
+  }
+  return nullptr;
+}
+
+int cmd_demo(const std::string& out_dir, std::optional<int> threads) {
+  std::vector<std::pair<std::string, RunOutcome>> outcomes;
+  int exit_code = kExitOk;
+  for (const auto& c : kDemoCases) {
+    const std::string name(c.name);
+    const auto prepared = prepare("demo:" + name, std::string(c.json), threads);
+    if (!prepared) return kExitInternal;  // a built-in scene must be valid
+    std::fprintf(stderr, "qdstard demo: %s -> %s\n", name.c_str(), (std::filesystem::path(out_dir) / name).c_str());
+    RunOutcome o = run_scene(prepared->scene, {std::filesystem::path(out_dir) / name, name, prepared->canonical});
+    if (o.exit_code != kExitOk && exit_code == kExitOk) exit_code = o.exit_code;
+    outcomes.emplace_back(name, std::move(o));
+    if (exit_code == kExitInterrupted) break;
+  }
+
+  std::printf("\n%-10s %9s %7s %9s %11s %11s %11s %12s  %s\n", "problem", "particles", "steps", "wall [s]",
+              "L1 density", "L1 velocity", "L1 pressure", "energy error", "status");
+  for (const auto& [name, o] : outcomes) {
+    const auto& r = o.result;
+    const auto l1 = [&](double v) { return r.has_l1 ? fmt("%.3e", v) : std::string("n/a"); };
+    std::printf("%-10s %9lld %7lld %9s %11s %11s %11s %12s  %s\n", name.c_str(), static_cast<long long>(r.particles),
+                static_cast<long long>(r.steps), fmt("%.2f", r.wall_seconds).c_str(), l1(r.l1.density).c_str(),
+                l1(r.l1.velocity).c_str(), l1(r.l1.pressure).c_str(), fmt("%.2e", r.energy_relative_error).c_str(),
+                r.ok ? "ok" : ("FAILED: " + r.error).c_str());
+  }
+  for (const auto& [name, o] : outcomes) {
+    const double* radius = metric(o.result, {"shock_radius", "sedov_shock_radius"});
+    const double* exact = metric(o.result, {"shock_radius_exact", "sedov_shock_radius_exact"});
+    if (radius == nullptr) {
+      if (name.rfind("sedov", 0) == 0 && o.result.ok) {
+        std::printf("%s shock radius: n/a (the engine reported no \"shock_radius\" metric)\n", name.c_str());
+      }
+      continue;
+    }
+    std::printf("%s shock radius: %s", name.c_str(), fmt("%.4f", *radius).c_str());
+    if (exact != nullptr && *exact != 0) {
+      std::printf(" (exact %s, error %s%%)", fmt("%.4f", *exact).c_str(),
+                  fmt("%+.2f", 100.0 * (*radius - *exact) / *exact).c_str());
+    }
+    std::printf("\n");
+  }
+  std::printf("outputs under %s\n", out_dir.c_str());
+  return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"qdstard " QDSTAR_VERSION ": Godunov SPH simulations (command-line runner)"};
+  app.set_version_flag("--version", QDSTAR_VERSION);
+  app.require_subcommand(1);
+
+  std::string scene_path, run_out, demo_out = "out/demo";
+  std::optional<int> threads;
+
+  auto* run = app.add_subcommand("run", "Run one scene; write DIR/snapshot_NNNN.hdf5, snapshots.xdmf, summary.json");
+  run->add_option("scene", scene_path, "Scene file (proto3 JSON of qdstar.v1.Scene; - reads stdin)")->required();
+  run->add_option("-o,--out", run_out, "Output directory (created if missing)")->required();
+  run->add_option("-t,--threads", threads, "OpenMP threads, overriding solver.threads (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+
+  auto* demo = app.add_subcommand("demo", "Sod shock tube and a small 3D Sedov blast, errors against exact solutions");
+  demo->add_option("-o,--out", demo_out, "Output directory")->capture_default_str();
+  demo->add_option("-t,--threads", threads, "OpenMP threads (0 = all)")->check(CLI::NonNegativeNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help, version or the error
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+
+  install_stop_handlers();
+  try {
+    if (*run) return cmd_run(scene_path, run_out, threads);
+    return cmd_demo(demo_out, threads);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qdstard: internal error: %s\n", e.what());
+    return kExitInternal;
+  }
+}

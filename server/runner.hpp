@@ -1,0 +1,42 @@
+// qdstar server: run one engine scene into an output directory: snapshots (storage::SnapshotWriter),
+// progress on stderr, summary.json. Shared by `qdstard run` and `qdstard demo` (and later the job
+// workers of the gRPC service).
+#pragma once
+#include <filesystem>
+#include <string>
+
+#include "scene/scene.hpp"
+#include "sim/run.hpp"
+
+namespace qdstar::server {
+
+/// Process exit codes of qdstard.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;     ///< I/O or internal error
+inline constexpr int kExitUsage = 2;        ///< bad command line or invalid scene
+inline constexpr int kExitRunFailed = 3;    ///< the run failed numerically (Result.ok == false)
+inline constexpr int kExitInterrupted = 130;///< stopped by SIGINT/SIGTERM
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  std::string label;            ///< progress prefix
+  std::string scene_json;       ///< canonical JSON of the scene, for summary.json and provenance
+};
+
+struct RunOutcome {
+  sim::Result result;
+  std::filesystem::path summary;         ///< empty if it could not be written
+  std::filesystem::path final_snapshot;  ///< empty if none was written
+  int exit_code = kExitInternal;
+};
+
+/// Run `scene` (already validated) and write its outputs. Never throws: failures end up in
+/// RunOutcome (result.ok = false with the reason, and the matching exit code).
+RunOutcome run_scene(const scene::Scene& scene, const RunOptions& options);
+
+/// Install SIGINT/SIGTERM handlers that ask running scenes to stop (a second signal kills).
+void install_stop_handlers();
+/// True once a stop was requested.
+bool stop_requested();
+
+}  // namespace qdstar::server

@@ -1,0 +1,11 @@
+# qdstar_storage: snapshot files (HDF5 C API, GADGET-2 flavour, XDMF sidecar) and summary.json.
+# Depends on the engine's plain data types only; no protobuf or gRPC here.
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json CONFIG REQUIRED)
+
+add_library(qdstar_storage STATIC atomic_file.cpp snapshot_writer.cpp summary.cpp)
+add_library(qdstar::storage ALIAS qdstar_storage)
+target_include_directories(qdstar_storage PUBLIC ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(qdstar_storage
+  PUBLIC qdstar::options qdstar::sim nlohmann_json::nlohmann_json
+  PRIVATE qdstar::warnings hdf5::hdf5)

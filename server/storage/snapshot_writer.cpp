@@ -1,0 +1,357 @@
+// qdstar storage: GADGET-2 flavoured HDF5 snapshots (HDF5 C API) and the XDMF time series.
+// Layout and units: see snapshot_writer.hpp.
+#include "storage/snapshot_writer.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <array>
+#include <cinttypes>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+#include <utility>
+
+#include "storage/atomic_file.hpp"
+
+namespace qdstar::storage {
+namespace {
+
+// ---- HDF5 plumbing -------------------------------------------------------------------------------
+
+/// Text of the current HDF5 error stack (innermost first), for exception messages.
+std::string hdf5_error_text() {
+  std::string text;
+  auto walk = [](unsigned n, const H5E_error2_t* e, void* data) -> herr_t {
+    auto& out = *static_cast<std::string*>(data);
+    if (n >= 4) return 0;  // the first few frames carry the reason; the rest is call stack
+    if (!out.empty()) out += "; ";
+    out += e->desc != nullptr && e->desc[0] != '\0' ? e->desc : (e->func_name != nullptr ? e->func_name : "?");
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walk, &text);
+  H5Eclear2(H5E_DEFAULT);
+  return text.empty() ? "unknown HDF5 error" : text;
+}
+
+/// Turns HDF5's automatic error printing off for this scope (errors become exceptions instead).
+class QuietHdf5Errors {
+ public:
+  QuietHdf5Errors() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
+  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+[[noreturn]] void hdf5_fail(const std::string& what) {
+  throw std::runtime_error("HDF5: " + what + ": " + hdf5_error_text());
+}
+
+void check(herr_t rc, const std::string& what) {
+  if (rc < 0) hdf5_fail(what);
+}
+
+/// Owning HDF5 identifier with its matching close function.
+class Handle {
+ public:
+  using Close = herr_t (*)(hid_t);
+  Handle(hid_t id, Close closer, const std::string& what) : id_(id), close_(closer) {
+    if (id_ < 0) hdf5_fail(what);
+  }
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  /// Close now and report failure (a destructor cannot).
+  void close(const std::string& what) {
+    const hid_t id = std::exchange(id_, -1);
+    check(close_(id), what);
+  }
+
+ private:
+  hid_t id_;
+  Close close_;
+};
+
+Handle scalar_space() { return {H5Screate(H5S_SCALAR), H5Sclose, "create scalar dataspace"}; }
+
+Handle simple_space(std::initializer_list<hsize_t> dims) {
+  const std::vector<hsize_t> d(dims);
+  return {H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), H5Sclose, "create dataspace"};
+}
+
+Handle group(hid_t parent, const char* name) {
+  return {H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+          std::string("create group ") + name};
+}
+
+void attribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const void* data, hsize_t n,
+               bool scalar) {
+  Handle space = scalar ? scalar_space() : simple_space({n});
+  Handle attr(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+              std::string("create attribute ") + name);
+  check(H5Awrite(attr.get(), mem_type, data), std::string("write attribute ") + name);
+  attr.close(std::string("close attribute ") + name);
+}
+
+void attr_double(hid_t obj, const char* name, double v) {
+  attribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, 1, true);
+}
+void attr_int(hid_t obj, const char* name, std::int32_t v) {
+  attribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT32, &v, 1, true);
+}
+template <std::size_t N>
+void attr_doubles(hid_t obj, const char* name, const std::array<double, N>& v) {
+  attribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data(), N, false);
+}
+template <std::size_t N>
+void attr_ints(hid_t obj, const char* name, const std::array<std::int32_t, N>& v) {
+  attribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT32, v.data(), N, false);
+}
+template <std::size_t N>
+void attr_uints(hid_t obj, const char* name, const std::array<std::uint32_t, N>& v) {
+  attribute(obj, name, H5T_STD_U32LE, H5T_NATIVE_UINT32, v.data(), N, false);
+}
+
+/// Variable-length UTF-8 string attribute (h5py reads it as str).
+void attr_string(hid_t obj, const char* name, const std::string& v) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type");
+  check(H5Tset_size(type.get(), H5T_VARIABLE), "set string size");
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "set string charset");
+  const char* p = v.c_str();
+  attribute(obj, name, type.get(), type.get(), &p, 1, true);
+}
+
+void dataset(hid_t parent, const char* name, hid_t file_type, hid_t mem_type, const void* data, hsize_t rows,
+             hsize_t cols) {
+  Handle space = cols == 0 ? simple_space({rows}) : simple_space({rows, cols});
+  Handle set(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
+             std::string("create dataset ") + name);
+  if (rows > 0) {
+    check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), std::string("write dataset ") + name);
+  }
+  set.close(std::string("close dataset ") + name);
+}
+
+void doubles(hid_t g, const char* name, const std::vector<double>& v, hsize_t n, hsize_t cols = 0) {
+  dataset(g, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data(), n, cols);
+}
+
+// ---- snapshot checks -----------------------------------------------------------------------------
+
+void expect_size(const char* field, std::size_t got, std::size_t want) {
+  if (got != want) {
+    throw std::invalid_argument("snapshot field " + std::string(field) + " has " + std::to_string(got) +
+                                " values, expected " + std::to_string(want));
+  }
+}
+
+/// BoxSize for GADGET readers: the largest periodic length, else the particles' largest extent.
+double box_size(const sim::Snapshot& s, std::size_t n) {
+  double size = 0;
+  for (double b : s.box) size = std::max(size, b);
+  if (size > 0 || n == 0) return size;
+  for (int k = 0; k < 3; ++k) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < n; ++i) {
+      lo = std::min(lo, s.x[3 * i + static_cast<std::size_t>(k)]);
+      hi = std::max(hi, s.x[3 * i + static_cast<std::size_t>(k)]);
+    }
+    size = std::max(size, hi - lo);
+  }
+  return size;
+}
+
+void write_contents(hid_t file, const sim::Snapshot& s, std::size_t n, const Provenance& prov) {
+  const auto rows = static_cast<hsize_t>(n);
+  {
+    Handle h = group(file, "Header");
+    const hid_t g = h.get();
+    const auto low = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) & 0xffffffffu);
+    const auto high = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) >> 32);
+    attr_ints<6>(g, "NumPart_ThisFile", {static_cast<std::int32_t>(n), 0, 0, 0, 0, 0});
+    attr_uints<6>(g, "NumPart_Total", {low, 0, 0, 0, 0, 0});
+    attr_uints<6>(g, "NumPart_Total_HighWord", {high, 0, 0, 0, 0, 0});
+    attr_doubles<6>(g, "MassTable", {0, 0, 0, 0, 0, 0});
+    attr_double(g, "Time", s.time);
+    attr_double(g, "Redshift", 0.0);
+    attr_double(g, "BoxSize", box_size(s, n));
+    attr_int(g, "NumFilesPerSnapshot", 1);
+    attr_double(g, "Omega0", 0.0);
+    attr_double(g, "OmegaLambda", 0.0);
+    attr_double(g, "HubbleParam", 1.0);
+    for (const char* flag : {"Flag_Sfr", "Flag_Cooling", "Flag_StellarAge", "Flag_Metals", "Flag_Feedback",
+                             "Flag_Entropy_ICs"}) {
+      attr_int(g, flag, 0);
+    }
+    attr_int(g, "Flag_DoublePrecision", 1);
+    attr_int(g, "Dimension", s.dimension);
+    std::array<double, 3> lengths{0, 0, 0};
+    std::copy_n(s.box.begin(), std::min<std::size_t>(3, s.box.size()), lengths.begin());
+    attr_doubles<3>(g, "BoxLengths", lengths);
+    h.close("close /Header");
+  }
+  {
+    Handle h = group(file, "PartType0");
+    const hid_t g = h.get();
+    doubles(g, "Coordinates", s.x, rows, 3);
+    doubles(g, "Velocities", s.v, rows, 3);
+    doubles(g, "Density", s.rho, rows);
+    doubles(g, "Pressure", s.p, rows);
+    doubles(g, "InternalEnergy", s.u, rows);
+    doubles(g, "Masses", s.m, rows);
+    doubles(g, "SmoothingLength", s.h, rows);
+    std::vector<std::uint64_t> ids = s.id;
+    if (ids.empty()) {
+      ids.resize(n);
+      std::iota(ids.begin(), ids.end(), std::uint64_t{0});
+    }
+    dataset(g, "ParticleIDs", H5T_STD_U64LE, H5T_NATIVE_UINT64, ids.data(), rows, 0);
+    std::vector<std::int32_t> mats = s.material;
+    if (mats.empty()) mats.assign(n, 0);
+    dataset(g, "MaterialIDs", H5T_STD_I32LE, H5T_NATIVE_INT32, mats.data(), rows, 0);
+    h.close("close /PartType0");
+  }
+  {
+    Handle h = group(file, "Units");
+    const hid_t g = h.get();
+    // Data are SI: 1 m = 100 cm, 1 kg = 1000 g, 1 m/s = 100 cm/s.
+    attr_double(g, "UnitLength_in_cm", 100.0);
+    attr_double(g, "UnitMass_in_g", 1000.0);
+    attr_double(g, "UnitVelocity_in_cm_per_s", 100.0);
+    attr_double(g, "UnitTime_in_s", 1.0);
+    attr_double(g, "Unit length in cgs (U_L)", 100.0);
+    attr_double(g, "Unit mass in cgs (U_M)", 1000.0);
+    attr_double(g, "Unit time in cgs (U_t)", 1.0);
+    attr_double(g, "Unit current in cgs (U_I)", 1.0);
+    attr_double(g, "Unit temperature in cgs (U_T)", 1.0);
+    h.close("close /Units");
+  }
+  {
+    Handle h = group(file, "Xdmf");
+    std::vector<std::int64_t> idx(n);
+    std::iota(idx.begin(), idx.end(), std::int64_t{0});
+    dataset(h.get(), "VertexIndices", H5T_STD_I64LE, H5T_NATIVE_INT64, idx.data(), rows, 0);
+    h.close("close /Xdmf");
+  }
+  {
+    Handle h = group(file, "Provenance");
+    attr_string(h.get(), "code", prov.code);
+    attr_string(h.get(), "version", prov.version);
+    attr_string(h.get(), "scene", prov.scene_json);
+    h.close("close /Provenance");
+  }
+}
+
+std::string format_double(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot& s, const Provenance& provenance) {
+  const std::size_t n = s.m.size();
+  expect_size("x", s.x.size(), 3 * n);
+  expect_size("v", s.v.size(), 3 * n);
+  expect_size("rho", s.rho.size(), n);
+  expect_size("p", s.p.size(), n);
+  expect_size("u", s.u.size(), n);
+  expect_size("h", s.h.size(), n);
+  if (!s.id.empty()) expect_size("id", s.id.size(), n);
+  if (!s.material.empty()) expect_size("material", s.material.size(), n);
+  if (s.box.size() > 3) expect_size("box", s.box.size(), 3);
+  if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+    throw std::invalid_argument("snapshot has " + std::to_string(n) + " particles, more than one file holds");
+  }
+
+  const auto tmp = temporary_path_for(path);
+  QuietHdf5Errors quiet;
+  try {
+    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                "create " + tmp.string());
+    write_contents(file.get(), s, n, provenance);
+    file.close("close " + tmp.string());
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  commit_file(tmp, path);
+}
+
+std::string xdmf_time_series(const std::vector<XdmfEntry>& entries) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n"
+       "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+       "<Xdmf Version=\"3.0\">\n"
+       "  <Domain>\n"
+       "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& e : entries) {
+    const std::string n = std::to_string(e.particles);
+    const auto item = [&](const std::string& dims, const char* type, int precision, const std::string& set) {
+      std::ostringstream d;
+      d << "          <DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\""
+        << precision << "\" Format=\"HDF\">" << e.file << ":" << set << "</DataItem>\n";
+      return d.str();
+    };
+    const auto attr = [&](const char* name, const char* kind, const std::string& dims, const char* type,
+                          int precision, const std::string& set) {
+      return std::string("        <Attribute Name=\"") + name + "\" AttributeType=\"" + kind +
+             "\" Center=\"Node\">\n" + item(dims, type, precision, set) + "        </Attribute>\n";
+    };
+    x << "      <Grid Name=\"" << e.file << "\" GridType=\"Uniform\">\n"
+      << "        <Time Value=\"" << format_double(e.time) << "\"/>\n"
+      << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n"
+      << item(n, "Int", 8, "/Xdmf/VertexIndices") << "        </Topology>\n"
+      << "        <Geometry GeometryType=\"XYZ\">\n"
+      << item(n + " 3", "Float", 8, "/PartType0/Coordinates") << "        </Geometry>\n"
+      << attr("Velocities", "Vector", n + " 3", "Float", 8, "/PartType0/Velocities")
+      << attr("Density", "Scalar", n, "Float", 8, "/PartType0/Density")
+      << attr("Pressure", "Scalar", n, "Float", 8, "/PartType0/Pressure")
+      << attr("InternalEnergy", "Scalar", n, "Float", 8, "/PartType0/InternalEnergy")
+      << attr("Masses", "Scalar", n, "Float", 8, "/PartType0/Masses")
+      << attr("SmoothingLength", "Scalar", n, "Float", 8, "/PartType0/SmoothingLength")
+      << attr("ParticleIDs", "Scalar", n, "UInt", 8, "/PartType0/ParticleIDs")
+      << attr("MaterialIDs", "Scalar", n, "Int", 4, "/PartType0/MaterialIDs") << "      </Grid>\n";
+  }
+  x << "    </Grid>\n"
+       "  </Domain>\n"
+       "</Xdmf>\n";
+  return x.str();
+}
+
+SnapshotWriter::SnapshotWriter(std::filesystem::path dir, Provenance provenance)
+    : dir_(std::move(dir)), provenance_(std::move(provenance)) {}
+
+std::string SnapshotWriter::file_name(std::size_t index) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "snapshot_%04zu.hdf5", index);
+  return buf;
+}
+
+std::filesystem::path SnapshotWriter::write(const sim::Snapshot& s) {
+  const std::string name = file_name(files_.size());
+  const auto path = dir_ / name;
+  write_snapshot_hdf5(path, s, provenance_);
+  files_.push_back(path);
+  entries_.push_back({name, s.time, s.m.size()});
+  write_file_atomic(xdmf_path(), xdmf_time_series(entries_));
+  return path;
+}
+
+}  // namespace qdstar::storage

@@ -1,0 +1,1 @@
+qdstar_add_test(test_regression SOURCES test_exact_solutions.cpp test_tillotson_tube.cpp LIBS qdstar::sim LABELS regression)

@@ -1,0 +1,97 @@
+// Tillotson basalt tube: a basalt slab at 2 km/s strikes basalt at rest (both at rho0, u = 0). Two
+// shocks run out from the interface with particle speed 1 km/s relative to each slab; the plateau
+// between them must match the Rankine-Hugoniot state of the Tillotson EOS (engine/eos/hugoniot.hpp),
+// and the shocks must sit where U_s puts them. Run with each way of solving a Tillotson pair.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "eos/eos.hpp"
+#include "eos/hugoniot.hpp"
+#include "sim/run.hpp"
+
+namespace qdstar {
+namespace {
+
+struct Last : sim::Observer {
+  sim::Snapshot snap;
+  void on_snapshot(const sim::Snapshot& s) override { snap = s; }
+};
+
+struct Plateau { double rho = 0, p = 0, v = 0; int n = 0; };
+
+Plateau mean_over(const sim::Snapshot& s, double x0, double x1) {
+  Plateau m;
+  for (std::size_t i = 0; i < s.m.size(); ++i) {
+    const double x = s.x[3 * i];
+    if (x <= x0 || x >= x1) continue;
+    m.rho += s.rho[i]; m.p += s.p[i]; m.v += s.v[3 * i]; ++m.n;
+  }
+  if (m.n) { m.rho /= m.n; m.p /= m.n; m.v /= m.n; }
+  return m;
+}
+
+/// Position where the pressure first crosses p_half, scanning from x_from towards x_to.
+double crossing(const sim::Snapshot& s, double p_half, bool rightwards) {
+  std::vector<std::pair<double, double>> xp;
+  for (std::size_t i = 0; i < s.m.size(); ++i) xp.push_back({s.x[3 * i], s.p[i]});
+  std::sort(xp.begin(), xp.end());
+  if (!rightwards) std::reverse(xp.begin(), xp.end());
+  for (std::size_t i = 1; i < xp.size(); ++i)
+    if (xp[i - 1].second < p_half && xp[i].second >= p_half) return 0.5 * (xp[i - 1].first + xp[i].first);
+  return -1;
+}
+
+sim::Result run_tube(scene::TillotsonRiemann mode, Last& obs) {
+  scene::Scene s;
+  s.name = "basalt_tube";
+  s.dimension = 1;
+  s.t_end = 5e-5;
+  s.solver.tillotson = mode;
+  scene::ShockTube t;
+  t.material = "basalt";
+  t.left = {2700, 2000, {}, 0.0};
+  t.right = {2700, 0, {}, 0.0};
+  t.particles = 800;
+  s.problem = t;
+  return sim::run(s, obs);
+}
+
+void check_hugoniot(scene::TillotsonRiemann mode) {
+  eos::Material basalt;
+  ASSERT_TRUE(eos::named_material("basalt", basalt));
+  const auto hs = eos::tillotson_hugoniot(basalt, 2700, 0, 1000);
+  Last obs;
+  const auto r = run_tube(mode, obs);
+  ASSERT_TRUE(r.ok) << r.error;
+  const double t = obs.snap.time;
+  const double xl = 0.5 + (2000 - hs.shock_speed) * t, xr = 0.5 + hs.shock_speed * t, xc = 0.5 + 1000 * t;
+  const double w = xr - xc;
+  // Plateau windows away from the shocks and from the contact's start-up blip.
+  const Plateau left = mean_over(obs.snap, xl + 0.25 * (xc - xl), xc - 0.25 * (xc - xl));
+  const Plateau right = mean_over(obs.snap, xc + 0.25 * w, xr - 0.25 * w);
+  std::printf("Hugoniot: rho %.2f P %.4g Us %.1f | left rho %.2f P %.4g v %.1f | right rho %.2f P %.4g v %.1f | dE %.2e\n",
+              hs.rho, hs.p, hs.shock_speed, left.rho, left.p, left.v, right.rho, right.p, right.v,
+              r.energy_relative_error);
+  ASSERT_GT(left.n, 10);
+  ASSERT_GT(right.n, 10);
+  for (const Plateau& pl : {left, right}) {
+    EXPECT_NEAR(pl.rho, hs.rho, 0.002 * hs.rho);  // measured 0.03%
+    EXPECT_NEAR(pl.p, hs.p, 0.01 * hs.p);  // measured 0.2%
+    EXPECT_NEAR(pl.v, 1000.0, 5.0);
+  }
+  // Shock positions (half-way pressure) within 1% of the plateau width of U_s t.
+  const double dx = 1.0 / 800;
+  EXPECT_NEAR(crossing(obs.snap, 0.5 * hs.p, false), xr, 4 * dx);
+  EXPECT_NEAR(crossing(obs.snap, 0.5 * hs.p, true), xl, 4 * dx);
+  EXPECT_LT(r.energy_relative_error, 1e-10);
+}
+
+TEST(TillotsonTube, EffectiveGammaArithmetic) { check_hugoniot(scene::TillotsonRiemann::kEffectiveGammaArithmetic); }
+TEST(TillotsonTube, EffectiveGammaGeometric) { check_hugoniot(scene::TillotsonRiemann::kEffectiveGammaGeometric); }
+TEST(TillotsonTube, Acoustic) { check_hugoniot(scene::TillotsonRiemann::kAcoustic); }
+
+}  // namespace
+}  // namespace qdstar
