@@ -281,6 +281,7 @@ scene::ShockTube to_engine(const v1::ShockTube& m) {
   if (m.has_interface()) s.interface = m.interface();
   if (m.has_length()) s.length = m.length();
   if (m.has_particles()) s.particles = m.particles();
+  s.periodic = m.periodic();
   return s;
 }
 

@@ -256,6 +256,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
   r.energy_relative_error = sim.energy_relative_error();
   r.metrics["boundary_work"] = sim.boundary_work();
   r.metrics["cold_floor_energy"] = sim.floor_energy();
+  r.metrics["neighbour_list_builds"] = static_cast<double>(sim.list_builds());
   if (r.ok) {
     if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) tube_errors<D>(sim, *t, r);
     else if (const auto* n = std::get_if<scene::Noh>(&sc.problem)) noh_errors<D>(sim, *n, r);

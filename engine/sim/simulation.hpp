@@ -111,20 +111,30 @@ class Simulation {
     else sph::sph_force<D>(p_, dom_, nl_, sph_, dt);
   }
   const neighbors::NeighborList& neighbor_list() const { return nl_; }
+  /// Number of neighbour-list builds so far.
+  std::int64_t list_builds() const { return list_builds_; }
 
  private:
   /// Neighbour lists, density and h, EOS, gradients at the current positions.
   void prepare() {
-    const std::size_t n = p_.size();
-    radius_.resize(n);
-    for (int attempt = 0; attempt < 4; ++attempt) {
-      for (std::size_t i = 0; i < n; ++i) radius_[i] = support_ * p_.h[i] * 1.03;
-      tree_.build(p_, dom_, radius_);
-      neighbors::build_lists<D>(tree_, p_, radius_, true, nl_);
-      const bool ok = solver_.scheme == scene::Scheme::kGSPH
-                          ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, radius_, eta_)
-                          : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, radius_, eta_);
-      if (ok && fits()) break;
+    // Verlet lists: built with a skin and reused while every force support plus twice the largest
+    // drift since the build still fits inside the radius used for it.
+    double drift = built_ ? max_drift() : 0.0;
+    if (!built_ || !fits(drift)) { build_lists(); drift = 0; }
+    for (int attempt = 0;; ++attempt) {
+      if (solver_.scheme == scene::Scheme::kGSPH)
+        sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, radius_, eta_);
+      else
+        sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, radius_, eta_);
+      if (fits(drift)) break;
+      if (attempt == 6) {
+        std::ostringstream os;
+        os << "smoothing lengths did not settle inside the neighbour search after " << attempt
+           << " rebuilds at step " << steps_;
+        throw NumericalFailure(os.str());
+      }
+      build_lists();  // some h grew: search again with the new h and redo the density
+      drift = 0;
     }
     check_density();
     sph::eos_pass<D>(p_, mats_);
@@ -133,10 +143,35 @@ class Simulation {
       sph::gradient_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_);
   }
 
-  /// True if every force support still lies inside the search radius used for the lists.
-  bool fits() const {
+  void build_lists() {
+    const std::size_t n = p_.size();
+    radius_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) radius_[i] = support_ * p_.h[i] * (1.0 + kSkin);
+    tree_.build(p_, dom_, radius_);
+    neighbors::build_lists<D>(tree_, p_, radius_, true, nl_);
+    for (int k = 0; k < D; ++k) x_built_[k] = p_.x[k];
+    built_ = true;
+    ++list_builds_;
+  }
+
+  /// Largest displacement of any particle since the lists were built, m.
+  double max_drift() const {
+    double d2max = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      Vec<D> a, b;
+      for (int k = 0; k < D; ++k) { a[k] = p_.x[k][i]; b[k] = x_built_[k][i]; }
+      const Vec<D> d = dom_.separation(a, b);
+      double d2 = 0;
+      for (int k = 0; k < D; ++k) d2 += d[k] * d[k];
+      d2max = std::max(d2max, d2);
+    }
+    return std::sqrt(d2max);
+  }
+
+  /// True if every force support, widened by twice the drift, lies inside its list radius.
+  bool fits(double drift) const {
     for (std::size_t i = 0; i < p_.size(); ++i)
-      if (support_ * p_.h[i] > radius_[i]) return false;
+      if (support_ * p_.h[i] + 2.0 * drift > radius_[i]) return false;
     return true;
   }
 
@@ -244,6 +279,10 @@ class Simulation {
   neighbors::NeighborList nl_;
   sph::PairWorkspace<D> ws_;
   std::vector<double> radius_;
+  std::array<std::vector<double>, D> x_built_;
+  bool built_ = false;
+  std::int64_t list_builds_ = 0;
+  static constexpr double kSkin = 0.3;  ///< Verlet skin, fraction of the search radius
   double t_ = 0, dt_prev_ = 0, e0_ = 0, boundary_work_ = 0, floor_energy_ = 0;
   std::int64_t steps_ = 0;
   std::size_t limiter_ = 0;

@@ -1,0 +1,5 @@
+# Benchmarks: qdstar_bench runs one configuration (JSON line); run_benchmarks.py writes docs/benchmarks.md.
+if(QDSTAR_BUILD_BENCH)
+  add_executable(qdstar_bench bench_hydro.cpp)
+  target_link_libraries(qdstar_bench PRIVATE qdstar::engine qdstar::warnings)
+endif()
