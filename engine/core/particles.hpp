@@ -47,6 +47,17 @@ struct Particles {
     id.resize(n); mat.resize(n); fixed.resize(n);
   }
 
+  /// Release the spare capacity left by push() (memory per particle matters at 1e6 particles).
+  void shrink_to_fit() {
+    for (int k = 0; k < D; ++k) {
+      x[k].shrink_to_fit(); v[k].shrink_to_fit(); a[k].shrink_to_fit();
+      grad_rho[k].shrink_to_fit(); grad_p[k].shrink_to_fit();
+      for (int l = 0; l < D; ++l) grad_v[k][l].shrink_to_fit();
+    }
+    for (auto* f : {&m, &rho, &u, &du, &p, &c, &h, &vsig, &gamma}) f->shrink_to_fit();
+    id.shrink_to_fit(); mat.shrink_to_fit(); fixed.shrink_to_fit();
+  }
+
   Vec<D> pos(std::size_t i) const { Vec<D> r; for (int k = 0; k < D; ++k) r[k] = x[k][i]; return r; }
   Vec<D> vel(std::size_t i) const { Vec<D> r; for (int k = 0; k < D; ++k) r[k] = v[k][i]; return r; }
 

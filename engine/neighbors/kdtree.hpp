@@ -156,47 +156,31 @@ class KdTree {
   std::vector<double> rs_;
 };
 
-/// Build the neighbour lists of all particles (excluding i itself), in parallel. Lists are sorted.
+/// Build the neighbour lists of all particles (excluding i itself), in parallel, sorted. Two passes
+/// (count, then fill in place) so that the lists are held once: they are the largest array in 3D.
 template <int D>
 void build_lists(const KdTree<D>& tree, const Particles<D>& p, const std::vector<double>& radius,
                  bool symmetric, NeighborList& out) {
   const std::size_t n = p.size();
   out.offset.assign(n + 1, 0);
-  std::vector<std::vector<std::uint32_t>> chunks;
-  std::vector<std::size_t> chunk_begin;
-#pragma omp parallel
-  {
-#pragma omp single
-    {
-      int nt = 1;
-#ifdef _OPENMP
-      nt = omp_get_num_threads();
-#endif
-      const std::size_t nchunks = static_cast<std::size_t>(nt) * 4;
-      chunks.resize(nchunks);
-      chunk_begin.resize(nchunks + 1);
-      for (std::size_t c = 0; c <= nchunks; ++c) chunk_begin[c] = n * c / nchunks;
-    }
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t c = 0; c < chunks.size(); ++c) {
-      auto& list = chunks[c];
-      list.clear();
-      std::vector<std::uint32_t> tmp;
-      for (std::size_t i = chunk_begin[c]; i < chunk_begin[c + 1]; ++i) {
-        tmp.clear();
-        tree.query(p.pos(i), radius[i], symmetric, [&](std::uint32_t j, double) {
-          if (j != i) tmp.push_back(j);
-        });
-        std::sort(tmp.begin(), tmp.end());
-        out.offset[i + 1] = tmp.size();
-        list.insert(list.end(), tmp.begin(), tmp.end());
-      }
-    }
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t count = 0;
+    tree.query(p.pos(i), radius[i], symmetric, [&](std::uint32_t j, double) { count += j != i; });
+    out.offset[i + 1] = count;
   }
   for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
   out.index.resize(out.offset[n]);
-  for (std::size_t c = 0; c < chunks.size(); ++c)
-    std::copy(chunks[c].begin(), chunks[c].end(), out.index.begin() + static_cast<std::ptrdiff_t>(out.offset[chunk_begin[c]]));
+  out.index.shrink_to_fit();
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t* dst = out.index.data() + out.offset[i];
+    std::size_t k = 0;
+    tree.query(p.pos(i), radius[i], symmetric, [&](std::uint32_t j, double) {
+      if (j != i) dst[k++] = j;
+    });
+    std::sort(dst, dst + k);
+  }
 }
 
 }  // namespace qdstar::neighbors

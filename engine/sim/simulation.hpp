@@ -33,6 +33,7 @@ class Simulation {
     sph_.alpha = solver.av_alpha;
     sph_.beta = solver.av_beta;
     support_ = scene::force_support(solver.scheme);
+    p_.shrink_to_fit();
   }
 
   /// Density, EOS and first forces at t = 0; throws NumericalFailure.
@@ -282,7 +283,8 @@ class Simulation {
   std::array<std::vector<double>, D> x_built_;
   bool built_ = false;
   std::int64_t list_builds_ = 0;
-  static constexpr double kSkin = 0.3;  ///< Verlet skin, fraction of the search radius
+  /// Verlet skin, fraction of the search radius: small in 3D, where the lists dominate memory.
+  static constexpr double kSkin = D == 3 ? 0.1 : 0.3;
   double t_ = 0, dt_prev_ = 0, e0_ = 0, boundary_work_ = 0, floor_energy_ = 0;
   std::int64_t steps_ = 0;
   std::size_t limiter_ = 0;

@@ -92,7 +92,7 @@ def main():
     sod3d = {}
     for label, kw in (SCHEMES[0], SCHEMES[-1]):
         sod3d[label] = []
-        for n in ([32, 64] if a.quick else [32, 64, 128]):
+        for n in ([32, 64] if a.quick else [32, 64, 96, 128]):
             r = run(a.bench, "sod3d", n, threads=T, **kw); r["label"] = label; sod3d[label].append(r)
     print("basalt tube: effective gamma means", file=sys.stderr)
     till = []
