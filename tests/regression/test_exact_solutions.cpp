@@ -84,27 +84,19 @@ TEST(Toro, Test1SodStandardSph) {
   expect_bounds(run_scene(toro(1, 400, s)), {6.6e-3, 1.16e-2, 7.8e-3});
 }
 
-TEST(Noh, TwoD) {
+sim::Result run_noh(int dimension, int particles) {
   scene::Scene s;
-  s.name = "noh2d";
-  s.dimension = 2;
+  s.name = "noh" + std::to_string(dimension) + "d";
+  s.dimension = dimension;
   s.t_end = 0.6;
-  s.problem = scene::Noh{40, 5.0 / 3.0};
-  const auto r = run_scene(s);
-  // Measured 3.15, 0.208, 1.07 over r < 0.4 (post-shock rho = 16, P = 16/3; wall heating at the centre).
-  expect_bounds(r, {4.7, 0.31, 1.6});
+  s.problem = scene::Noh{particles, 5.0 / 3.0};
+  return run_scene(s);
 }
 
-TEST(Noh, ThreeD) {
-  scene::Scene s;
-  s.name = "noh3d";
-  s.dimension = 3;
-  s.t_end = 0.6;
-  s.problem = scene::Noh{16, 5.0 / 3.0};
-  const auto r = run_scene(s);
-  // Measured 10.7, 0.68, 6.0 at 16^3 over r < 0.4 (post-shock rho = 64, P = 64/3: barely resolved).
-  expect_bounds(r, {16.0, 1.02, 9.0});
-}
+// Measured 3.15, 0.208, 1.07 over r < 0.4 (post-shock rho = 16, P = 16/3; wall heating at the centre).
+TEST(Noh, TwoD) { expect_bounds(run_noh(2, 40), {4.7, 0.31, 1.6}); }
+// Measured 10.7, 0.68, 6.0 at 16^3 over r < 0.4 (post-shock rho = 64, P = 64/3: barely resolved).
+TEST(Noh, ThreeD) { expect_bounds(run_noh(3, 16), {16.0, 1.02, 9.0}); }
 
 TEST(Sedov, ThreeD) {
   scene::Scene s;
