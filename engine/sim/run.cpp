@@ -49,8 +49,6 @@ Snapshot make_snapshot(const Simulation<D>& s) {
   return out;
 }
 
-const char* scheme_name(const scene::Solver& s) { return s.scheme == scene::Scheme::kGSPH ? "GSPH" : "SPH"; }
-
 std::string describe_solver(const scene::Solver& s, bool tillotson) {
   std::ostringstream os;
   if (s.scheme == scene::Scheme::kSPH) {
@@ -264,7 +262,6 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
     else if (std::holds_alternative<scene::Gresho>(sc.problem)) gresho_errors<D>(sim, r);
   }
   r.wall_seconds = elapsed();
-  (void)scheme_name;
   return r;
 }
 

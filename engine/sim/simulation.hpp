@@ -123,10 +123,10 @@ class Simulation {
     double drift = built_ ? max_drift() : 0.0;
     if (!built_ || !fits(drift)) { build_lists(); drift = 0; }
     for (int attempt = 0;; ++attempt) {
-      if (solver_.scheme == scene::Scheme::kGSPH)
-        sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, radius_, eta_);
-      else
-        sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, radius_, eta_);
+      const std::size_t bad = solver_.scheme == scene::Scheme::kGSPH
+                                  ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, eta_)
+                                  : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, eta_);
+      if (bad < p_.size()) fail(bad, "smoothing length (Newton iteration for h did not converge), h", p_.h[bad]);
       if (fits(drift)) break;
       if (attempt == 6) {
         std::ostringstream os;

@@ -32,7 +32,8 @@ inline double v2_cubic(double Va, double Vb, double dVa, double dVb, double ds, 
   const double h2 = h * h;
   const double v2 = (15.0 / 64.0) * h2 * h2 * h2 * A * A + (3.0 / 16.0) * h2 * h2 * (2.0 * A * C + B * B) +
                     0.25 * h2 * (2.0 * B * Dm + C * C) + Dm * Dm;
-  // The quadratic form is a mean of a square, hence >= 0; guard round-off.
+  // <V^2> is a Gaussian mean of a square, hence > 0; cancellation in the high moments (ds << h)
+  // can spoil that, and the floor D^2/4 keeps the pair force from vanishing there.
   return std::max(v2, 0.25 * Dm * Dm);
 }
 

@@ -31,17 +31,16 @@ inline double dot(const Vec<D>& a, const Vec<D>& b) {
 }
 
 /// Solve rho_i and h_i together by Newton iteration on rho_sum(h) = m (eta/h)^d. Fixed particles
-/// keep their density. Returns false (and sets `grow` for those particles) if some h outgrew its
-/// search radius, in which case the lists must be rebuilt.
+/// keep their density. Returns the index of the first particle whose iteration did not reach a
+/// relative residual of 1e-6 in 30 steps (its rho and h are then those of the last step), or n.
 template <int D, class K>
-bool density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
-                  const std::vector<double>& search_radius, double eta) {
+std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, double eta) {
   const std::size_t n = p.size();
-  bool ok = true;
+  std::size_t unconverged = n;
 #pragma omp parallel
   {
     std::vector<double> r2s;
-#pragma omp for schedule(dynamic, 64) reduction(&& : ok)
+#pragma omp for schedule(dynamic, 64) reduction(min : unconverged)
     for (std::size_t i = 0; i < n; ++i) {
       if (p.fixed[i]) continue;
       const Vec<D> xi = p.pos(i);
@@ -53,7 +52,7 @@ bool density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighb
       }
       double h = p.h[i];
       const double mi = p.m[i];
-      double rho = 0;
+      double rho = 0, residual = 0;
       for (int it = 0; it < 30; ++it) {
         double sum = mi * K::w(0.0, h), dsum = mi * K::dw_dh(0.0, h);
         std::size_t s = nl.offset[i];
@@ -69,19 +68,20 @@ bool density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighb
         const double f = sum - target;
         const double df = dsum + D * target / h;
         rho = sum;
-        if (std::abs(f) < 1e-10 * target) break;
+        residual = std::abs(f) / target;
+        if (residual < 1e-10) break;
         double hn = h - f / df;
         if (!(hn > 0.5 * h)) hn = 0.5 * h;  // also catches NaN
         if (hn > 1.5 * h) hn = 1.5 * h;
+        if (it == 29) break;  // keep h consistent with rho
         h = hn;
       }
       p.rho[i] = rho;
       p.h[i] = h;
-      if (K::kSupport * h > search_radius[i]) ok = false;
+      if (!(residual < 1e-6)) unconverged = std::min(unconverged, i);
     }
   }
-  (void)dom;
-  return ok;
+  return unconverged;
 }
 
 /// Pressure, sound speed and effective gamma from the EOS of each particle's material.
