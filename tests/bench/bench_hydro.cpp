@@ -3,7 +3,7 @@
 //   qdstar_bench PROBLEM N [key=value ...]
 //   PROBLEM: sod1d | sod3d (SWIFT's periodic setup) | noh2d | noh3d | sedov3d | gresho2d | basalt1d
 //   keys: scheme=gsph|sph order=1|2 interp=point|linear|cubic riemann=exact|vanleer|acoustic
-//         tillotson=arith|geom|acoustic threads=N t_end=T init_only=1
+//         tillotson=arith|geom|acoustic threads=N t_end=T eta=H_FACTOR
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
                 : tl == "acoustic" ? scene::TillotsonRiemann::kAcoustic
                                    : scene::TillotsonRiemann::kEffectiveGammaArithmetic;
   v.threads = std::atoi(get("threads", "0").c_str());
+  v.eta = std::atof(get("eta", "0").c_str());
   if (problem == "sod1d" || problem == "sod3d") {
     scene::ShockTube t;
     t.left = {1.0, 0.0, 1.0, {}};

@@ -89,6 +89,10 @@ def main():
     for prob, n in cases:
         for label, kw in (SCHEMES[0], SCHEMES[-1]):
             r = run(a.bench, prob, n, threads=T, **kw); r["label"] = f"{prob}: {label}"; multi.append(r)
+    # Noh with a smaller smoothing length (eta = 0.8; PySPH's own Noh example chooses its h factor too).
+    for label, kw in (("GSPH 2nd, cubic V2, exact, eta 0.8", dict(scheme="gsph", order=2, interp="cubic", eta=0.8)),
+                      ("GSPH 2nd, linear V2, exact, eta 0.8", dict(scheme="gsph", order=2, interp="linear", eta=0.8))):
+        r = run(a.bench, "noh2d", 50 if a.quick else 100, threads=T, **kw); r["label"] = f"noh2d: {label}"; multi.append(r)
     sod3d = {}
     for label, kw in (SCHEMES[0], SCHEMES[-1]):
         sod3d[label] = []

@@ -84,8 +84,9 @@ TEST(Toro, Test1SodStandardSph) {
   expect_bounds(run_scene(toro(1, 400, s)), {6.6e-3, 1.16e-2, 7.8e-3});
 }
 
-sim::Result run_noh(int dimension, int particles) {
+sim::Result run_noh(int dimension, int particles, scene::Solver solver = {}) {
   scene::Scene s;
+  s.solver = solver;
   s.name = "noh" + std::to_string(dimension) + "d";
   s.dimension = dimension;
   s.t_end = 0.6;
@@ -96,6 +97,14 @@ sim::Result run_noh(int dimension, int particles) {
 // Measured 3.15, 0.208, 1.07 over r < 0.4 (post-shock rho = 16, P = 16/3; wall heating at the centre).
 TEST(Noh, TwoD) { expect_bounds(run_noh(2, 40), {4.7, 0.31, 1.6}); }
 // Measured 10.7, 0.68, 6.0 at 16^3 over r < 0.4 (post-shock rho = 64, P = 64/3: barely resolved).
+// A smaller smoothing length (eta = 0.8) with cubic V^2 sharpens the shock: measured 1.91, 0.113,
+// 0.61 at 40^2 (the bound on rho lies below the default scheme's 3.15).
+TEST(Noh, TwoDSharpKernelCubic) {
+  scene::Solver s;
+  s.eta = 0.8;
+  s.interpolation = scene::Interpolation::kCubic;
+  expect_bounds(run_noh(2, 40, s), {2.9, 0.17, 0.91});
+}
 TEST(Noh, ThreeD) { expect_bounds(run_noh(3, 16), {16.0, 1.02, 9.0}); }
 
 TEST(Sedov, ThreeD) {
