@@ -306,6 +306,63 @@ scene::Gresho to_engine(const v1::Gresho& m) {
   return s;
 }
 
+scene::Body to_engine(const v1::Body& m) {
+  scene::Body b;
+  b.radius = m.radius();
+  if (!m.material().empty()) b.material = m.material();
+  if (m.has_particles()) b.particles = m.particles();
+  return b;
+}
+
+scene::Collision to_engine(const v1::Collision& m) {
+  scene::Collision c;
+  c.target = to_engine(m.target());
+  c.impactor = to_engine(m.impactor());
+  if (m.impactor().material().empty()) c.impactor.material = c.target.material;
+  if (m.has_mass_ratio()) {
+    c.mass_ratio = m.mass_ratio();
+    if (!(c.mass_ratio > 0)) throw InvalidInput("collision.mass_ratio", "must be a finite number in (0, 1]");
+  }
+  c.speed = m.speed();
+  c.angle_degrees = m.angle_degrees();
+  return c;
+}
+
+scene::QdstarSearch to_engine(const v1::QdstarSearch& m) {
+  scene::QdstarSearch q;
+  q.target = to_engine(m.target());
+  q.impactor_material = m.impactor_material();
+  q.speed = m.speed();
+  q.angle_degrees = m.angle_degrees();
+  if (m.has_max_runs()) q.max_runs = m.max_runs();
+  return q;
+}
+
+scene::Sphere to_engine(const v1::Sphere& m) {
+  scene::Sphere s;
+  s.body = to_engine(m.body());
+  if (m.has_crossing_times()) s.crossing_times = m.crossing_times();
+  return s;
+}
+
+scene::Evrard to_engine(const v1::Evrard& m) {
+  scene::Evrard e;
+  if (m.has_particles()) e.particles = m.particles();
+  return e;
+}
+
+scene::Physics to_engine(const v1::Physics& m) {
+  scene::Physics p;
+  switch (m.self_gravity()) {
+    case v1::Physics::ON: p.self_gravity = scene::Physics::Gravity::kOn; break;
+    case v1::Physics::OFF: p.self_gravity = scene::Physics::Gravity::kOff; break;
+    default: p.self_gravity = scene::Physics::Gravity::kAuto; break;
+  }
+  if (m.has_theta()) p.theta = m.theta();
+  if (m.has_alpha()) p.alpha = m.alpha();
+  return p;
+}
+
 }  // namespace
 
 v1::Scene parse_scene_json(std::string_view text) {
@@ -334,7 +391,8 @@ scene::Scene to_engine(const v1::Scene& m) {
   scene::Scene s;  // engine defaults
   s.name = m.name();
   if (m.has_dimension()) s.dimension = m.dimension();
-  if (m.has_t_end()) s.t_end = m.t_end();
+  if (m.has_t_end()) { s.t_end = m.t_end(); s.t_end_given = true; }
+  if (m.has_physics()) s.physics = to_engine(m.physics());
   if (m.has_snapshots()) s.snapshots = m.snapshots();
   if (m.has_solver()) s.solver = to_engine(m.solver());
   switch (m.problem_case()) {
@@ -342,8 +400,13 @@ scene::Scene to_engine(const v1::Scene& m) {
     case v1::Scene::kNoh: s.problem = to_engine(m.noh()); break;
     case v1::Scene::kSedov: s.problem = to_engine(m.sedov()); break;
     case v1::Scene::kGresho: s.problem = to_engine(m.gresho()); break;
+    case v1::Scene::kCollision: s.problem = to_engine(m.collision()); break;
+    case v1::Scene::kQdstar: s.problem = to_engine(m.qdstar()); break;
+    case v1::Scene::kSphere: s.problem = to_engine(m.sphere()); break;
+    case v1::Scene::kEvrard: s.problem = to_engine(m.evrard()); break;
     case v1::Scene::PROBLEM_NOT_SET:
-      throw InvalidInput("problem", "no problem given; exactly one of shock_tube, noh, sedov, gresho is required");
+      throw InvalidInput("problem", "no problem given; exactly one of shock_tube, noh, sedov, gresho, collision, "
+                                    "qdstar, sphere, evrard is required");
   }
   return s;
 }

@@ -67,14 +67,59 @@ struct Gresho {
   int particles = 64;         ///< along one axis of [-0.5, 0.5)^2, periodic
 };
 
-using Problem = std::variant<ShockTube, Noh, Sedov, Gresho>;
+/// A spherical body of one named Tillotson material at its reference density.
+struct Body {
+  double radius = 0;          ///< m
+  std::string material = "basalt";
+  int particles = 0;          ///< target: particle count; impactor: 0 (the target's particle mass decides)
+};
+
+/// Two bodies set up at first contact in the centre-of-mass frame (physics.md section 5).
+struct Collision {
+  Body target, impactor;
+  double mass_ratio = 0;      ///< M_p / M_t, used instead of impactor.radius when > 0
+  double speed = 0;           ///< relative speed at contact, m/s
+  double angle_degrees = 0;   ///< impact angle from head-on, degrees, [0, 90)
+};
+
+/// A Q_D* search: a series of collisions whose impactor sizes are chosen from the runs so far.
+struct QdstarSearch {
+  Body target;
+  std::string impactor_material;  ///< empty = the target's
+  double speed = 0;           ///< m/s
+  double angle_degrees = 0;   ///< degrees, [0, 90)
+  int max_runs = 12;
+};
+
+/// A self-gravitating body left alone after settling: the equilibrium test.
+struct Sphere {
+  Body body;
+  double crossing_times = 10; ///< duration in sound-crossing times 2R/c
+};
+
+/// Evrard (1988) collapse: G = M = R = 1, rho = 1/(2 pi r), u = 0.05, gamma = 5/3 (dimensionless).
+struct Evrard {
+  int particles = 4000;       ///< approximate count
+};
+
+/// Scene-wide physics toggles.
+struct Physics {
+  enum class Gravity { kAuto, kOn, kOff };
+  Gravity self_gravity = Gravity::kAuto;  ///< auto: on for bodies, off for tubes and blasts
+  double theta = 0.5;         ///< tree opening angle, (0, 1]
+  double alpha = 2e-4;        ///< relative opening criterion, [0, 0.1]
+};
+
+using Problem = std::variant<ShockTube, Noh, Sedov, Gresho, Collision, QdstarSearch, Sphere, Evrard>;
 
 struct Scene {
   std::string name;           ///< free text, for logs
   int dimension = 1;          ///< 1, 2 or 3
   double t_end = 0.2;         ///< s (or dimensionless time)
+  bool t_end_given = false;   ///< false: bodies decide when to stop (M_lr converged, crossing times)
   int snapshots = 1;          ///< number of snapshots written after t = 0, >= 1 (the last is at t_end)
   Solver solver;
+  Physics physics;
   Problem problem;
 };
 

@@ -53,6 +53,27 @@ void check_state(const std::string& side, const TubeState& s, bool material) {
   }
 }
 
+void check_material(const std::string& field, const std::string& name) {
+  eos::Material m;
+  if (eos::named_material(name, m) && m.kind == eos::Kind::kTillotson) return;
+  std::string names;
+  for (const auto& n : eos::material_names()) names += (names.empty() ? "" : ", ") + n;
+  throw InvalidInput(field, "unknown material '" + name + "'; known: " + names);
+}
+
+/// Bodies: radius from 1 m to 1e7 m (a planet), particle counts that a run can hold.
+void check_body(const std::string& field, const Body& b, bool target) {
+  check_range(field + ".radius", b.radius, 1.0, 1e7);
+  check_material(field + ".material", b.material);
+  if (target) check_int(field + ".particles", b.particles, 20, 20000000);
+  else if (b.particles != 0)
+    throw InvalidInput(field + ".particles", "is set by the target's particle mass (equal-mass particles); leave it out");
+}
+
+void check_angle(const std::string& field, double a) {
+  check_range(field, a, 0.0, 89.0);
+}
+
 }  // namespace
 
 void validate(const Scene& s) {
@@ -109,7 +130,37 @@ void validate(const Scene& s) {
   } else if (const auto* g = std::get_if<Gresho>(&s.problem)) {
     if (d != 2) throw InvalidInput("dimension", "the Gresho vortex is two-dimensional: dimension must be 2");
     check_int("gresho.particles", g->particles, 8, 4000);
+  } else if (const auto* c = std::get_if<Collision>(&s.problem)) {
+    if (d != 3) throw InvalidInput("dimension", "collisions are three-dimensional: dimension must be 3");
+    check_body("collision.target", c->target, true);
+    if (c->mass_ratio > 0) {
+      check_range("collision.mass_ratio", c->mass_ratio, 0.0, 1.0, true);
+      if (c->impactor.radius != 0) throw InvalidInput("collision.impactor.radius", "give impactor.radius or mass_ratio, not both");
+      check_material("collision.impactor.material", c->impactor.material);
+    } else {
+      check_body("collision.impactor", c->impactor, false);
+      if (c->impactor.radius > c->target.radius * 1.0000001)
+        throw InvalidInput("collision.impactor.radius", "must not exceed the target's radius (swap the bodies)");
+    }
+    check_range("collision.speed", c->speed, 1e-3, 1e5, true);
+    check_angle("collision.angle_degrees", c->angle_degrees);
+  } else if (const auto* q = std::get_if<QdstarSearch>(&s.problem)) {
+    if (d != 3) throw InvalidInput("dimension", "a Q_D* search is three-dimensional: dimension must be 3");
+    check_body("qdstar.target", q->target, true);
+    if (!q->impactor_material.empty()) check_material("qdstar.impactor_material", q->impactor_material);
+    check_range("qdstar.speed", q->speed, 1.0, 1e5, true);
+    check_angle("qdstar.angle_degrees", q->angle_degrees);
+    check_int("qdstar.max_runs", q->max_runs, 4, 40);
+  } else if (const auto* sp = std::get_if<Sphere>(&s.problem)) {
+    if (d != 3) throw InvalidInput("dimension", "the equilibrium sphere is three-dimensional: dimension must be 3");
+    check_body("sphere.body", sp->body, true);
+    check_range("sphere.crossing_times", sp->crossing_times, 0.0, 1000.0, true);
+  } else if (const auto* e = std::get_if<Evrard>(&s.problem)) {
+    if (d != 3) throw InvalidInput("dimension", "the Evrard collapse is three-dimensional: dimension must be 3");
+    check_int("evrard.particles", e->particles, 100, 2000000);
   }
+  check_range("physics.theta", s.physics.theta, 0.0, 1.0, true);
+  check_range("physics.alpha", s.physics.alpha, 0.0, 0.1);
 }
 
 }  // namespace qdstar::scene

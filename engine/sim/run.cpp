@@ -15,39 +15,11 @@
 #include "riemann/riemann.hpp"
 #include "scene/builders.hpp"
 #include "sim/simulation.hpp"
+#include "sim/snapshot.hpp"
+#include "sim/bodies.hpp"
 
 namespace qdstar::sim {
 namespace {
-
-template <int D>
-Snapshot make_snapshot(const Simulation<D>& s) {
-  const auto& p = s.particles();
-  Snapshot out;
-  out.time = s.time();
-  out.dimension = D;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) n += p.fixed[i] ? 0 : 1;
-  out.x.assign(3 * n, 0.0);
-  out.v.assign(3 * n, 0.0);
-  out.box.assign(3, 0.0);
-  for (int k = 0; k < D; ++k) out.box[static_cast<std::size_t>(k)] = s.domain().box[k];
-  for (std::size_t i = 0, o = 0; i < p.size(); ++i) {
-    if (p.fixed[i]) continue;
-    for (int k = 0; k < D; ++k) {
-      out.x[3 * o + static_cast<std::size_t>(k)] = p.x[k][i];
-      out.v[3 * o + static_cast<std::size_t>(k)] = p.v[k][i];
-    }
-    out.m.push_back(p.m[i]);
-    out.rho.push_back(p.rho[i]);
-    out.p.push_back(p.p[i]);
-    out.u.push_back(p.u[i]);
-    out.h.push_back(p.h[i]);
-    out.id.push_back(p.id[i]);
-    out.material.push_back(p.mat[i]);
-    ++o;
-  }
-  return out;
-}
 
 std::string describe_solver(const scene::Solver& s, bool tillotson) {
   std::ostringstream os;
@@ -268,10 +240,24 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
 }  // namespace
 
 Result run(const scene::Scene& scene, Observer& observer) {
+  BodyCache cache;
+  return run(scene, observer, cache);
+}
+
+Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache) {
   scene::validate(scene);
 #ifdef _OPENMP
   if (scene.solver.threads > 0) omp_set_num_threads(scene.solver.threads);
 #endif
+  if (std::holds_alternative<scene::Collision>(scene.problem) || std::holds_alternative<scene::QdstarSearch>(scene.problem) ||
+      std::holds_alternative<scene::Sphere>(scene.problem) || std::holds_alternative<scene::Evrard>(scene.problem)) {
+    if (scene.physics.self_gravity == scene::Physics::Gravity::kOff &&
+        (std::holds_alternative<scene::Sphere>(scene.problem) || std::holds_alternative<scene::Evrard>(scene.problem)))
+      throw InvalidInput("physics.self_gravity", "this scene is held together by self-gravity: OFF is not allowed");
+    return run_body_scene(scene, observer, cache);
+  }
+  if (scene.physics.self_gravity == scene::Physics::Gravity::kOn)
+    throw InvalidInput("physics.self_gravity", "ON needs bodies (collision, qdstar, sphere or evrard scenes)");
   switch (scene.dimension) {
     case 1: return run_dim<1>(scene, observer);
     case 2: return run_dim<2>(scene, observer);

@@ -54,10 +54,20 @@ struct Result {
   L1Error l1;
   std::map<std::string, double> metrics; ///< scene-specific (e.g. sedov_shock_radius)
   std::vector<std::string> physics;     ///< what the run chose to model, in words
+  /// Top-level summary fields of body scenes (e.g. largest_remnant_mass_fraction, qdstar), SI units.
+  std::map<std::string, double> fields;
+  /// A Q_D* search: one entry per collision run (q, lr_fraction, ...).
+  std::vector<std::map<std::string, double>> runs;
+  /// Body scenes: samples in time (t, largest_remnant_mass_fraction, energies, ...).
+  std::vector<std::map<std::string, double>> history;
 };
+
+class BodyCache;
 
 /// Validate and run. Never throws for numerical trouble: Result.ok = false with the reason.
 /// Throws qdstar::InvalidInput for bad scenes.
 Result run(const scene::Scene& scene, Observer& observer);
+/// The same with a cache of settled bodies shared across runs (a campaign settles each body once).
+Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache);
 
 }  // namespace qdstar::sim

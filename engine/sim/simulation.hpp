@@ -2,7 +2,9 @@
 //   1. dt from the CFL and force criteria (signal speeds and accelerations of the last pass)
 //   2. forces: a_i and du_i/dt at time t with the time-centred velocity xdot* = v + a dt/2
 //   3. update: x += dt xdot*; v += dt a; u += dt du/dt   (conserves total energy to round-off)
-//   4. neighbours, density and h, EOS, gradients at the new positions; NaN / sign checks
+//   4. neighbours, density and h, EOS, gradients at the new positions; self-gravity (tree, 3D) at
+//      the new positions; NaN / sign checks
+// With self-gravity the total energy is sum m (v^2/2 + u) + W, W = 1/2 sum m phi (tree potential).
 #pragma once
 #include <chrono>
 #include <cmath>
@@ -15,17 +17,32 @@
 #include "core/error.hpp"
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
+#include "gravity/gravity.hpp"
 #include "neighbors/kdtree.hpp"
 #include "scene/scene.hpp"
 #include "sph/hydro.hpp"
 
 namespace qdstar::sim {
 
+/// What a scene adds to the hydro: self-gravity, a cap on h, velocity damping (settling bodies).
+struct Extras {
+  bool gravity = false;               ///< self-gravity by the tree (3D only)
+  gravity::Options grav;              ///< G, opening angle, relative criterion
+  double h_max = std::numeric_limits<double>::infinity();  ///< largest smoothing length, m
+  double damping_time = 0;            ///< > 0: dv/dt -= v / damping_time (relaxation only), s
+  /// Gravitational softening, m: > 0 one length for all; 0 each particle's h at initialise(), kept
+  /// fixed so that the pair potential does not change in time and energy is conserved (an adaptive
+  /// softening would need the Price & Monaghan 2007 correction terms).
+  double softening = 0;
+};
+
 template <int D>
 class Simulation {
  public:
-  Simulation(Particles<D> p, Domain<D> dom, eos::MaterialTable mats, const scene::Solver& solver, double eta)
-      : p_(std::move(p)), dom_(dom), mats_(std::move(mats)), solver_(solver), eta_(eta) {
+  Simulation(Particles<D> p, Domain<D> dom, eos::MaterialTable mats, const scene::Solver& solver, double eta,
+             const Extras& extras = {})
+      : p_(std::move(p)), dom_(dom), mats_(std::move(mats)), solver_(solver), eta_(eta), extras_(extras) {
+    if (extras_.gravity && D != 3) throw InvalidInput("physics.self_gravity", "self-gravity needs dimension 3");
     gsph_.order = solver.order;
     gsph_.interpolation = solver.interpolation;
     gsph_.solver.ideal = solver.riemann;
@@ -38,6 +55,7 @@ class Simulation {
 
   /// Density, EOS and first forces at t = 0; throws NumericalFailure.
   void initialise() {
+    soft_.clear();
     prepare();
     forces(0.0);
     e0_ = total_energy();
@@ -76,25 +94,50 @@ class Simulation {
   const Domain<D>& domain() const { return dom_; }
   const eos::MaterialTable& materials() const { return mats_; }
 
-  /// Total energy of the moving particles, J: sum m (v^2/2 + u).
-  double total_energy() const {
+  /// Total energy of the moving particles, J: sum m (v^2/2 + u) + W.
+  double total_energy() const { return kinetic_energy() + internal_energy() + potential_energy(); }
+  /// Gravitational potential energy W = 1/2 sum m phi, J (0 without self-gravity).
+  double potential_energy() const {
+    if (!extras_.gravity) return 0;
+    double w = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) w += 0.5 * p_.m[i] * grav_.phi[i];
+    return w;
+  }
+  double internal_energy() const {
+    double e = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (!p_.fixed[i]) e += p_.m[i] * p_.u[i];
+    return e;
+  }
+  double kinetic_energy() const {
     double e = 0;
     for (std::size_t i = 0; i < p_.size(); ++i) {
       if (p_.fixed[i]) continue;
       double v2 = 0;
       for (int k = 0; k < D; ++k) v2 += p_.v[k][i] * p_.v[k][i];
-      e += p_.m[i] * (0.5 * v2 + p_.u[i]);
+      e += 0.5 * p_.m[i] * v2;
     }
     return e;
   }
+  /// Kinetic energy removed by the damping so far, J.
+  double damped_energy() const { return damped_energy_; }
+  /// Particles held at h_max by the last density pass (detached from their neighbours).
+  std::size_t detached() const { return detached_; }
+  const gravity::Field& gravity_field() const { return grav_; }
+  const Extras& extras() const { return extras_; }
+  /// Re-baseline the energy error (after a change of scene, e.g. the end of a relaxation).
+  void reset_energy_baseline() { e0_ = total_energy(); boundary_work_ = floor_energy_ = damped_energy_ = 0; }
   /// Work done on the moving particles by the frozen boundary layers so far, J.
   double boundary_work() const { return boundary_work_; }
   /// Energy added by the cold-state floor of Tillotson particles so far, J.
   double floor_energy() const { return floor_energy_; }
   /// |E(t) - W_boundary - E_floor - E(0)| / |E(0)|.
   double energy_relative_error() const {
-    return std::abs(total_energy() - boundary_work_ - floor_energy_ - e0_) / std::max(std::abs(e0_), 1e-300);
+    return std::abs(total_energy() - boundary_work_ - floor_energy_ + damped_energy_ - e0_) /
+           std::max(energy_scale_ > 0 ? energy_scale_ : std::abs(e0_), 1e-300);
   }
+  /// Scale the energy error is measured against (default |E(0)|), J; e.g. the impact kinetic energy.
+  void set_energy_scale(double e) { energy_scale_ = e; }
   /// Largest negative u (as a fraction of A/rho0) that the cold-state floor absorbs.
   static constexpr double kColdFloor = 1e-6;
   /// Total momentum of the moving particles, kg m/s.
@@ -108,8 +151,11 @@ class Simulation {
 
   /// Forces at the current state with step dt (exposed for tests).
   void forces(double dt) {
-    if (solver_.scheme == scene::Scheme::kGSPH) sph::gsph_force<D>(p_, dom_, nl_, mats_, gsph_, dt, ws_);
-    else sph::sph_force<D>(p_, dom_, nl_, sph_, dt);
+    const std::array<std::vector<double>, D>* ext = nullptr;
+    if constexpr (D == 3)
+      if (extras_.gravity) ext = &grav_.a;
+    if (solver_.scheme == scene::Scheme::kGSPH) sph::gsph_force<D>(p_, dom_, nl_, mats_, gsph_, dt, ws_, ext);
+    else sph::sph_force<D>(p_, dom_, nl_, sph_, dt, ext);
   }
   const neighbors::NeighborList& neighbor_list() const { return nl_; }
   /// Number of neighbour-list builds so far.
@@ -124,8 +170,8 @@ class Simulation {
     if (!built_ || !fits(drift)) { build_lists(); drift = 0; }
     for (int attempt = 0;; ++attempt) {
       const std::size_t bad = solver_.scheme == scene::Scheme::kGSPH
-                                  ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, eta_)
-                                  : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, eta_);
+                                  ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, eta_, extras_.h_max)
+                                  : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, eta_, extras_.h_max);
       if (bad < p_.size()) fail(bad, "smoothing length (Newton iteration for h did not converge), h", p_.h[bad]);
       if (fits(drift)) break;
       if (attempt == 6) {
@@ -138,10 +184,32 @@ class Simulation {
       drift = 0;
     }
     check_density();
+    detached_ = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) detached_ += p_.h[i] >= extras_.h_max ? 1 : 0;
     sph::eos_pass<D>(p_, mats_);
+    if (extras_.gravity) self_gravity();
     if (solver_.scheme == scene::Scheme::kGSPH &&
         (solver_.order >= 2 || solver_.interpolation == scene::Interpolation::kCubic))
       sph::gradient_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_);
+  }
+
+  /// Tree gravity at the current positions, softened with h (gravity/softening.hpp).
+  void self_gravity() {
+    if constexpr (D == 3) {
+      const std::size_t n = p_.size();
+      gpts_.resize(n);
+      for (int k = 0; k < 3; ++k) gpts_.x[k] = p_.x[k];
+      gpts_.m = p_.m;
+      if (soft_.size() != n) soft_ = extras_.softening > 0 ? std::vector<double>(n, extras_.softening) : p_.h;
+      gpts_.h = soft_;
+      gtree_.build(gpts_, extras_.grav.leaf_size);
+      if (grav_.phi.size() == n) {
+        gref_ = gravity::magnitudes(grav_);  // |g| of the last step for the relative criterion
+        gtree_.field_at_sources(extras_.grav, grav_, &gref_);
+      } else {
+        gtree_.field_at_sources(extras_.grav, grav_);
+      }
+    }
   }
 
   void build_lists() {
@@ -211,8 +279,8 @@ class Simulation {
 
   void update(double dt) {
     const std::size_t n = p_.size();
-    double wb = 0, fe = 0;
-#pragma omp parallel for schedule(static) reduction(+ : wb, fe)
+    double wb = 0, fe = 0, de = 0;
+#pragma omp parallel for schedule(static) reduction(+ : wb, fe, de)
     for (std::size_t i = 0; i < n; ++i) {
       if (p_.fixed[i]) {
         // Energy the moving particles received from this frozen particle (see boundary_work()).
@@ -226,6 +294,13 @@ class Simulation {
         const double vs = p_.v[k][i] + 0.5 * dt * p_.a[k][i];
         p_.x[k][i] = dom_.wrap(k, p_.x[k][i] + dt * vs);
         p_.v[k][i] += dt * p_.a[k][i];
+      }
+      if (extras_.damping_time > 0) {
+        double v2 = 0;
+        for (int k = 0; k < D; ++k) v2 += p_.v[k][i] * p_.v[k][i];
+        const double f = 1.0 / (1.0 + dt / extras_.damping_time);
+        for (int k = 0; k < D; ++k) p_.v[k][i] *= f;
+        de += 0.5 * p_.m[i] * v2 * (1 - f * f);
       }
       p_.u[i] += dt * p_.du[i];
       // Cold-state floor (docs/physics.md): a Tillotson particle at u ~ 0 (a solid at its reference
@@ -241,6 +316,7 @@ class Simulation {
     }
     boundary_work_ += wb;
     floor_energy_ += fe;
+    damped_energy_ += de;
     check_state();
   }
 
@@ -273,6 +349,13 @@ class Simulation {
   eos::MaterialTable mats_;
   scene::Solver solver_;
   double eta_;
+  Extras extras_;
+  gravity::PointSet gpts_;
+  gravity::Tree gtree_;
+  gravity::Field grav_;
+  std::vector<double> gref_, soft_;
+  std::size_t detached_ = 0;
+  double damped_energy_ = 0, energy_scale_ = 0;
   double support_ = 3;
   sph::GsphOptions gsph_;
   sph::SphOptions sph_;

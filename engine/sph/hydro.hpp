@@ -7,6 +7,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -34,7 +35,8 @@ inline double dot(const Vec<D>& a, const Vec<D>& b) {
 /// keep their density. Returns the index of the first particle whose iteration did not reach a
 /// relative residual of 1e-6 in 30 steps (its rho and h are then those of the last step), or n.
 template <int D, class K>
-std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, double eta) {
+std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, double eta,
+                         double h_max = std::numeric_limits<double>::infinity()) {
   const std::size_t n = p.size();
   std::size_t unconverged = n;
 #pragma omp parallel
@@ -73,6 +75,10 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
         double hn = h - f / df;
         if (!(hn > 0.5 * h)) hn = 0.5 * h;  // also catches NaN
         if (hn > 1.5 * h) hn = 1.5 * h;
+        // A particle that has left its neighbours (ejecta, vapour) stops at h_max with the density of
+        // what is left within reach: it is detached, not unconverged.
+        if (hn >= h_max && h >= h_max && f < 0) { residual = 0; break; }
+        if (hn > h_max) hn = h_max;
         if (it == 29) break;  // keep h consistent with rho
         h = hn;
       }
@@ -290,7 +296,8 @@ inline bool gsph_pair(const Particles<D>& p, const eos::MaterialTable& mats, con
 /// Fixed particles get a and du too (not applied): they measure the boundary work.
 template <int D>
 void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
-                const eos::MaterialTable& mats, const GsphOptions& opt, double dt, PairWorkspace<D>& ws) {
+                const eos::MaterialTable& mats, const GsphOptions& opt, double dt, PairWorkspace<D>& ws,
+                const std::array<std::vector<double>, D>* ext = nullptr) {
   const std::size_t n = p.size();
   int threads = 1;
 #ifdef _OPENMP
@@ -334,8 +341,9 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
       for (int k = 0; k < D; ++k) {
         double a = 0;
         for (const auto& t : ws.acc) a += t.a[k][i];
-        p.a[k][i] = a;
-        xa += (p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * a)) * a;
+        const double at = ext ? a + (*ext)[k][i] : a;  // with gravity: xdot* uses the total acceleration
+        p.a[k][i] = at;
+        xa += (p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * at)) * a;
       }
       for (const auto& t : ws.acc) { S += t.S[i]; vsig = std::max(vsig, t.vsig[i]); }
       p.du[i] = -S - xa;
@@ -360,7 +368,7 @@ inline double monaghan_pi(double vr, double r2, double h, double c, double rho, 
 /// update conserve total energy to round-off (the pairwise work terms cancel exactly).
 template <int D>
 void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, const SphOptions& opt,
-               double dt) {
+               double dt, const std::array<std::vector<double>, D>* ext = nullptr) {
   using K = WendlandC2Kernel<D>;
   const std::size_t n = p.size();
   auto pair = [&](std::size_t i, std::size_t j, Vec<D>& r, double& F, double& gw, double& w) {
@@ -388,7 +396,7 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
       for (int k = 0; k < D; ++k) acc[k] -= p.m[j] * F * gw * r[k];
       vsig = std::max(vsig, p.c[i] + p.c[j] - 3.0 * std::min(0.0, w));
     }
-    for (int k = 0; k < D; ++k) p.a[k][i] = acc[k];
+    for (int k = 0; k < D; ++k) p.a[k][i] = ext ? acc[k] + (*ext)[k][i] : acc[k];
     p.vsig[i] = vsig;
   }
   auto xdot = [&](std::size_t i, int k) { return p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * p.a[k][i]); };

@@ -30,6 +30,23 @@ nlohmann::json make_summary(const sim::Result& r, const std::string& final_snaps
   j["metrics"] = nlohmann::json::object();
   for (const auto& [key, value] : r.metrics) j["metrics"][key] = number(value);
   j["physics"] = r.physics;
+  for (const auto& [key, value] : r.fields) j[key] = number(value);
+  if (!r.runs.empty()) {
+    j["runs"] = nlohmann::json::array();
+    for (const auto& run : r.runs) {
+      nlohmann::json o = nlohmann::json::object();
+      for (const auto& [key, value] : run) o[key] = number(value);
+      j["runs"].push_back(o);
+    }
+  }
+  if (!r.history.empty()) {
+    j["history"] = nlohmann::json::array();
+    for (const auto& h : r.history) {
+      nlohmann::json o = nlohmann::json::object();
+      for (const auto& [key, value] : h) o[key] = number(value);
+      j["history"].push_back(o);
+    }
+  }
   j["scene"] = scene;
   j["version"] = version;
   return j;

@@ -1,4 +1,4 @@
-foreach(dir core eos riemann neighbors sph scene analysis sim)
+foreach(dir core eos riemann neighbors sph gravity scene analysis sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

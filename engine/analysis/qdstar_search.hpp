@@ -1,0 +1,75 @@
+// qdstar engine: the Q_D* search as a pure function of the runs so far (physics.md section 5), so that
+// a scheduler (the server) can run the same search as jobs: next_step() says which Q to run next, or
+// that the search is done (with the estimate) or has failed.
+//  - Q = m_p v^2/(2 M_t) (Benz & Asphaug 1999); Q_D* is the Q with M_lr/M_t = 1/2.
+//  - Q_R = mu v^2/(2 M_tot) (Leinhardt & Stewart 2012); Q*_RD is the Q_R with M_lr/M_tot = 1/2.
+//  - Bracketing uses the LS12 universal law f = 1 - Q/(2 Q*) (and its super-catastrophic branch
+//    f = 0.1 (Q/(1.8 Q*))^-1.5 for f < 0.1) to estimate Q* from the run nearest to the bracket.
+//  - The estimate: ordinary least squares of f against Q over the window runs (0.1 < f < 0.9, ok runs),
+//    solved for f = 1/2, with the delta-method 1-sigma uncertainty from the fit covariance:
+//    with residual variance s^2 = SSR/(n-2), sigma(Q_D*) = (s/|b|) sqrt(1/n + (Q_D* - Qbar)^2/Sxx)
+//    (b the slope, Qbar the mean Q, Sxx = sum (Q - Qbar)^2). Since s is estimated from the residuals,
+//    (Q_D* - truth)/sigma follows Student's t with n - 2 degrees of freedom: with the minimum n = 4,
+//    1 sigma covers ~58% and 3 sigma ~90% (not 68% / 99.7%).
+// Units: Q in J/kg, masses in kg, speeds in m/s; fractions dimensionless.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace qdstar::analysis {
+
+struct SearchSpec {
+  double target_mass = 0;  ///< M_t, kg
+  double speed = 0;        ///< impact speed, m/s
+  double q_guess = 0;      ///< first trial Q, J/kg
+  double q_quantum = 0;    ///< Q of one impactor particle (equal-mass particles), J/kg: proposals are n q_quantum, n >= 1
+  int max_runs = 12;       ///< runs (ok or failed) before the search gives up
+};
+
+/// One finished run.
+struct Trial {
+  double q = 0;                  ///< realised Q, J/kg
+  double q_r = 0;                ///< realised Q_R, J/kg
+  double lr_fraction = 0;        ///< M_lr / M_t
+  double lr_fraction_total = 0;  ///< M_lr / M_tot
+  bool ok = true;                ///< false: the run failed numerically (not fitted; counts toward max_runs)
+};
+
+struct Estimate {
+  double qdstar = 0;                ///< Q_D*, J/kg (NaN if fewer than 2 distinct Q in the window)
+  double qdstar_uncertainty = 0;    ///< 1 sigma, J/kg (NaN if fewer than 3 window points)
+  double q_rd_star = 0;             ///< Q*_RD from lr_fraction_total against q_r, J/kg
+  double q_rd_star_uncertainty = 0; ///< 1 sigma, J/kg
+  int points_below = 0;             ///< window runs with f < 1/2 (Q above Q_D*)
+  int points_above = 0;             ///< window runs with f >= 1/2 (Q below Q_D*)
+  double qdstar_log_fit = 0;        ///< Q_D* from f linear in ln Q over the same runs, J/kg (cross-check)
+};
+
+struct Decision {
+  enum class Kind { kRun, kDone, kFailed };
+  Kind kind = Kind::kFailed;
+  double next_q = 0;   ///< for kRun: the next Q to run, a whole multiple of q_quantum, J/kg
+  Estimate estimate;   ///< the fit of the runs so far (complete for kDone)
+  std::string reason;  ///< why this decision (for logs and the user)
+};
+
+/// Window bounds of the fit: runs with kWindowLo < f < kWindowHi are fitted.
+inline constexpr double kWindowLo = 0.1;
+inline constexpr double kWindowHi = 0.9;
+
+/// The fit of the window runs (ok, finite, 0.1 < lr_fraction < 0.9); the Q*_RD fit uses the same runs.
+Estimate fit(const std::vector<Trial>& runs);
+
+/// The next step of the search. Done once the window holds >= 2 runs on each side of f = 1/2 and the
+/// fitted slope is negative. Otherwise: no ok run yet -> q_guess (then q_guess 1.25^k after k failures);
+/// all ok runs on one side -> jump from the run nearest the bracket by the LS12 estimate Q*/Q clamped to
+/// [1.5, 10] ([3, 10] when that run has f > 0.9 or f < 0.1; 10 when f >= 1 or f <= 0); bracketed ->
+/// the Q where the line through the window runs and the two innermost bracketing runs predicts
+/// f = 0.7 (f = 0.3) for a missing point above (below) 1/2 (0.8 / 0.2 or 0.6 / 0.4 for a second
+/// point), clamped to [Q*/4, 4 Q*]. A proposal is rounded to a whole multiple n >= 1 of q_quantum;
+/// one that already ran moves to the neighbouring multiple in the needed direction. kFailed when
+/// max_runs runs exist without an estimate, when the data are non-monotonic (the fitted slope is not
+/// negative), or when no new multiple is left in the needed direction. Throws InvalidInput for a bad spec.
+Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs);
+
+}  // namespace qdstar::analysis

@@ -1,0 +1,820 @@
+// qdstar engine: drivers of body scenes (physics.md section 5; docs/physics.md "Bodies and collisions").
+//  settle      a lattice body remapped to the hydrostatic profile, relaxed with velocity damping for
+//              three sound-crossing times (2R/c, c = sqrt(A/rho0)), cached by its parameters
+//  collision   target at rest at the origin, impactor at first contact (centres R_t + R_p apart,
+//              impact parameter b = (R_t + R_p) sin(angle)), both shifted to the centre-of-mass frame
+//    phase 1   hydro + self-gravity until the shock has decayed: t >= 2 t_c (t_c = 2R_t/c) and the peak
+//              pressure below 1% of its maximum or below 10x the target's central pressure; at most 6 t_c
+//    phase 2   gravity only: fragments become point masses (the largest remnant one clump, other
+//              self-bound friends-of-friends groups one clump each, the rest single particles) that
+//              merge on contact; unbound, receding debris beyond 2 R_lr is dropped from the dynamics
+//              (ballistic); steps of 0.05 sqrt(r/|a|); stops when M_lr changes by < 0.5% of M_t over
+//              half a dynamical time 1/sqrt(G rho0), after at least one, at most ten
+//  search      analysis::next_step() picks each impactor; bodies come from the cache
+//  sphere      settle, then evolve undamped (the equilibrium test)
+//  evrard      Evrard (1988) collapse, G = M = R = 1
+#include "sim/bodies.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <sstream>
+
+#include "analysis/qdstar_search.hpp"
+#include "analysis/remnant.hpp"
+#include "analysis/scaling.hpp"
+#include "core/error.hpp"
+#include "neighbors/kdtree.hpp"
+#include "scene/bodies.hpp"
+#include "scene/builders.hpp"
+#include "sim/simulation.hpp"
+#include "sim/snapshot.hpp"
+
+namespace qdstar::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+/// Friends-of-friends link length in units of h_ij: 1.5 links lattice neighbours (HCP nearest-neighbour
+/// distance 1.12 (m/rho)^(1/3) = 1.12 h at eta = 1) and material still in contact.
+constexpr double kLink = 1.5;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+eos::Material material_of(const std::string& name) {
+  eos::Material m;
+  if (!eos::named_material(name, m)) throw InvalidInput("material", "unknown material '" + name + "'");
+  return m;
+}
+
+double sound_speed(const eos::TillotsonParams& t) { return std::sqrt(t.A / t.rho0); }
+
+/// Shared settings of a body scene.
+struct Ctx {
+  const scene::Scene& sc;
+  Observer& obs;
+  BodyCache& cache;
+  double eta = 1;
+  bool gravity = true;
+  gravity::Options grav;
+};
+
+Extras extras_of(const Ctx& c) {
+  Extras e;
+  e.gravity = c.gravity;
+  e.grav = c.grav;
+  return e;
+}
+
+/// Specific energy on the reference isentrope of the cold Tillotson branch, u(mu) =
+/// (1/rho0) int_0^mu (A m + B m^2)/(1 + m)^2 dm (du = P/rho^2 drho), J/kg: a compressed particle at
+/// u = 0 would sit below it and cool to u < 0 as it relaxes.
+double isentrope_energy(const eos::TillotsonParams& t, double mu) {
+  if (mu <= 0) return 0;
+  const int n = 64;
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const double m = (i + 0.5) * mu / n;
+    s += (t.A * m + t.B * m * m) / ((1 + m) * (1 + m));
+  }
+  return s * mu / n / t.rho0;
+}
+
+/// n lattice points (HCP, nearest-neighbour distance from the particle mass and rho0) nearest the
+/// centre, radii remapped by the smooth map that carries the uniform lattice's enclosed mass onto
+/// the hydrostatic profile of radius R; u on the reference isentrope of the local compression.
+Particles<3> lattice_body(const eos::TillotsonParams& t, double R, long n, double m_part, double eta, double G,
+                          double& spacing) {
+  const scene::Profile pr = scene::hydrostatic_profile(t, R, G);
+  const double d = std::cbrt(std::sqrt(2.0) * m_part / t.rho0);
+  spacing = d;
+  auto pts = scene::hcp_ball(std::cbrt(3.0 * static_cast<double>(n) * m_part / (4 * std::numbers::pi * t.rho0)) + 3 * d, d);
+  auto r2 = [](const scene::Point3& p) { return p[0] * p[0] + p[1] * p[1] + p[2] * p[2]; };
+  std::stable_sort(pts.begin(), pts.end(), [&](const auto& a, const auto& b) { return r2(a) < r2(b); });
+  if (static_cast<long>(pts.size()) < n) throw NumericalFailure("lattice too small for the body (internal)");
+  pts.resize(static_cast<std::size_t>(n));
+  Particles<3> p;
+  const double total = static_cast<double>(n) * m_part;
+  for (long k = 0; k < n; ++k) {
+    auto x = pts[static_cast<std::size_t>(k)];
+    const double r = std::sqrt(r2(x));
+    double rho = t.rho0;
+    if (r > 0 && n > 1) {
+      // Enclosed mass of the uniform lattice (density rho0) -> the same fraction of the profile.
+      const double f = std::min(1.0, 4.0 / 3.0 * std::numbers::pi * r * r * r * t.rho0 / total);
+      const double rn = scene::radius_of_mass_fraction(pr, f);
+      for (auto& c : x) c *= rn / r;
+      const auto it = std::lower_bound(pr.r.begin(), pr.r.end(), rn);
+      rho = pr.rho[std::min<std::size_t>(static_cast<std::size_t>(it - pr.r.begin()), pr.r.size() - 1)];
+    }
+    p.push({x[0], x[1], x[2]}, {0, 0, 0}, m_part, rho, isentrope_energy(t, rho / t.rho0 - 1), eta * d, 0);
+  }
+  return p;
+}
+
+std::string body_key(const Ctx& c, const std::string& material, double R, long n, double m_part) {
+  std::ostringstream os;
+  os.precision(12);
+  const auto& s = c.sc.solver;
+  os << material << "|R=" << R << "|n=" << n << "|m=" << m_part << "|eta=" << c.eta << "|scheme="
+     << static_cast<int>(s.scheme) << "|order=" << s.order << "|interp=" << static_cast<int>(s.interpolation)
+     << "|G=" << c.grav.G << "|grav=" << c.gravity;
+  return os.str();
+}
+
+/// A settled body from the cache, or built and settled (then stored). Bodies of fewer than 50
+/// particles are not settled (their self-gravity is negligible against the lattice's stiffness).
+std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string& material, double R, long n,
+                                                double m_part) {
+  const std::string key = body_key(c, material, R, n, m_part);
+  if (auto b = c.cache.find(key)) return b;
+  const auto t0 = Clock::now();
+  const eos::Material mat = material_of(material);
+  auto body = std::make_shared<SettledBody>();
+  body->radius = R;
+  body->particle_mass = m_part;
+  body->mass = m_part * static_cast<double>(n);
+  body->central_pressure = scene::hydrostatic_profile(mat.till, R, c.grav.G).central_pressure();
+  Particles<3> p = lattice_body(mat.till, R, n, m_part, c.eta, c.grav.G, body->spacing);
+  if (n >= 50) {
+    eos::MaterialTable mats;
+    mats.add(mat);
+    Extras ex = extras_of(c);
+    const double cs = sound_speed(mat.till);
+    ex.damping_time = R / cs;
+    Simulation<3> sim(std::move(p), Domain<3>{}, std::move(mats), c.sc.solver, c.eta, ex);
+    sim.initialise();
+    const double t_settle = 3 * 2 * R / cs;
+    while (sim.time() < t_settle * (1 - 1e-12)) {
+      const double dt = sim.step(t_settle - sim.time(), 1e-9 * t_settle);
+      c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_settle, 0.0, since(t0)});
+      if (c.obs.should_stop()) throw NumericalFailure("cancelled while settling a body");
+    }
+    p = sim.particles();
+    body->settle_time = sim.time();
+    body->settle_steps = sim.steps();
+  }
+  for (int k = 0; k < 3; ++k) { std::fill(p.v[k].begin(), p.v[k].end(), 0.0); std::fill(p.a[k].begin(), p.a[k].end(), 0.0); }
+  body->particles = std::move(p);
+  body->settle_wall = since(t0);
+  c.cache.store(key, body);
+  return body;
+}
+
+/// Target of a scene: count from the scene, particle mass from the hydrostatic mass.
+std::shared_ptr<const SettledBody> target_body(const Ctx& c, const scene::Body& b) {
+  const eos::Material mat = material_of(b.material);
+  const double M = scene::hydrostatic_profile(mat.till, b.radius, c.grav.G).total_mass();
+  return settled_body(c, b.material, b.radius, b.particles, M / b.particles);
+}
+
+/// Impactor of n particles of mass m_part: its radius from the hydrostatic profile.
+std::shared_ptr<const SettledBody> impactor_body(const Ctx& c, const std::string& material, long n, double m_part) {
+  const eos::Material mat = material_of(material);
+  const double M = static_cast<double>(n) * m_part;
+  double R = std::cbrt(3 * M / (4 * std::numbers::pi * mat.till.rho0));
+  for (int it = 0; it < 3; ++it) {
+    const double Mp = scene::hydrostatic_profile(mat.till, R, c.grav.G, 200).total_mass();
+    R *= std::cbrt(M / Mp);
+  }
+  return settled_body(c, material, R, n, m_part);
+}
+
+double vapour_fraction(const Particles<3>& p, const eos::MaterialTable& mats) {
+  double mv = 0, mt = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto& t = mats[p.mat[i]].till;
+    const double f = std::clamp((p.u[i] - t.u_iv) / (t.u_cv - t.u_iv), 0.0, 1.0);
+    mv += p.m[i] * f;
+    mt += p.m[i];
+  }
+  return mv / mt;
+}
+
+/// Point masses of the gravity-only phase (radius: contact distance; softening radius / 3).
+struct Clumps {
+  Particles<3> p;            ///< x, v, m; h = radius (m)
+  std::vector<std::uint8_t> active;
+};
+
+analysis::RemnantStats clump_stats(const Clumps& c, const analysis::RemnantOptions& ro) {
+  Particles<3> q = c.p;
+  for (auto& h : q.h) h /= 3;
+  analysis::RemnantOptions o = ro;
+  o.seed_heaviest = true;
+  return analysis::remnant_stats(q, o);
+}
+
+/// Self-bound test of a group of particles (direct sum below 3000 members, else assumed bound).
+bool self_bound(const Particles<3>& p, const std::vector<std::size_t>& mem, double G) {
+  if (mem.size() < 2) return true;
+  if (mem.size() > 3000) return true;
+  double M = 0, vc[3] = {0, 0, 0};
+  for (auto i : mem) { M += p.m[i]; for (int k = 0; k < 3; ++k) vc[k] += p.m[i] * p.v[k][i]; }
+  for (auto& v : vc) v /= M;
+  double ke = 0, w = 0;
+  for (std::size_t a = 0; a < mem.size(); ++a) {
+    const auto i = mem[a];
+    double v2 = 0;
+    for (int k = 0; k < 3; ++k) v2 += (p.v[k][i] - vc[k]) * (p.v[k][i] - vc[k]);
+    ke += 0.5 * p.m[i] * v2;
+    for (std::size_t b = a + 1; b < mem.size(); ++b) {
+      const auto j = mem[b];
+      double r2 = 0;
+      for (int k = 0; k < 3; ++k) r2 += (p.x[k][i] - p.x[k][j]) * (p.x[k][i] - p.x[k][j]);
+      w -= G * p.m[i] * p.m[j] / std::sqrt(r2 + 0.25 * (p.h[i] + p.h[j]) * (p.h[i] + p.h[j]));
+    }
+  }
+  return ke + w < 0;
+}
+
+Clumps make_clumps(const Particles<3>& p, const analysis::RemnantStats& st, double G) {
+  // Largest remnant: id 0. Others: friends-of-friends among the rest; a group that is not self-bound
+  // is split into single particles.
+  const std::size_t n = p.size();
+  std::vector<std::uint32_t> id(n, 0);
+  Particles<3> rest;
+  std::vector<std::size_t> rest_index;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!st.in_largest[i]) {
+      rest.push(p.pos(i), p.vel(i), p.m[i], p.rho[i], p.u[i], p.h[i], p.mat[i]);
+      rest_index.push_back(i);
+    }
+  std::uint32_t next = 1;
+  if (rest.size() > 0) {
+    const auto fr = analysis::find_fragments(rest, kLink);
+    std::vector<std::vector<std::size_t>> members(fr.mass.size());
+    for (std::size_t r = 0; r < rest.size(); ++r) members[fr.id[r]].push_back(r);
+    for (const auto& mem : members) {
+      if (mem.empty()) continue;
+      if (self_bound(rest, mem, G)) {
+        for (auto r : mem) id[rest_index[r]] = next;
+        ++next;
+      } else {
+        for (auto r : mem) id[rest_index[r]] = next++;
+      }
+    }
+  }
+  const auto cl = analysis::clumps(p, id);
+  Clumps out;
+  for (const auto& c : cl) {
+    if (c.m <= 0) continue;
+    out.p.push({c.x[0], c.x[1], c.x[2]}, {c.v[0], c.v[1], c.v[2]}, c.m, 0, 0, std::max(c.radius, 1e-3), 0);
+    out.active.push_back(1);
+  }
+  return out;
+}
+
+/// Gravity field on the active clumps (softening radius/3); inactive ones feel nothing.
+void clump_gravity(const Clumps& c, const gravity::Options& go, gravity::Field& f) {
+  gravity::PointSet s;
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < c.p.size(); ++i)
+    if (c.active[i]) {
+      for (int k = 0; k < 3; ++k) s.x[k].push_back(c.p.x[k][i]);
+      s.m.push_back(c.p.m[i]);
+      s.h.push_back(c.p.h[i] / 3);
+      idx.push_back(i);
+    }
+  gravity::Tree t;
+  t.build(s, go.leaf_size);
+  gravity::Field fs;
+  t.field_at_sources(go, fs);
+  for (auto& a : f.a) a.assign(c.p.size(), 0.0);
+  f.phi.assign(c.p.size(), 0.0);
+  for (std::size_t s2 = 0; s2 < idx.size(); ++s2) {
+    for (int k = 0; k < 3; ++k) f.a[k][idx[s2]] = fs.a[k][s2];
+    f.phi[idx[s2]] = fs.phi[s2];
+  }
+}
+
+/// Merge active clumps that touch (|x_i - x_j| < r_i + r_j) and are bound to each other at contact
+/// (v_rel^2 / 2 < G (m_i + m_j) / (r_i + r_j)); faster pairs pass through. Mass and momentum are
+/// conserved; the radius becomes cbrt(r_i^3 + r_j^3). Returns the number of merges.
+int merge_touching(Clumps& c, double G) {
+  const std::size_t n = c.p.size();
+  neighbors::KdTree<3> tree;
+  tree.build(c.p, Domain<3>{}, c.p.h);
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t i) { while (parent[i] != i) i = parent[i] = parent[parent[i]]; return i; };
+  int merges = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!c.active[i]) continue;
+    tree.query(c.p.pos(i), c.p.h[i], true, [&](std::size_t j, double r2) {
+      if (j == i || !c.active[j]) return;
+      const double rr = c.p.h[i] + c.p.h[j];
+      if (r2 >= rr * rr) return;
+      double v2 = 0;
+      for (int k = 0; k < 3; ++k) v2 += (c.p.v[k][i] - c.p.v[k][j]) * (c.p.v[k][i] - c.p.v[k][j]);
+      if (0.5 * v2 >= G * (c.p.m[i] + c.p.m[j]) / rr) return;
+      const auto a = find(i), b = find(j);
+      if (a != b) { parent[std::max(a, b)] = std::min(a, b); ++merges; }
+    });
+  }
+  if (merges == 0) return 0;
+  Clumps out;
+  std::vector<std::size_t> slot(n, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto r = find(i);
+    if (slot[r] == n) {
+      slot[r] = out.p.size();
+      out.p.push({0, 0, 0}, {0, 0, 0}, 0, 0, 0, 0, 0);
+      out.active.push_back(c.active[i]);
+    }
+    const auto o = slot[r];
+    const double m0 = out.p.m[o], m1 = c.p.m[i], M = m0 + m1;
+    for (int k = 0; k < 3; ++k) {
+      out.p.x[k][o] = (m0 * out.p.x[k][o] + m1 * c.p.x[k][i]) / M;
+      out.p.v[k][o] = (m0 * out.p.v[k][o] + m1 * c.p.v[k][i]) / M;
+    }
+    out.p.m[o] = M;
+    out.p.h[o] = std::cbrt(out.p.h[o] * out.p.h[o] * out.p.h[o] + c.p.h[i] * c.p.h[i] * c.p.h[i]);
+  }
+  c = std::move(out);
+  return merges;
+}
+
+struct CollisionRun {
+  Result r;
+  double q = 0, q_r = 0, lr_fraction = 0, lr_fraction_total = 0, second_fraction = 0;
+  double target_mass = 0, impactor_mass = 0;
+  long impactor_particles = 0;
+  double settle_wall = 0, hydro_wall = 0, gravity_wall = 0, analysis_wall = 0;
+};
+
+void add_sample(Result& r, double t, const char* phase, const analysis::RemnantStats& st, double Mt, double vap) {
+  r.history.push_back({{"t", t},
+                       {"phase", phase[0] == 'h' ? 1.0 : 2.0},
+                       {"largest_remnant_mass_fraction", st.largest_mass / Mt},
+                       {"second_remnant_mass_fraction", st.second_mass / Mt},
+                       {"escaping_mass_fraction", st.escaping_mass / Mt},
+                       {"fragments", static_cast<double>(st.fragments)},
+                       {"vaporised_mass_fraction", vap}});
+}
+
+CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
+  CollisionRun out;
+  Result& r = out.r;
+  const auto t0 = Clock::now();
+  const eos::Material mt = material_of(col.target.material);
+  const std::string imp_mat = col.impactor.material.empty() ? col.target.material : col.impactor.material;
+  const eos::Material mi = material_of(imp_mat);
+  const auto tb = target_body(c, col.target);
+  const double Mt = tb->mass, m_part = tb->particle_mass;
+  const double Mp_wanted = col.mass_ratio > 0 ? col.mass_ratio * Mt
+                                              : 4.0 / 3.0 * std::numbers::pi * std::pow(col.impactor.radius, 3) * mi.till.rho0;
+  const long np = std::max(1L, std::lround(Mp_wanted / m_part));
+  const auto ib = impactor_body(c, imp_mat, np, m_part);
+  out.settle_wall = since(t0);
+  const double Mp = ib->mass, Mtot = Mt + Mp, mu = Mp * Mt / Mtot, v = col.speed;
+  out.target_mass = Mt;
+  out.impactor_mass = Mp;
+  out.impactor_particles = np;
+  out.q = 0.5 * Mp * v * v / Mt;
+  out.q_r = 0.5 * mu * v * v / Mtot;
+  const double angle = col.angle_degrees * std::numbers::pi / 180;
+  const double dist = tb->radius + ib->radius, bimp = dist * std::sin(angle);
+
+  eos::MaterialTable mats;
+  const auto id_t = mats.add(mt);
+  const auto id_i = imp_mat == col.target.material ? id_t : mats.add(mi);
+  Particles<3> p = tb->particles;
+  for (auto& m : p.mat) m = id_t;
+  const Particles<3>& q = ib->particles;
+  const double xi = -dist * std::cos(angle);
+  for (std::size_t i = 0; i < q.size(); ++i)
+    p.push({q.x[0][i] + xi, q.x[1][i] + bimp, q.x[2][i]}, {v, 0, 0}, q.m[i], q.rho[i], q.u[i], q.h[i], id_i);
+  // Centre-of-mass frame.
+  for (int k = 0; k < 3; ++k) {
+    double s = 0, sv = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) { s += p.m[i] * p.x[k][i]; sv += p.m[i] * p.v[k][i]; }
+    for (std::size_t i = 0; i < p.size(); ++i) { p.x[k][i] -= s / Mtot; p.v[k][i] -= sv / Mtot; }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i;
+  r.particles = static_cast<std::int64_t>(p.size());
+
+  Extras ex = extras_of(c);
+  ex.h_max = 3 * c.eta * tb->spacing;
+  const double cs = sound_speed(mt.till), t_cross = 2 * tb->radius / cs;
+  const double t_dyn = 1 / std::sqrt(c.grav.G * mt.till.rho0);
+  const double t_min = 2 * t_cross, t_max = 6 * t_cross;
+  const double t_end = c.sc.t_end_given ? c.sc.t_end : std::numeric_limits<double>::infinity();
+  r.physics.push_back(std::string("self-gravity: ") + (c.gravity ? "on" : "off (physics.self_gravity = OFF)") +
+                      " (tree, theta " + fmt(c.grav.theta) + ", relative criterion " + fmt(c.grav.alpha) +
+                      ", kernel softening); escape speed of the target " +
+                      fmt(std::sqrt(2 * c.grav.G * Mt / tb->radius)) + " m/s");
+  r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
+                      " m), impactor " + std::to_string(np) + " particles (R = " + fmt(ib->radius, 4) +
+                      " m), equal particle mass " + fmt(m_part) + " kg; settled " +
+                      (tb->settle_time > 0 ? "for 3 sound-crossing times with damping" : "no (too few particles)"));
+  r.physics.push_back("set-up: first contact, centres " + fmt(dist) + " m apart, impact parameter " + fmt(bimp) +
+                      " m, centre-of-mass frame");
+
+  const analysis::RemnantOptions ro{c.grav.G, kLink, c.grav.theta, 100, false};
+  double ta = 0;
+  auto stats_now = [&](const Particles<3>& pp) {
+    const auto a0 = Clock::now();
+    auto st = analysis::remnant_stats(pp, ro);
+    ta += since(a0);
+    return st;
+  };
+
+  // Phase 1: hydro + gravity.
+  const auto th0 = Clock::now();
+  Simulation<3> sim(std::move(p), Domain<3>{}, mats, c.sc.solver, c.eta, ex);
+  sim.initialise();
+  sim.set_energy_scale(sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy());
+  c.obs.on_snapshot(make_snapshot(sim));
+  double p_peak = 0, vap_peak = 0, next_sample = 0;
+  std::string hydro_end;
+  const double p_static = tb->central_pressure;
+  std::size_t detached_max = 0;
+  try {
+    for (;;) {
+      const auto& pp = sim.particles();
+      double pmax = 0;
+      for (std::size_t i = 0; i < pp.size(); ++i) if (pp.h[i] < ex.h_max) pmax = std::max(pmax, pp.p[i]);
+      p_peak = std::max(p_peak, pmax);
+      detached_max = std::max(detached_max, sim.detached());
+      const double t = sim.time();
+      if (t >= next_sample) {
+        const double vap = vapour_fraction(pp, mats);
+        vap_peak = std::max(vap_peak, vap);
+        add_sample(r, t, "hydro", stats_now(pp), Mt, vap);
+        next_sample += 0.25 * t_cross;
+      }
+      if (t >= t_end * (1 - 1e-12)) { hydro_end = "t_end reached"; break; }
+      if (t >= t_min && pmax < 0.01 * p_peak) { hydro_end = "peak pressure below 1% of its maximum"; break; }
+      if (t >= t_min && pmax < 10 * p_static) { hydro_end = "peak pressure below 10x the central pressure"; break; }
+      if (t >= t_max) { hydro_end = "6 crossing times (pressure had not decayed)"; break; }
+      const double dt = sim.step(std::min(t_end, t_max) - t, 1e-9 * t_cross);
+      c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end) ? t_end : t_max,
+                                 sim.energy_relative_error(), since(t0)});
+      if (c.obs.should_stop()) throw NumericalFailure("cancelled at t = " + fmt(sim.time()) + " s");
+    }
+  } catch (const NumericalFailure& e) {
+    r.ok = false;
+    r.error = e.what();
+    r.steps = sim.steps();
+    r.t_end = sim.time();
+    r.energy_relative_error = sim.energy_relative_error();
+    r.wall_seconds = since(t0);
+    return out;
+  }
+  out.hydro_wall = since(th0);
+  c.obs.on_snapshot(make_snapshot(sim));
+  r.steps = sim.steps();
+  r.energy_relative_error = sim.energy_relative_error();
+  const double t_hydro = sim.time();
+  r.physics.push_back("hydro phase: 0 to " + fmt(t_hydro) + " s (" + fmt(t_hydro / t_cross) +
+                      " crossing times 2R/c), ended: " + hydro_end + "; peak pressure " + fmt(p_peak) + " Pa");
+  r.physics.push_back("detached particles (h at h_max = " + fmt(ex.h_max) + " m, no hydro neighbours): at most " +
+                      std::to_string(detached_max));
+  const Particles<3>& pe = sim.particles();
+  const double vap_end = vapour_fraction(pe, mats);
+  auto st = stats_now(pe);
+  add_sample(r, t_hydro, "hydro", st, Mt, vap_end);
+
+  // Phase 2: gravity only.
+  const auto tg0 = Clock::now();
+  double t = t_hydro;
+  int merges = 0, nb_steps = 0;
+  std::size_t dropped = 0;
+  bool converged = false;
+  if (t < t_end && c.gravity) {
+    Clumps cl = make_clumps(pe, st, c.grav.G);
+    const std::size_t clumps0 = cl.p.size();
+    gravity::Field f;
+    const double t_stop = std::min(t_end, t_hydro + 10 * t_dyn);
+    double next_an = t + 0.05 * t_dyn;
+    std::vector<std::pair<double, double>> mlr{{t, st.largest_mass}};
+    merges += merge_touching(cl, c.grav.G);
+    clump_gravity(cl, c.grav, f);
+    while (t < t_stop * (1 - 1e-12)) {
+      // Largest clump: reference for the collision guard and the drop test.
+      std::size_t lr = 0;
+      for (std::size_t i = 0; i < cl.p.size(); ++i) if (cl.p.m[i] > cl.p.m[lr]) lr = i;
+      double dt = std::min({0.02 * t_dyn, next_an - t, t_stop - t});
+      for (std::size_t i = 0; i < cl.p.size(); ++i) {
+        if (!cl.active[i]) continue;
+        const double a = std::sqrt(f.a[0][i] * f.a[0][i] + f.a[1][i] * f.a[1][i] + f.a[2][i] * f.a[2][i]);
+        if (a > 0) dt = std::min(dt, 0.05 * std::sqrt(cl.p.h[i] / a));
+        if (i == lr) continue;
+        double dv2 = 0;
+        for (int k = 0; k < 3; ++k) dv2 += std::pow(cl.p.v[k][i] - cl.p.v[k][lr], 2);
+        if (dv2 > 0) dt = std::min(dt, 0.3 * cl.p.h[i] / std::sqrt(dv2));
+      }
+      dt = std::max(dt, 1e-9 * t_dyn);
+      // Kick-drift-kick; dropped clumps drift.
+      for (std::size_t i = 0; i < cl.p.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+          cl.p.v[k][i] += 0.5 * dt * f.a[k][i];
+          cl.p.x[k][i] += dt * cl.p.v[k][i];
+        }
+      merges += merge_touching(cl, c.grav.G);
+      clump_gravity(cl, c.grav, f);
+      for (std::size_t i = 0; i < cl.p.size(); ++i)
+        for (int k = 0; k < 3; ++k) cl.p.v[k][i] += 0.5 * dt * f.a[k][i];
+      t += dt;
+      ++nb_steps;
+      if (t >= next_an * (1 - 1e-12) || t >= t_stop * (1 - 1e-12)) {
+        next_an = t + 0.05 * t_dyn;
+        const auto a0 = Clock::now();
+        st = clump_stats(cl, ro);
+        ta += since(a0);
+        add_sample(r, t, "gravity", st, Mt, vap_end);
+        mlr.emplace_back(t, st.largest_mass);
+        // Drop unbound, receding debris beyond 2 R_lr from the dynamics.
+        std::size_t big = 0;
+        for (std::size_t i = 0; i < cl.p.size(); ++i) if (cl.p.m[i] > cl.p.m[big]) big = i;
+        for (std::size_t i = 0; i < cl.p.size(); ++i) {
+          if (!cl.active[i] || i == big) continue;
+          double d2 = 0, rv = 0, v2 = 0;
+          for (int k = 0; k < 3; ++k) {
+            const double dx = cl.p.x[k][i] - cl.p.x[k][big], dv = cl.p.v[k][i] - cl.p.v[k][big];
+            d2 += dx * dx; rv += dx * dv; v2 += dv * dv;
+          }
+          const double e = 0.5 * v2 - c.grav.G * (cl.p.m[i] + cl.p.m[big]) / std::sqrt(d2);
+          if (e > 0 && rv > 0 && std::sqrt(d2) > 2 * cl.p.h[big]) { cl.active[i] = 0; ++dropped; }
+        }
+        // Converged: M_lr steady to 0.5% of M_t over the last half dynamical time, after one.
+        if (t - t_hydro >= t_dyn) {
+          double lo = st.largest_mass, hi = st.largest_mass;
+          for (const auto& [tt, m] : mlr)
+            if (tt >= t - 0.5 * t_dyn) { lo = std::min(lo, m); hi = std::max(hi, m); }
+          if (hi - lo < 0.005 * Mt) { converged = true; break; }
+        }
+        c.obs.on_progress(Progress{sim.steps() + nb_steps, t, dt, t_stop, sim.energy_relative_error(), since(t0)});
+        if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled at t = " + fmt(t) + " s"; return out; }
+      }
+    }
+    r.physics.push_back("gravity-only phase: " + fmt(t_hydro) + " to " + fmt(t) + " s (" + fmt((t - t_hydro) / t_dyn) +
+                        " dynamical times 1/sqrt(G rho0) = " + fmt(t_dyn) + " s), " + std::to_string(clumps0) +
+                        " point masses at hand-off, " + std::to_string(merges) + " mergers, " + std::to_string(dropped) +
+                        " unbound receding clumps dropped, " + std::to_string(nb_steps) + " steps; M_lr " +
+                        (converged ? "converged" : "not converged by the end"));
+  } else {
+    r.physics.push_back(std::string("gravity-only phase: none (") + (c.gravity ? "t_end reached in the hydro phase" : "self-gravity off") + ")");
+    converged = false;
+  }
+  out.gravity_wall = since(tg0);
+  out.analysis_wall = ta;
+  r.ok = true;
+  r.t_end = t;
+  out.lr_fraction = st.largest_mass / Mt;
+  out.lr_fraction_total = st.largest_mass / Mtot;
+  out.second_fraction = st.second_mass / Mt;
+  r.fields["largest_remnant_mass_fraction"] = out.lr_fraction;
+  r.fields["largest_remnant_mass_fraction_total"] = out.lr_fraction_total;
+  r.fields["second_remnant_mass_fraction"] = out.second_fraction;
+  r.fields["specific_impact_energy"] = out.q;
+  r.fields["reduced_specific_impact_energy"] = out.q_r;
+  r.fields["escaping_mass_fraction"] = st.escaping_mass / Mt;
+  r.fields["vaporised_mass_fraction"] = vap_end;
+  r.fields["fragments"] = static_cast<double>(st.fragments);
+  r.fields["target_mass"] = Mt;
+  r.fields["impactor_mass"] = Mp;
+  r.fields["impactor_particles"] = static_cast<double>(np);
+  r.fields["impactor_radius"] = ib->radius;
+  r.fields["largest_remnant_converged"] = converged ? 1 : 0;
+  r.metrics["vaporised_mass_fraction_peak"] = vap_peak;
+  r.metrics["hydro_end_time"] = t_hydro;
+  r.metrics["peak_pressure"] = p_peak;
+  r.metrics["settle_seconds"] = out.settle_wall;
+  r.metrics["hydro_seconds"] = out.hydro_wall;
+  r.metrics["gravity_seconds"] = out.gravity_wall;
+  r.metrics["analysis_seconds"] = out.analysis_wall;
+  r.metrics["cold_floor_energy"] = sim.floor_energy();
+  r.wall_seconds = since(t0);
+  return out;
+}
+
+Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
+  Result r;
+  const auto t0 = Clock::now();
+  const auto tb = target_body(c, qs.target);
+  const double Mt = tb->mass, v = qs.speed, angle = qs.angle_degrees * std::numbers::pi / 180;
+  const eos::Material mt = material_of(qs.target.material);
+  analysis::SearchSpec spec;
+  spec.target_mass = Mt;
+  spec.speed = v;
+  spec.q_quantum = 0.5 * tb->particle_mass * v * v / Mt;
+  const double ls19 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 1.9, 0.36);
+  const double ls5 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 5.0, 0.37);
+  spec.q_guess = ls5;
+  spec.max_runs = qs.max_runs;
+  std::vector<analysis::Trial> trials;
+  double settle = since(t0), hydro = 0, grav = 0, ana = 0;
+  r.physics.push_back("Q_D* search: first trial at the Leinhardt & Stewart (2012) c* = 5 prediction " + fmt(ls5) +
+                      " J/kg; impactors of whole particles (Q quantum " + fmt(spec.q_quantum) + " J/kg)");
+  analysis::Decision d;
+  for (;;) {
+    d = analysis::next_step(spec, trials);
+    if (d.kind != analysis::Decision::Kind::kRun) break;
+    scene::Collision col;
+    col.target = qs.target;
+    col.impactor.material = qs.impactor_material.empty() ? qs.target.material : qs.impactor_material;
+    col.mass_ratio = 2 * d.next_q / (v * v);  // M_p / M_t from Q = M_p v^2 / (2 M_t)
+    col.speed = v;
+    col.angle_degrees = qs.angle_degrees;
+    CollisionRun cr = run_collision(c, col);
+    settle += cr.settle_wall;
+    hydro += cr.hydro_wall;
+    grav += cr.gravity_wall;
+    ana += cr.analysis_wall;
+    trials.push_back({cr.q, cr.q_r, cr.lr_fraction, cr.lr_fraction_total, cr.r.ok});
+    r.runs.push_back({{"q", cr.q}, {"q_r", cr.q_r}, {"largest_remnant_mass_fraction", cr.lr_fraction},
+                      {"largest_remnant_mass_fraction_total", cr.lr_fraction_total},
+                      {"second_remnant_mass_fraction", cr.second_fraction},
+                      {"impactor_particles", static_cast<double>(cr.impactor_particles)},
+                      {"ok", cr.r.ok ? 1.0 : 0.0}, {"wall_seconds", cr.r.wall_seconds},
+                      {"energy_relative_error", cr.r.energy_relative_error}});
+    r.steps += cr.r.steps;
+    r.particles = std::max(r.particles, cr.r.particles);
+    r.energy_relative_error = std::max(r.energy_relative_error, cr.r.energy_relative_error);
+    if (!cr.r.ok) r.physics.push_back("run " + std::to_string(trials.size()) + " failed: " + cr.r.error);
+    if (r.physics.size() < 8 && cr.r.ok)
+      for (const auto& s : cr.r.physics) if (s.rfind("hydro phase", 0) == 0) r.physics.push_back("run " + std::to_string(trials.size()) + " " + s);
+    if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled"; return r; }
+  }
+  r.physics.push_back("Q_D* search: " + d.reason);
+  const auto& e = d.estimate;
+  r.ok = d.kind == analysis::Decision::Kind::kDone;
+  if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
+  r.fields["qdstar"] = e.qdstar;
+  r.fields["qdstar_uncertainty"] = e.qdstar_uncertainty;
+  r.fields["q_rd_star"] = e.q_rd_star;
+  r.fields["q_rd_star_uncertainty"] = e.q_rd_star_uncertainty;
+  r.fields["qdstar_log_fit"] = e.qdstar_log_fit;
+  r.fields["target_mass"] = Mt;
+  r.metrics["ls12_qdstar_c1.9"] = ls19;
+  r.metrics["ls12_qdstar_c5"] = ls5;
+  r.metrics["settle_seconds"] = settle;
+  r.metrics["hydro_seconds"] = hydro;
+  r.metrics["gravity_seconds"] = grav;
+  r.metrics["analysis_seconds"] = ana;
+  r.metrics["runs"] = static_cast<double>(trials.size());
+  r.wall_seconds = since(t0);
+  return r;
+}
+
+Result run_sphere(const Ctx& c, const scene::Sphere& sp) {
+  Result r;
+  const auto t0 = Clock::now();
+  const auto b = target_body(c, sp.body);
+  const eos::Material mat = material_of(sp.body.material);
+  eos::MaterialTable mats;
+  mats.add(mat);
+  const double cs = sound_speed(mat.till), t_cross = 2 * sp.body.radius / cs;
+  const double t_end = c.sc.t_end_given ? c.sc.t_end : sp.crossing_times * t_cross;
+  Simulation<3> sim(b->particles, Domain<3>{}, std::move(mats), c.sc.solver, c.eta, extras_of(c));
+  sim.initialise();
+  sim.set_energy_scale(std::abs(sim.potential_energy()));
+  r.particles = static_cast<std::int64_t>(b->particles.size());
+  const double v_esc = std::sqrt(2 * c.grav.G * b->mass / sp.body.radius);
+  auto radii = [&](double& rmax, double& rrms) {
+    const auto& p = sim.particles();
+    rmax = 0; rrms = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double rr = std::sqrt(p.x[0][i] * p.x[0][i] + p.x[1][i] * p.x[1][i] + p.x[2][i] * p.x[2][i]);
+      rmax = std::max(rmax, rr);
+      rrms += rr * rr;
+    }
+    rrms = std::sqrt(rrms / static_cast<double>(p.size()));
+  };
+  double rmax0, rrms0;
+  radii(rmax0, rrms0);
+  c.obs.on_snapshot(make_snapshot(sim));
+  double vrms_max = 0;
+  try {
+    while (sim.time() < t_end * (1 - 1e-12)) {
+      const double dt = sim.step(t_end - sim.time(), 1e-9 * t_end);
+      const auto& p = sim.particles();
+      double v2 = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) v2 += p.v[0][i] * p.v[0][i] + p.v[1][i] * p.v[1][i] + p.v[2][i] * p.v[2][i];
+      vrms_max = std::max(vrms_max, std::sqrt(v2 / static_cast<double>(p.size())));
+      c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_end, sim.energy_relative_error(), since(t0)});
+      if (c.obs.should_stop()) throw NumericalFailure("cancelled");
+    }
+    r.ok = true;
+  } catch (const NumericalFailure& e) {
+    r.ok = false;
+    r.error = e.what();
+  }
+  c.obs.on_snapshot(make_snapshot(sim));
+  double rmax1, rrms1;
+  radii(rmax1, rrms1);
+  std::int64_t lifted = 0;
+  const auto& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double rr = std::sqrt(p.x[0][i] * p.x[0][i] + p.x[1][i] * p.x[1][i] + p.x[2][i] * p.x[2][i]);
+    if (rr > rmax0 + 0.5 * b->spacing) ++lifted;
+  }
+  r.steps = sim.steps();
+  r.t_end = sim.time();
+  r.energy_relative_error = sim.energy_relative_error();
+  r.fields["rms_speed_over_escape"] = vrms_max / v_esc;
+  r.fields["radius_change"] = (rrms1 - rrms0) / rrms0;
+  r.fields["outer_radius_change"] = (rmax1 - rmax0) / rmax0;
+  r.fields["lifted_particles"] = static_cast<double>(lifted);
+  r.fields["escape_speed"] = v_esc;
+  r.fields["crossing_time"] = t_cross;
+  r.metrics["central_pressure_model"] = b->central_pressure;
+  r.metrics["settle_seconds"] = b->settle_wall;
+  r.physics.push_back("self-gravity: on (tree, theta " + fmt(c.grav.theta) + ")");
+  r.physics.push_back("body: " + std::to_string(p.size()) + " particles, settled for " + fmt(b->settle_time) +
+                      " s with damping, then evolved undamped for " + fmt(r.t_end) + " s (" + fmt(r.t_end / t_cross) +
+                      " crossing times 2R/c)");
+  r.wall_seconds = since(t0);
+  return r;
+}
+
+Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
+  Result r;
+  const auto t0 = Clock::now();
+  const auto pts = scene::evrard_cloud(ev.particles);
+  const double m = 1.0 / static_cast<double>(pts.size());
+  eos::Material gas;
+  gas.name = "ideal_gas";
+  gas.ideal.gamma = 5.0 / 3.0;
+  eos::MaterialTable mats;
+  mats.add(gas);
+  Particles<3> p;
+  for (const auto& x : pts) {
+    const double rr = std::max(std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]), 1e-3);
+    const double rho = 1 / (2 * std::numbers::pi * rr);
+    p.push({x[0], x[1], x[2]}, {0, 0, 0}, m, rho, 0.05, c.eta * std::cbrt(m / rho), 0);
+  }
+  Extras ex = extras_of(c);
+  ex.grav.G = 1;
+  ex.gravity = true;
+  ex.softening = 0.01;  // fixed, 1% of the cloud radius (adaptive softening would not conserve energy)
+  const double t_end = c.sc.t_end_given ? c.sc.t_end : 3.0;
+  Simulation<3> sim(std::move(p), Domain<3>{}, std::move(mats), c.sc.solver, c.eta, ex);
+  sim.initialise();
+  r.particles = static_cast<std::int64_t>(pts.size());
+  c.obs.on_snapshot(make_snapshot(sim));
+  double next = 0, emax = 0;
+  auto sample = [&] {
+    r.history.push_back({{"t", sim.time()}, {"kinetic", sim.kinetic_energy()}, {"thermal", sim.internal_energy()},
+                         {"potential", sim.potential_energy()}, {"total", sim.total_energy()}});
+  };
+  try {
+    int out = 1;
+    while (sim.time() < t_end * (1 - 1e-12)) {
+      if (sim.time() >= next) { sample(); next += 0.05; }
+      const double t_out = t_end * out / c.sc.snapshots;
+      const double dt = sim.step(std::min(t_out, next) - sim.time(), 1e-9 * t_end);
+      emax = std::max(emax, sim.energy_relative_error());
+      if (sim.time() >= t_out * (1 - 1e-12)) { c.obs.on_snapshot(make_snapshot(sim)); ++out; }
+      c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_end, sim.energy_relative_error(), since(t0)});
+      if (c.obs.should_stop()) throw NumericalFailure("cancelled");
+    }
+    sample();
+    r.ok = true;
+  } catch (const NumericalFailure& e) {
+    r.ok = false;
+    r.error = e.what();
+  }
+  r.steps = sim.steps();
+  r.t_end = sim.time();
+  r.energy_relative_error = sim.energy_relative_error();
+  r.fields["energy_relative_error_max"] = emax;
+  r.fields["initial_total_energy"] = r.history.empty() ? 0 : r.history.front()["total"];
+  r.physics.push_back("self-gravity: on (G = 1, tree, theta " + fmt(c.grav.theta) + ", kernel softening)");
+  r.physics.push_back("Evrard cloud: " + std::to_string(pts.size()) +
+                      " equal-mass particles, HCP lattice stretched to rho = 1/(2 pi r), u = 0.05, gamma = 5/3");
+  r.wall_seconds = since(t0);
+  return r;
+}
+
+}  // namespace
+
+Result run_body_scene(const scene::Scene& sc, Observer& obs, BodyCache& cache) {
+  Ctx c{sc, obs, cache, 1.0, true, {}};
+  c.eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver.scheme, 3);
+  c.gravity = sc.physics.self_gravity != scene::Physics::Gravity::kOff;
+  c.grav.theta = sc.physics.theta;
+  c.grav.alpha = sc.physics.alpha;
+  Result r;
+  try {
+    if (const auto* col = std::get_if<scene::Collision>(&sc.problem)) r = run_collision(c, *col).r;
+    else if (const auto* q = std::get_if<scene::QdstarSearch>(&sc.problem)) r = run_search(c, *q);
+    else if (const auto* sp = std::get_if<scene::Sphere>(&sc.problem)) r = run_sphere(c, *sp);
+    else if (const auto* e = std::get_if<scene::Evrard>(&sc.problem)) r = run_evrard(c, *e);
+  } catch (const NumericalFailure& e) {
+    r.ok = false;
+    r.error = e.what();
+  }
+  return r;
+}
+
+}  // namespace qdstar::sim

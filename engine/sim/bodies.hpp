@@ -1,0 +1,52 @@
+// qdstar engine: settled bodies and their cache; the drivers of body scenes (collision, Q_D* search,
+// equilibrium sphere, Evrard collapse). See docs/physics.md, "Bodies and collisions".
+#pragma once
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "core/particles.hpp"
+#include "scene/scene.hpp"
+#include "sim/run.hpp"
+
+namespace qdstar::sim {
+
+/// A body at rest, centred at the origin, in hydrostatic equilibrium.
+struct SettledBody {
+  Particles<3> particles;      ///< material id 0 (the caller re-labels)
+  double mass = 0;             ///< kg
+  double radius = 0;           ///< nominal radius, m
+  double particle_mass = 0;    ///< kg
+  double spacing = 0;          ///< lattice nearest-neighbour distance, m
+  double central_pressure = 0; ///< hydrostatic model, Pa
+  double settle_time = 0;      ///< simulated relaxation time, s (0: not settled)
+  double settle_wall = 0;      ///< wall time spent settling, s
+  std::int64_t settle_steps = 0;
+};
+
+/// Settled bodies by their parameters (material, radius, particle mass or count, solver, gravity).
+/// Thread-safe; the server may subclass it to keep bodies on disk.
+class BodyCache {
+ public:
+  virtual ~BodyCache() = default;
+  virtual std::shared_ptr<const SettledBody> find(const std::string& key) {
+    std::lock_guard<std::mutex> lk(mu_);
+    const auto it = bodies_.find(key);
+    return it == bodies_.end() ? nullptr : it->second;
+  }
+  virtual void store(const std::string& key, std::shared_ptr<const SettledBody> b) {
+    std::lock_guard<std::mutex> lk(mu_);
+    bodies_[key] = std::move(b);
+  }
+  std::size_t size() const { std::lock_guard<std::mutex> lk(mu_); return bodies_.size(); }
+
+ private:
+  mutable std::mutex mu_;
+  std::map<std::string, std::shared_ptr<const SettledBody>> bodies_;
+};
+
+/// Body scenes (Collision, QdstarSearch, Sphere, Evrard): called by run().
+Result run_body_scene(const scene::Scene& sc, Observer& obs, BodyCache& cache);
+
+}  // namespace qdstar::sim
