@@ -1,6 +1,6 @@
 // qdstar engine: drivers of body scenes (physics.md section 5; docs/physics.md "Bodies and collisions").
 //  settle      a lattice body remapped to the hydrostatic profile, relaxed with velocity damping for
-//              three sound-crossing times (2R/c, c = sqrt(A/rho0)), cached by its parameters
+//              five sound-crossing times (2R/c, c = sqrt(A/rho0)), cached by its parameters
 //  collision   target at rest at the origin, impactor at first contact (centres R_t + R_p apart,
 //              impact parameter b = (R_t + R_p) sin(angle)), both shifted to the centre-of-mass frame
 //    phase 1   hydro + self-gravity until the shock has decayed: t >= 2 t_c (t_c = 2R_t/c) and the peak
@@ -151,7 +151,7 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
     ex.damping_time = R / cs;
     Simulation<3> sim(std::move(p), Domain<3>{}, std::move(mats), c.sc.solver, c.eta, ex);
     sim.initialise();
-    const double t_settle = 3 * 2 * R / cs;
+    const double t_settle = 5 * 2 * R / cs;
     while (sim.time() < t_settle * (1 - 1e-12)) {
       const double dt = sim.step(t_settle - sim.time(), 1e-9 * t_settle);
       c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_settle, 0.0, since(t0)});
@@ -414,7 +414,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
                       " m), impactor " + std::to_string(np) + " particles (R = " + fmt(ib->radius, 4) +
                       " m), equal particle mass " + fmt(m_part) + " kg; settled " +
-                      (tb->settle_time > 0 ? "for 3 sound-crossing times with damping" : "no (too few particles)"));
+                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping" : "no (too few particles)"));
   r.physics.push_back("set-up: first contact, centres " + fmt(dist) + " m apart, impact parameter " + fmt(bimp) +
                       " m, centre-of-mass frame");
 

@@ -1,1 +1,2 @@
 qdstar_add_test(test_regression SOURCES test_exact_solutions.cpp test_tillotson_tube.cpp LIBS qdstar::sim LABELS regression)
+qdstar_add_test(test_bodies SOURCES test_bodies.cpp LIBS qdstar::engine LABELS regression)
