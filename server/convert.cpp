@@ -311,6 +311,7 @@ scene::Body to_engine(const v1::Body& m) {
   b.radius = m.radius();
   if (!m.material().empty()) b.material = m.material();
   if (m.has_particles()) b.particles = m.particles();
+  if (m.has_settle()) b.settle = m.settle();
   return b;
 }
 

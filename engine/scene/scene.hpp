@@ -72,6 +72,7 @@ struct Body {
   double radius = 0;          ///< m
   std::string material = "basalt";
   int particles = 0;          ///< target: particle count; impactor: 0 (the target's particle mass decides)
+  bool settle = true;         ///< relax to hydrostatic equilibrium first (false: the hydrostatic lattice as is)
 };
 
 /// Two bodies set up at first contact in the centre-of-mass frame (physics.md section 5).

@@ -132,8 +132,8 @@ std::string body_key(const Ctx& c, const std::string& material, double R, long n
 /// A settled body from the cache, or built and settled (then stored). Bodies of fewer than 50
 /// particles are not settled (their self-gravity is negligible against the lattice's stiffness).
 std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string& material, double R, long n,
-                                                double m_part) {
-  const std::string key = body_key(c, material, R, n, m_part);
+                                                double m_part, bool settle = true) {
+  const std::string key = body_key(c, material, R, n, m_part) + (settle ? "" : "|unsettled");
   if (auto b = c.cache.find(key)) return b;
   const auto t0 = Clock::now();
   const eos::Material mat = material_of(material);
@@ -143,7 +143,7 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
   body->mass = m_part * static_cast<double>(n);
   body->central_pressure = scene::hydrostatic_profile(mat.till, R, c.grav.G).central_pressure();
   Particles<3> p = lattice_body(mat.till, R, n, m_part, c.eta, c.grav.G, body->spacing);
-  if (n >= 50) {
+  if (n >= 50 && settle) {
     eos::MaterialTable mats;
     mats.add(mat);
     Extras ex = extras_of(c);
@@ -172,11 +172,12 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
 std::shared_ptr<const SettledBody> target_body(const Ctx& c, const scene::Body& b) {
   const eos::Material mat = material_of(b.material);
   const double M = scene::hydrostatic_profile(mat.till, b.radius, c.grav.G).total_mass();
-  return settled_body(c, b.material, b.radius, b.particles, M / b.particles);
+  return settled_body(c, b.material, b.radius, b.particles, M / b.particles, b.settle);
 }
 
 /// Impactor of n particles of mass m_part: its radius from the hydrostatic profile.
-std::shared_ptr<const SettledBody> impactor_body(const Ctx& c, const std::string& material, long n, double m_part) {
+std::shared_ptr<const SettledBody> impactor_body(const Ctx& c, const std::string& material, long n, double m_part,
+                                                 bool settle) {
   const eos::Material mat = material_of(material);
   const double M = static_cast<double>(n) * m_part;
   double R = std::cbrt(3 * M / (4 * std::numbers::pi * mat.till.rho0));
@@ -184,7 +185,7 @@ std::shared_ptr<const SettledBody> impactor_body(const Ctx& c, const std::string
     const double Mp = scene::hydrostatic_profile(mat.till, R, c.grav.G, 200).total_mass();
     R *= std::cbrt(M / Mp);
   }
-  return settled_body(c, material, R, n, m_part);
+  return settled_body(c, material, R, n, m_part, settle);
 }
 
 double vapour_fraction(const Particles<3>& p, const eos::MaterialTable& mats) {
@@ -372,7 +373,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   const double Mp_wanted = col.mass_ratio > 0 ? col.mass_ratio * Mt
                                               : 4.0 / 3.0 * std::numbers::pi * std::pow(col.impactor.radius, 3) * mi.till.rho0;
   const long np = std::max(1L, std::lround(Mp_wanted / m_part));
-  const auto ib = impactor_body(c, imp_mat, np, m_part);
+  const auto ib = impactor_body(c, imp_mat, np, m_part, col.impactor.settle);
   out.settle_wall = since(t0);
   const double Mp = ib->mass, Mtot = Mt + Mp, mu = Mp * Mt / Mtot, v = col.speed;
   out.target_mass = Mt;
@@ -414,7 +415,8 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
                       " m), impactor " + std::to_string(np) + " particles (R = " + fmt(ib->radius, 4) +
                       " m), equal particle mass " + fmt(m_part) + " kg; settled " +
-                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping" : "no (too few particles)"));
+                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping"
+                                           : col.target.settle ? "no (too few particles)" : "no (settle = false)"));
   r.physics.push_back("set-up: first contact, centres " + fmt(dist) + " m apart, impact parameter " + fmt(bimp) +
                       " m, centre-of-mass frame");
 
@@ -431,7 +433,8 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   const auto th0 = Clock::now();
   Simulation<3> sim(std::move(p), Domain<3>{}, mats, c.sc.solver, c.eta, ex);
   sim.initialise();
-  sim.set_energy_scale(sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy());
+  const double e_scale = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
+  sim.set_energy_scale(e_scale);
   c.obs.on_snapshot(make_snapshot(sim));
   double p_peak = 0, vap_peak = 0, next_sample = 0;
   std::string hydro_end;
@@ -593,6 +596,9 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   r.metrics["gravity_seconds"] = out.gravity_wall;
   r.metrics["analysis_seconds"] = out.analysis_wall;
   r.metrics["cold_floor_energy"] = sim.floor_energy();
+  r.fields["cold_floor_energy_fraction"] = sim.floor_energy() / e_scale;
+  r.physics.push_back("cold-state floor: " + fmt(100 * sim.floor_energy() / e_scale, 2) +
+                      "% of the energy scale added where u would fall below 0 (docs/physics.md section 6)");
   r.wall_seconds = since(t0);
   return out;
 }

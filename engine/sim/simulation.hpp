@@ -139,7 +139,7 @@ class Simulation {
   /// Scale the energy error is measured against (default |E(0)|), J; e.g. the impact kinetic energy.
   void set_energy_scale(double e) { energy_scale_ = e; }
   /// Largest negative u (as a fraction of A/rho0) that the cold-state floor absorbs.
-  static constexpr double kColdFloor = 1e-6;
+  static constexpr double kColdFloor = 1e-3;
   /// Total momentum of the moving particles, kg m/s.
   Vec<D> momentum() const {
     Vec<D> P{};

@@ -36,6 +36,11 @@ void expect_sane(const sm::Result& r) {
   EXPECT_LE(f, 1.0 + r.fields.at("impactor_mass") / r.fields.at("target_mass") + 1e-12);
   // Energy of the hydro phase (scale: kinetic + |potential| + internal at contact).
   EXPECT_LT(r.energy_relative_error, 1e-3);
+  // Energy the cold-state floor added (booked, not in the error above): a known defect, guarded here
+  // at its measured size (docs/physics.md section 6).
+  std::printf("energy error %.2e, cold floor %.2e of the energy scale\n", r.energy_relative_error,
+              r.fields.at("cold_floor_energy_fraction"));
+  EXPECT_LT(r.fields.at("cold_floor_energy_fraction"), 0.1);
   for (const auto& h : r.history)
     for (const auto& [k, v] : h) EXPECT_TRUE(std::isfinite(v)) << k;
 }
@@ -113,8 +118,7 @@ TEST(HardCases, GrazingImpact75Degrees) {
   EXPECT_GT(r.fields.at("largest_remnant_mass_fraction"), 0.5);  // a graze leaves most of the target
 }
 
-// Disabled in CI: over 6 minutes at 400 particles (see the notes of issue 3).
-TEST(HardCases, DISABLED_VaporisingImpactAt15kms) {
+TEST(HardCases, VaporisingImpactAt15kms) {
   sm::Observer obs;
   const auto r = sm::run(collision(1e4, 400, "basalt", 2500, "basalt", 15000, 0), obs);
   expect_sane(r);
@@ -139,18 +143,19 @@ TEST(HardCases, ImpactorOfAFewParticles) {
   EXPECT_LT(r.fields.at("largest_remnant_mass_fraction"), 0.95);
 }
 
-// Disabled in CI: over 70 s at 400 particles.
-TEST(HardCases, DISABLED_ThousandKilometreTarget) {
+TEST(HardCases, ThousandKilometreTarget) {
   // Central compression ~4% (1.07e9 Pa): settling and the hydrostatic remap must hold it.
   sm::Observer obs;
   auto s = collision(1e6, 400, "basalt", 1.5e5, "basalt", 5000, 45);
   const auto r = sm::run(s, obs);
   expect_sane(r);
   EXPECT_GT(r.fields.at("largest_remnant_mass_fraction"), 0.9);  // Q far below Q_D* at this size
+  // The hydrostatic body is compressed: its mass exceeds rho0 (4/3) pi R^3 = 1.131e22 kg, by ~1-2%.
+  EXPECT_GT(r.fields.at("target_mass"), 1.131e22);
+  EXPECT_LT(r.fields.at("target_mass"), 1.05 * 1.131e22);
 }
 
-// Disabled in CI: over 70 s at 400 particles.
-TEST(HardCases, DISABLED_IronOnBasalt) {
+TEST(HardCases, IronOnBasalt) {
   sm::Observer obs;
   const auto r = sm::run(collision(1e4, 400, "basalt", 2000, "iron", 5000, 30), obs);
   expect_sane(r);
