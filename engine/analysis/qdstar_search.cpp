@@ -166,8 +166,10 @@ Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
   for (const Trial& t : runs)
     if (usable(t)) ok.push_back(t);
 
-  const auto propose = [&](double q, int dir, std::string why) {
-    const long long n = unused_multiple(q, spec.q_quantum, dir, used);
+  // both_sides: when refining inside the bracket, an unused multiple on the other side will do.
+  const auto propose = [&](double q, int dir, std::string why, bool both_sides = false) {
+    long long n = unused_multiple(q, spec.q_quantum, dir, used);
+    if (n == 0 && both_sides) n = unused_multiple(q, spec.q_quantum, -dir, used);
     if (n == 0)
       return failed(d, "no unused multiple of q_quantum left " + std::string(dir < 0 ? "below" : "above") +
                            " Q = " + std::to_string(q) + " J/kg (" + why + ")");
@@ -235,10 +237,19 @@ Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
     const double f1 = existing(false);
     f_target = std::isnan(f1) ? 0.3 : (f1 >= 0.3 ? 0.2 : 0.4);
   }
-  const double q = std::clamp((f_target - L.a) / L.b, 0.25 * q_star, 4.0 * q_star);
+  double q = std::clamp((f_target - L.a) / L.b, 0.25 * q_star, 4.0 * q_star);
+  // Stay inside the window: not below a run that left M_lr/M_t >= 0.9, nor above one with <= 0.1
+  // (a straight line through runs near 1/2 can aim past them); halve the gap to the innermost run.
+  double q_intact = 0, q_shattered = std::numeric_limits<double>::infinity();
+  for (const Trial& t : ok) {
+    if (t.lr_fraction >= kWindowHi) q_intact = std::max(q_intact, t.q);
+    if (t.lr_fraction <= kWindowLo) q_shattered = std::min(q_shattered, t.q);
+  }
+  if (q <= q_intact) q = 0.5 * (q_intact + lo->q);
+  if (q >= q_shattered) q = 0.5 * (hi->q + q_shattered);
   return propose(q, above ? -1 : +1,
                  "refining: aim at M_lr/M_t = " + std::to_string(f_target) + " (fit Q_D* ~ " +
-                     std::to_string(q_star) + " J/kg)");
+                     std::to_string(q_star) + " J/kg)", true);
 }
 
 }  // namespace qdstar::analysis

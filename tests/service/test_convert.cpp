@@ -242,7 +242,8 @@ TEST(Convert, DemoSodIsTheDocumentedExample) {
 }
 
 TEST(Convert, DocumentedExamplesLoad) {
-  for (const char* name : {"sod", "sod_sph", "noh_2d", "noh_2d_sharp", "sedov_3d", "gresho_2d", "basalt_tube", "sod_3d_swift"}) {
+  for (const char* name : {"sod", "sod_sph", "noh_2d", "noh_2d_sharp", "sedov_3d", "gresho_2d", "basalt_tube", "sod_3d_swift",
+                           "collision", "qdstar_search", "sphere", "evrard"}) {
     SCOPED_TRACE(name);
     const auto text = read_file(std::string(QDSTAR_EXAMPLES_DIR "/") + name + ".json");
     ASSERT_FALSE(text.empty());

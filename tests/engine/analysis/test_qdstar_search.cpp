@@ -292,3 +292,23 @@ TEST(QdstarFit, TooFewPoints) {
 
 }  // namespace
 }  // namespace qdstar::analysis
+
+// The case met in the benchmark (4,000 target particles, 3 km/s, 45 degrees): runs at 1, 2, 3, 7 and 11
+// quanta; the line through the two window runs aims below the run at 3 quanta that left 0.907. The next
+// trial must fall between 3 and 7 quanta, not fail.
+TEST(QdstarSearch, StaysInsideTheWindowWhenTheLineAimsPastAnIntactRun) {
+  using namespace qdstar::analysis;
+  SearchSpec spec;
+  spec.target_mass = 1.13e16;
+  spec.speed = 3000;
+  spec.q_guess = 7875;
+  spec.q_quantum = 1125;
+  const std::vector<Trial> runs = {{7875, 7800, 0.587, 0.58, true}, {12375, 12200, 0.362, 0.36, true},
+                                   {3375, 3370, 0.907, 0.906, true}, {2250, 2248, 0.949, 0.949, true},
+                                   {1125, 1124, 0.984, 0.984, true}};
+  const Decision d = next_step(spec, runs);
+  ASSERT_EQ(d.kind, Decision::Kind::kRun) << d.reason;
+  EXPECT_GT(d.next_q, 3375);
+  EXPECT_LT(d.next_q, 7875);
+  EXPECT_DOUBLE_EQ(std::fmod(d.next_q, 1125.0), 0.0);
+}
