@@ -166,10 +166,21 @@ Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
   for (const Trial& t : runs)
     if (usable(t)) ok.push_back(t);
 
-  // both_sides: when refining inside the bracket, an unused multiple on the other side will do.
-  const auto propose = [&](double q, int dir, std::string why, bool both_sides = false) {
+  // Refining (inside): the proposal must stay strictly between the bounds (lo_q, hi_q) of its side; a
+  // multiple that ran already moves to the nearest unused one inside them, else the search stops:
+  // whole-particle impactors cannot resolve that part of the curve.
+  const auto propose = [&](double q, int dir, std::string why, double lo_q = 0,
+                           double hi_q = std::numeric_limits<double>::infinity()) {
     long long n = unused_multiple(q, spec.q_quantum, dir, used);
-    if (n == 0 && both_sides) n = unused_multiple(q, spec.q_quantum, -dir, used);
+    const bool inside = std::isfinite(hi_q) || lo_q > 0;
+    auto ok_n = [&](long long k) {
+      const double x = static_cast<double>(k) * spec.q_quantum;
+      return k > 0 && (!inside || (x > lo_q && x < hi_q));
+    };
+    if (inside && !ok_n(n)) n = unused_multiple(q, spec.q_quantum, -dir, used);
+    if (inside && !ok_n(n))
+      return failed(d, "resolution-limited: no unused whole-particle impactor with " + std::to_string(lo_q) +
+                           " < Q < " + std::to_string(hi_q) + " J/kg (" + why + "); the estimate uses the runs so far");
     if (n == 0)
       return failed(d, "no unused multiple of q_quantum left " + std::string(dir < 0 ? "below" : "above") +
                            " Q = " + std::to_string(q) + " J/kg (" + why + ")");
@@ -178,6 +189,7 @@ Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
     d.reason = std::move(why);
     return d;
   };
+
 
   if (ok.empty()) {
     const double k = static_cast<double>(runs.size());  // all failed so far
@@ -249,7 +261,7 @@ Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
   if (q >= q_shattered) q = 0.5 * (hi->q + q_shattered);
   return propose(q, above ? -1 : +1,
                  "refining: aim at M_lr/M_t = " + std::to_string(f_target) + " (fit Q_D* ~ " +
-                     std::to_string(q_star) + " J/kg)", true);
+                     std::to_string(q_star) + " J/kg)", above ? q_intact : lo->q, above ? hi->q : q_shattered);
 }
 
 }  // namespace qdstar::analysis

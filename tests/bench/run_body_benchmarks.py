@@ -161,6 +161,8 @@ def main():
     ap.add_argument("--only", default="gravity,qdstar,memory")
     ap.add_argument("--qdstar", default="10000:1000:3000:45,10000:2000:3000:45,10000:4000:3000:45")
     ap.add_argument("--memory-particles", type=int, default=1000000)
+    ap.add_argument("--add-summary", action="append", default=[],
+                    help="summary.json of a qdstar scene run separately (e.g. the 2e4-particle search), added as a row")
     a = ap.parse_args()
     prev = os.path.join(ROOT, "docs/benchmarks_bodies.json")
     res = json.load(open(prev)) if os.path.exists(prev) else {}
@@ -170,6 +172,18 @@ def main():
         specs = [tuple(float(x) if i == 0 else int(x) for i, x in enumerate(s.split(":"))) for s in a.qdstar.split(",")]
         res["qdstar"] = qdstar(a.build, specs)
     if "memory" in only: res["memory"] = memory(a.build, a.memory_particles)
+    for path in a.add_summary:
+        s = json.load(open(path))
+        q = s["scene"]["qdstar"]
+        rec = {"radius": q["target"]["radius"], "particles": q["target"]["particles"], "speed": q["speed"],
+               "angle": q.get("angle_degrees", 0), "wall": s.get("wall_seconds"), "rss_mib": None, "rc": 0,
+               "ok": s.get("ok"), "error": s.get("error"), "qdstar": s.get("qdstar"),
+               "qdstar_uncertainty": s.get("qdstar_uncertainty"), "q_rd_star": s.get("q_rd_star"),
+               "qdstar_log_fit": s.get("qdstar_log_fit"), "metrics": s.get("metrics", {}), "runs": s.get("runs", []),
+               "physics": s.get("physics", [])}
+        res.setdefault("qdstar", [])
+        res["qdstar"] = [r for r in res["qdstar"] if (r["radius"], r["particles"], r["speed"], r["angle"]) !=
+                         (rec["radius"], rec["particles"], rec["speed"], rec["angle"])] + [rec]
     write(res)
 
 

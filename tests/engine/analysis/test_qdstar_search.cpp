@@ -312,3 +312,21 @@ TEST(QdstarSearch, StaysInsideTheWindowWhenTheLineAimsPastAnIntactRun) {
   EXPECT_LT(d.next_q, 7875);
   EXPECT_DOUBLE_EQ(std::fmod(d.next_q, 1125.0), 0.0);
 }
+
+// 2,000 target particles head-on at 3 km/s (quantum 2,250 J/kg): a second point above 1/2 would need an
+// impactor between 1 and 3 particles, and both 1 and 2 ran. The search stops and says why, keeping the
+// estimate, instead of walking to ever larger impactors.
+TEST(QdstarSearch, ResolutionLimitedStopsWithTheReason) {
+  using namespace qdstar::analysis;
+  SearchSpec spec;
+  spec.target_mass = 1.13e16;
+  spec.speed = 3000;
+  spec.q_guess = 9000;
+  spec.q_quantum = 2250;
+  const std::vector<Trial> runs = {{9000, 8990, 0.0495, 0.049, true}, {2250, 2249, 0.99, 0.99, true},
+                                   {4500, 4498, 0.657, 0.657, true}, {6750, 6745, 0.368, 0.368, true}};
+  const Decision d = next_step(spec, runs);
+  EXPECT_EQ(d.kind, Decision::Kind::kFailed);
+  EXPECT_NE(d.reason.find("resolution-limited"), std::string::npos) << d.reason;
+  EXPECT_NEAR(d.estimate.qdstar, 5722, 5);  // the line through 4500 and 6750
+}
