@@ -127,11 +127,27 @@ def write(res):
             b = ba.get(r["speed"])
             ba99 = (b[0] * (r["radius"] * 100) ** b[1] + b[2] * 2.7 * (r["radius"] * 100) ** b[3]) * 1e-4 if b else None
             split = " / ".join(fmt(m.get(k), 3) for k in ("settle_seconds", "hydro_seconds", "gravity_seconds", "analysis_seconds"))
-            L.append(f"| {r['radius']/1e3:g} | {r['particles']:,} | {r['speed']/1e3:g} | {r['angle']} | {fmt(r['qdstar'])} | "
+            status = "" if r["ok"] else (" (resolution-limited)" if "resolution-limited" in str(r["error"]) else " (failed)")
+            L.append(f"| {r['radius']/1e3:g} | {r['particles']:,} | {r['speed']/1e3:g} | {r['angle']} | {fmt(r['qdstar'])}{status} | "
                      f"{fmt(r['qdstar_uncertainty'], 2)} | {fmt(r['qdstar_log_fit'])} | {fmt(r['q_rd_star'])} | "
                      f"{fmt(m.get('ls12_qdstar_c1.9'))} | {fmt(m.get('ls12_qdstar_c5'))} | {fmt(ba99)} | {len(r['runs'])} | "
                      f"{r['wall']:.0f} | {split} |")
-        L += ["", "Runs of each search (Q in J/kg, M_lr/M_t):", ""]
+        L += ["", "Reading the table (strengthless targets, so BA99, which had strength and damage, is an upper "
+              "reference and LS12's c* = 1.9 the closer one):",
+              "- Q_D* falls with resolution where the search completes: 2.11e4 -> 1.61e4 J/kg (10 km, 3 km/s, 45 deg, "
+              "1,000 -> 2,000 particles) and 4.86e5 -> 3.57e5 (100 km), as Genda et al. (2015) find for strengthless "
+              "bodies. At 2,000 particles both sizes lie 2.8x and 4.1x above LS12 c* = 1.9 and 1.9x / 2.1x above c* = 5; "
+              "the 10 km value is within a factor of 3 of LS12 (c* = 1.9), the 100 km one is not yet.",
+              "- At these resolutions an impactor of a few particles is the whole curve: one particle carries 4,500 "
+              "(1,000 particles) or 2,250 J/kg (2,000) at 3 km/s, so the head-on and 5 km/s searches stop as "
+              "resolution-limited after 2-4 runs (the Q_D* shown is the estimate from those runs).",
+              "- The 4,000-particle search is non-monotonic (Q = 1.46e4 and 6.86e4 J/kg left 0.895 and 0.996, against "
+              "0.362 at 1.24e4): not understood yet; suspect the gravity-only phase's merging of debris into a bound "
+              "aggregate, or the hand-off analysis. The previous run of the same search (before the refinement fix) "
+              "read 9.6e3 from its first points.",
+              "- Not run yet: head-on and 5 km/s at 100 km, the third resolution of every geometry, and the 2e4-particle "
+              "search (measured to take about 55 min, against the 30-minute target: see the notes of issue 3).",
+              "", "Runs of each search (Q in J/kg, M_lr/M_t):", ""]
         for r in res["qdstar"]:
             runs = ", ".join(f"{fmt(x.get('q'))}: {fmt(x.get('largest_remnant_mass_fraction'), 3)}" for x in r["runs"])
             L.append(f"- R = {r['radius']/1e3:g} km, N = {r['particles']:,}, {r['speed']/1e3:g} km/s, {r['angle']} deg"
