@@ -50,7 +50,7 @@ class Tree {
   /// term is excluded, or -1. Relative criterion as above (a geometric pass first).
   void field_at(const PointSet& targets, const std::vector<std::int64_t>* self, const Options& opt,
                 Field& out) const;
-  std::size_t size() const { return m_.size(); }
+  std::size_t size() const { return src_.size(); }
   std::size_t nodes() const { return nodes_.size(); }
 
   struct Node {
@@ -67,8 +67,7 @@ class Tree {
             std::vector<std::uint32_t>& cells, std::vector<std::uint32_t>& parts) const;
 
   std::vector<Node> nodes_;
-  std::array<std::vector<double>, 3> x_;  ///< source positions in tree order
-  std::vector<double> m_, h_;
+  PointSet src_;                          ///< the sources in tree order
   std::vector<std::uint32_t> order_;      ///< tree position -> source index
 };
 

@@ -84,9 +84,9 @@ void Tree::build(const PointSet& s, int leaf_size) {
   const std::size_t n = s.size();
   order_.resize(n);
   std::iota(order_.begin(), order_.end(), 0u);
-  for (int k = 0; k < 3; ++k) x_[k] = s.x[k];
-  m_ = s.m;
-  h_ = s.h;
+  for (int k = 0; k < 3; ++k) src_.x[k] = s.x[k];
+  src_.m = s.m;
+  src_.h = s.h;
   nodes_.clear();
   if (n == 0) return;
   nodes_.reserve(4 * (n / static_cast<std::size_t>(std::max(1, leaf_size)) + 1));
@@ -95,29 +95,29 @@ void Tree::build(const PointSet& s, int leaf_size) {
   for (int k = 0; k < 3; ++k) {
     std::vector<double> t(n);
     for (std::size_t i = 0; i < n; ++i) t[i] = s.x[k][order_[i]];
-    x_[k] = std::move(t);
+    src_.x[k] = std::move(t);
   }
-  for (std::size_t i = 0; i < n; ++i) { m_[i] = s.m[order_[i]]; h_[i] = s.h[order_[i]]; }
+  for (std::size_t i = 0; i < n; ++i) { src_.m[i] = s.m[order_[i]]; src_.h[i] = s.h[order_[i]]; }
   // Moments, children before parents (children have larger indices).
   for (std::size_t c = nodes_.size(); c-- > 0;) {
     Node& nd = nodes_[c];
     double M = 0, cm[3] = {0, 0, 0}, hmax = 0;
     for (std::uint32_t i = nd.begin; i < nd.end; ++i) {
-      M += m_[i];
-      for (int k = 0; k < 3; ++k) cm[k] += m_[i] * x_[k][i];
-      hmax = std::max(hmax, h_[i]);
+      M += src_.m[i];
+      for (int k = 0; k < 3; ++k) cm[k] += src_.m[i] * src_.x[k][i];
+      hmax = std::max(hmax, src_.h[i]);
     }
     for (int k = 0; k < 3; ++k) cm[k] = M > 0 ? cm[k] / M : 0.5 * (nd.lo[k] + nd.hi[k]);
     double Q[6] = {0, 0, 0, 0, 0, 0}, b2 = 0;
     for (std::uint32_t i = nd.begin; i < nd.end; ++i) {
-      const double d[3] = {x_[0][i] - cm[0], x_[1][i] - cm[1], x_[2][i] - cm[2]};
+      const double d[3] = {src_.x[0][i] - cm[0], src_.x[1][i] - cm[1], src_.x[2][i] - cm[2]};
       const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      Q[0] += m_[i] * (3 * d[0] * d[0] - r2);
-      Q[1] += m_[i] * (3 * d[1] * d[1] - r2);
-      Q[2] += m_[i] * (3 * d[2] * d[2] - r2);
-      Q[3] += m_[i] * 3 * d[0] * d[1];
-      Q[4] += m_[i] * 3 * d[0] * d[2];
-      Q[5] += m_[i] * 3 * d[1] * d[2];
+      Q[0] += src_.m[i] * (3 * d[0] * d[0] - r2);
+      Q[1] += src_.m[i] * (3 * d[1] * d[1] - r2);
+      Q[2] += src_.m[i] * (3 * d[2] * d[2] - r2);
+      Q[3] += src_.m[i] * 3 * d[0] * d[1];
+      Q[4] += src_.m[i] * 3 * d[0] * d[2];
+      Q[5] += src_.m[i] * 3 * d[1] * d[2];
       b2 = std::max(b2, r2);
     }
     nd.mass = M;
@@ -134,11 +134,11 @@ std::uint32_t Tree::build_node(std::uint32_t begin, std::uint32_t end, int leaf_
   Node nd{};
   nd.begin = begin;
   nd.end = end;
-  for (int k = 0; k < 3; ++k) { nd.lo[k] = x_[k][order_[begin]]; nd.hi[k] = nd.lo[k]; }
+  for (int k = 0; k < 3; ++k) { nd.lo[k] = src_.x[k][order_[begin]]; nd.hi[k] = nd.lo[k]; }
   for (std::uint32_t s = begin; s < end; ++s)
     for (int k = 0; k < 3; ++k) {
-      nd.lo[k] = std::min(nd.lo[k], x_[k][order_[s]]);
-      nd.hi[k] = std::max(nd.hi[k], x_[k][order_[s]]);
+      nd.lo[k] = std::min(nd.lo[k], src_.x[k][order_[s]]);
+      nd.hi[k] = std::max(nd.hi[k], src_.x[k][order_[s]]);
     }
   if (end - begin > static_cast<std::uint32_t>(leaf_size)) {
     int axis = 0;
@@ -147,11 +147,11 @@ std::uint32_t Tree::build_node(std::uint32_t begin, std::uint32_t end, int leaf_
     const double mid = 0.5 * (nd.lo[axis] + nd.hi[axis]);
     auto* first = order_.data() + begin;
     auto* last = order_.data() + end;
-    auto* cut = std::partition(first, last, [&](std::uint32_t i) { return x_[axis][i] < mid; });
+    auto* cut = std::partition(first, last, [&](std::uint32_t i) { return src_.x[axis][i] < mid; });
     // Coincident points (zero extent) or a degenerate split: halve by count instead.
     if (cut == first || cut == last) {
       cut = first + (end - begin) / 2;
-      std::nth_element(first, cut, last, [&](std::uint32_t a, std::uint32_t b) { return x_[axis][a] < x_[axis][b]; });
+      std::nth_element(first, cut, last, [&](std::uint32_t a, std::uint32_t b) { return src_.x[axis][a] < src_.x[axis][b]; });
     }
     const auto c = static_cast<std::uint32_t>(cut - order_.data());
     nd.left = build_node(begin, c, leaf_size);
@@ -209,9 +209,9 @@ void Tree::walk(const PointSet& t, const std::vector<std::uint32_t>& order, std:
     }
     for (const std::uint32_t j : parts) {
       if (static_cast<std::int64_t>(order_[j]) == me) continue;
-      const double d[3] = {xi[0] - x_[0][j], xi[1] - x_[1][j], xi[2] - x_[2][j]};
+      const double d[3] = {xi[0] - src_.x[0][j], xi[1] - src_.x[1][j], xi[2] - src_.x[2][j]};
       const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      add_pair(tab, G, m_[j], 0.5 * (t.h[i] + h_[j]), d, r2, a, phi);
+      add_pair(tab, G, src_.m[j], 0.5 * (t.h[i] + src_.h[j]), d, r2, a, phi);
     }
     for (int k = 0; k < 3; ++k) out.a[k][i] = a[k];
     out.phi[i] = phi;
@@ -238,11 +238,7 @@ void Tree::field_at_sources(const Options& opt, Field& out, const std::vector<do
       aref = std::move(t);
     }
   }
-  // Targets are the sources in tree order; the groups are the leaves.
-  PointSet t;
-  t.x = x_;
-  t.m = m_;
-  t.h = h_;
+  // Targets are the sources themselves, in tree order; the groups are the leaves.
   std::vector<std::uint32_t> ident(n);
   std::iota(ident.begin(), ident.end(), 0u);
   std::vector<std::int64_t> self(order_.begin(), order_.end());  // target s is source order_[s]
@@ -257,7 +253,7 @@ void Tree::field_at_sources(const Options& opt, Field& out, const std::vector<do
 #pragma omp for schedule(dynamic, 4)
     for (std::size_t l = 0; l < leaves.size(); ++l) {
       const Node& nd = nodes_[leaves[l]];
-      walk(t, ident, nd.begin, nd.end, &self, aref.empty() ? nullptr : &aref, opt, tmp, cells, parts);
+      walk(src_, ident, nd.begin, nd.end, &self, aref.empty() ? nullptr : &aref, opt, tmp, cells, parts);
     }
   }
   // Back to source order.

@@ -466,9 +466,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   } catch (const NumericalFailure& e) {
     r.ok = false;
     r.error = e.what();
-    r.steps = sim.steps();
-    r.t_end = sim.time();
-    r.energy_relative_error = sim.energy_relative_error();
+    record_end(r, sim);
     r.wall_seconds = since(t0);
     return out;
   }
@@ -724,9 +722,7 @@ Result run_sphere(const Ctx& c, const scene::Sphere& sp) {
     const double rr = std::sqrt(p.x[0][i] * p.x[0][i] + p.x[1][i] * p.x[1][i] + p.x[2][i] * p.x[2][i]);
     if (rr > rmax0 + 0.5 * b->spacing) ++lifted;
   }
-  r.steps = sim.steps();
-  r.t_end = sim.time();
-  r.energy_relative_error = sim.energy_relative_error();
+  record_end(r, sim);
   r.fields["rms_speed_over_escape"] = vrms_max / v_esc;
   r.fields["radius_change"] = (rrms1 - rrms0) / rrms0;
   r.fields["outer_radius_change"] = (rmax1 - rmax0) / rmax0;
@@ -790,9 +786,7 @@ Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
     r.ok = false;
     r.error = e.what();
   }
-  r.steps = sim.steps();
-  r.t_end = sim.time();
-  r.energy_relative_error = sim.energy_relative_error();
+  record_end(r, sim);
   r.fields["energy_relative_error_max"] = emax;
   r.fields["initial_total_energy"] = r.history.empty() ? 0 : r.history.front()["total"];
   r.physics.push_back("self-gravity: on (G = 1, tree, theta " + fmt(c.grav.theta) + ", kernel softening)");

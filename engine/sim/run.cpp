@@ -221,9 +221,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
     r.ok = false;
     r.error = e.what();
   }
-  r.steps = sim.steps();
-  r.t_end = sim.time();
-  r.energy_relative_error = sim.energy_relative_error();
+  record_end(r, sim);
   r.metrics["boundary_work"] = sim.boundary_work();
   r.metrics["cold_floor_energy"] = sim.floor_energy();
   r.metrics["neighbour_list_builds"] = static_cast<double>(sim.list_builds());

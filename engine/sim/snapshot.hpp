@@ -1,4 +1,5 @@
-// qdstar engine: copy a simulation's particles out as a Snapshot (run.hpp), padded to 3 components.
+// qdstar engine: copy a simulation's state out: a Snapshot (run.hpp), padded to 3 components, and the
+// end-of-run numbers of a Result.
 #pragma once
 #include "sim/run.hpp"
 #include "sim/simulation.hpp"
@@ -33,6 +34,14 @@ Snapshot make_snapshot(const Simulation<D>& s) {
     ++o;
   }
   return out;
+}
+
+/// Steps, time reached and energy error of a finished (or failed) run.
+template <int D>
+void record_end(Result& r, const Simulation<D>& s) {
+  r.steps = s.steps();
+  r.t_end = s.time();
+  r.energy_relative_error = s.energy_relative_error();
 }
 
 }  // namespace qdstar::sim

@@ -10,6 +10,17 @@ namespace {
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+/// An array of objects of numbers (non-finite values as null).
+nlohmann::json records(const std::vector<std::map<std::string, double>>& rows) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& row : rows) {
+    nlohmann::json o = nlohmann::json::object();
+    for (const auto& [key, value] : row) o[key] = number(value);
+    a.push_back(o);
+  }
+  return a;
+}
+
 }  // namespace
 
 nlohmann::json make_summary(const sim::Result& r, const std::string& final_snapshot, const nlohmann::json& scene,
@@ -31,22 +42,8 @@ nlohmann::json make_summary(const sim::Result& r, const std::string& final_snaps
   for (const auto& [key, value] : r.metrics) j["metrics"][key] = number(value);
   j["physics"] = r.physics;
   for (const auto& [key, value] : r.fields) j[key] = number(value);
-  if (!r.runs.empty()) {
-    j["runs"] = nlohmann::json::array();
-    for (const auto& run : r.runs) {
-      nlohmann::json o = nlohmann::json::object();
-      for (const auto& [key, value] : run) o[key] = number(value);
-      j["runs"].push_back(o);
-    }
-  }
-  if (!r.history.empty()) {
-    j["history"] = nlohmann::json::array();
-    for (const auto& h : r.history) {
-      nlohmann::json o = nlohmann::json::object();
-      for (const auto& [key, value] : h) o[key] = number(value);
-      j["history"].push_back(o);
-    }
-  }
+  if (!r.runs.empty()) j["runs"] = records(r.runs);
+  if (!r.history.empty()) j["history"] = records(r.history);
   j["scene"] = scene;
   j["version"] = version;
   return j;
