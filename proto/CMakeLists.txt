@@ -9,8 +9,8 @@ file(MAKE_DIRECTORY ${QDSTAR_PROTO_GEN})
 
 # Messages only (no services): .pb.cc/.pb.h.
 set(QDSTAR_PROTO_MESSAGES qdstar/v1/scene.proto)
-# Files with services: also .grpc.pb.cc/.grpc.pb.h (service.proto comes with the gRPC service).
-set(QDSTAR_PROTO_SERVICES)
+# Files with services: also .grpc.pb.cc/.grpc.pb.h.
+set(QDSTAR_PROTO_SERVICES qdstar/v1/service.proto)
 
 set(qdstar_proto_sources)
 foreach(file IN LISTS QDSTAR_PROTO_MESSAGES QDSTAR_PROTO_SERVICES)
