@@ -1,0 +1,193 @@
+// qdstar storage: the durable job store, one SQLite database (DATA/qdstar.sqlite, WAL mode,
+// versioned schema migrations in PRAGMA user_version). Holds sweeps, jobs (state, scene, progress,
+// checkpoint file, result), their events and the Q_D* points. No protobuf or gRPC here: records are
+// plain structs with JSON text for the nested parts; server/ maps them to proto messages.
+//
+// Thread-safe: one connection guarded by a mutex (every method is one transaction). A method
+// either commits all of its writes or none (a crash mid-call leaves the previous state).
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace qdstar::storage {
+
+/// Errors a caller maps to status codes.
+struct StoreError : std::runtime_error {
+  enum class Code { kNotFound, kAlreadyExists, kResourceExhausted, kFailedPrecondition, kInternal };
+  StoreError(Code c, const std::string& what) : std::runtime_error(what), code(c) {}
+  Code code;
+};
+
+/// Job and sweep states, stored as these names.
+inline constexpr const char* kQueued = "QUEUED";
+inline constexpr const char* kRunning = "RUNNING";
+inline constexpr const char* kCompleted = "COMPLETED";
+inline constexpr const char* kFailed = "FAILED";
+inline constexpr const char* kCancelled = "CANCELLED";
+bool is_final_state(const std::string& state);
+
+struct JobRecord {
+  std::string id;                  ///< "job-" + 16 hex digits (assigned by the caller)
+  std::string state = kQueued;
+  std::string kind;                ///< "collision", "qdstar", "shock_tube", ...
+  std::string scene_json;          ///< canonical JSON of the scene
+  std::string scene_hash;          ///< SHA-256 hex of scene_json
+  std::string idempotency_key;     ///< may be empty
+  int priority = 0;
+  std::map<std::string, std::string> labels;
+  std::string parent_id;           ///< a search trial: its search job
+  std::string sweep_id;
+  std::int64_t particles = 0;
+  std::int64_t seq = 0;            ///< insertion order (FIFO), assigned by the store
+  std::int64_t created_ms = 0;     ///< Unix time, ms (store assigns on insert)
+  std::int64_t started_ms = 0;     ///< 0 = not yet
+  std::int64_t finished_ms = 0;
+  int attempts = 0;                ///< times claimed by a worker
+  std::string error;
+  std::string progress_json;       ///< latest progress (JSON object), "" = none
+  std::string summary_json;        ///< the run's summary.json once finished, "" = none
+  std::string checkpoint;          ///< latest checkpoint file, relative to the data directory
+  std::vector<std::string> snapshots;  ///< snapshot files, relative to the data directory
+  bool runs_on_worker = true;      ///< false for search jobs (scheduled by the server, not run)
+};
+
+struct EventRecord {
+  std::int64_t time_ms = 0;
+  std::string kind;                ///< "state", "message", "checkpoint", "restart"
+  std::string message;
+};
+
+struct SweepRecord {
+  std::string id;                  ///< "sweep-" + 16 hex digits
+  std::string name;
+  std::string state = kQueued;
+  std::string request_json;        ///< the canonical request, for provenance and key reuse checks
+  std::string request_hash;
+  std::string idempotency_key;
+  int priority = 0;
+  std::map<std::string, std::string> labels;
+  std::int64_t created_ms = 0;
+  std::int64_t finished_ms = 0;
+  std::vector<std::string> job_ids;  ///< its search jobs, in point order
+};
+
+/// One Q_D* estimate, written when a search job completes.
+struct QdstarPoint {
+  std::string job_id;
+  std::string material;
+  std::string impactor_material;
+  double target_radius = 0;        ///< m
+  double speed = 0;                ///< m/s
+  double angle_degrees = 0;
+  std::int64_t particles = 0;      ///< target resolution
+  double qdstar = 0, qdstar_uncertainty = 0;        ///< J/kg
+  double q_rd_star = 0, q_rd_star_uncertainty = 0;  ///< J/kg
+  double rho0 = 0;                 ///< target reference density, kg/m^3
+  std::string status;              ///< "converged", "resolution-limited"
+  int runs = 0;
+};
+
+struct JobFilter {
+  std::vector<std::string> states;            ///< empty = any
+  std::string kind, sweep_id, parent_id;      ///< empty = any
+  std::map<std::string, std::string> labels;  ///< all must match
+};
+
+struct SubmitResult {
+  JobRecord job;
+  bool existing = false;           ///< an identical scene or the same key was found
+};
+
+class Store {
+ public:
+  /// Open (creating) the database and migrate its schema to the latest version. Throws
+  /// StoreError(kInternal) naming the file on failure, or when the file's schema is newer than
+  /// this build knows.
+  explicit Store(const std::filesystem::path& file);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  static int schema_version();     ///< latest version this build writes
+  int file_schema_version();       ///< PRAGMA user_version of the open file
+
+  /// Insert a job, or find the one it duplicates, in one transaction:
+  ///  - a non-empty idempotency key already used: the same scene_hash returns that job
+  ///    (existing = true), another hash throws kAlreadyExists;
+  ///  - else a job with the same scene_hash that is not FAILED or CANCELLED: returned (existing);
+  ///    (dedupe = false skips this check, for trials that must run again);
+  ///  - else, if max_queued > 0 and the QUEUED jobs that run on workers number >= max_queued:
+  ///    kResourceExhausted;
+  ///  - else insert (seq, created_ms assigned) with a "state" event "QUEUED".
+  SubmitResult submit_job(JobRecord job, std::int64_t max_queued, bool dedupe = true);
+
+  /// The next QUEUED job that runs on a worker: highest priority, then lowest seq. Marks it RUNNING
+  /// (started_ms if 0, attempts + 1) with a "state" event. nullopt if none.
+  std::optional<JobRecord> claim_next();
+
+  std::optional<JobRecord> get_job(const std::string& id);
+  /// Jobs matching `filter`, ordered by seq; `page_token` is opaque ("" = from the start).
+  std::vector<JobRecord> list_jobs(const JobFilter& filter, int page_size, const std::string& page_token,
+                                   std::string& next_page_token);
+  std::int64_t count_jobs(const JobFilter& filter);
+
+  /// Latest progress of a running job (no event).
+  void set_progress(const std::string& id, const std::string& progress_json);
+  /// Record a checkpoint file (replacing the previous one) with a "checkpoint" event.
+  void set_checkpoint(const std::string& id, const std::string& checkpoint);
+  void add_snapshot(const std::string& id, const std::string& snapshot);
+  void add_event(const std::string& id, const std::string& kind, const std::string& message);
+  std::vector<EventRecord> events(const std::string& id);
+  /// State change of a search job (not on a worker) to RUNNING.
+  void mark_running(const std::string& id);
+
+  /// Finish a RUNNING (or QUEUED) job: state COMPLETED/FAILED/CANCELLED, error, summary, and (for
+  /// a completed search) its Q_D* point, all in one transaction with a "state" event. A job already
+  /// final throws kFailedPrecondition.
+  void finish_job(const std::string& id, const std::string& state, const std::string& error,
+                  const std::string& summary_json, const std::optional<QdstarPoint>& point = std::nullopt);
+  /// Put a RUNNING job back in the queue (SIGTERM drain), keeping its checkpoint, with an event.
+  void requeue(const std::string& id, const std::string& reason);
+  /// At start-up: every RUNNING job that runs on a worker back to QUEUED (keeping its checkpoint),
+  /// with a "restart" event. Returns their ids.
+  std::vector<std::string> requeue_all_running(const std::string& reason);
+
+  /// Cancel: QUEUED -> CANCELLED now (returns the job). A RUNNING job is returned unchanged with
+  /// cancel_requested set; the worker finishes it as CANCELLED. Final states: kFailedPrecondition.
+  /// Unknown id: kNotFound.
+  JobRecord request_cancel(const std::string& id);
+  bool cancel_requested(const std::string& id);
+
+  /// Insert a sweep and its search jobs in one transaction (idempotency as submit_job, by
+  /// request_hash). The jobs get sweep_id.
+  SweepRecord submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, bool& existing);
+  std::optional<SweepRecord> get_sweep(const std::string& id);
+  std::vector<SweepRecord> list_sweeps(const std::vector<std::string>& states, int page_size,
+                                       const std::string& page_token, std::string& next_page_token);
+  /// Recompute a sweep's state from its jobs (RUNNING once one started; final once all are).
+  void refresh_sweep(const std::string& id);
+
+  /// Stored Q_D* points for a material, speed and angle (relative tolerance), optionally one
+  /// resolution (particles = 0: all), sorted by radius then particles.
+  std::vector<QdstarPoint> query_points(const std::string& material, double speed, double angle_degrees,
+                                        std::int64_t particles, double tolerance);
+
+  /// PRAGMA integrity_check: "ok" when healthy.
+  std::string integrity_check();
+
+ private:
+  std::mutex mu_;
+  sqlite3* db_ = nullptr;
+  std::filesystem::path file_;
+};
+
+}  // namespace qdstar::storage
