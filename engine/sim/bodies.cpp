@@ -361,7 +361,10 @@ void add_sample(Result& r, double t, const char* phase, const analysis::RemnantS
                        {"vaporised_mass_fraction", vap}});
 }
 
-CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
+/// Checkpoint layout of a collision (changing it: bump the version).
+constexpr const char* kCollisionDriver = "collision/1";
+
+CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Checkpoint* resume = nullptr) {
   CollisionRun out;
   Result& r = out.r;
   const auto t0 = Clock::now();
@@ -429,19 +432,48 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
     return st;
   };
 
-  // Phase 1: hydro + gravity.
+  // Phase 1: hydro + gravity. A checkpoint holds the simulation (in phase 2: as the hydro phase
+  // left it) and the drivers' loop state; a resumed run continues in the phase it was written in.
   const auto th0 = Clock::now();
   Simulation<3> sim(std::move(p), Domain<3>{}, mats, c.sc.solver, c.eta, ex);
-  sim.initialise();
-  const double e_scale = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
-  sim.set_energy_scale(e_scale);
-  c.obs.on_snapshot(make_snapshot(sim));
-  double p_peak = 0, vap_peak = 0, next_sample = 0;
+  double p_peak = 0, vap_peak = 0, next_sample = 0, e_scale = 0, wall_before = 0, hydro_before = 0;
   std::string hydro_end;
   const double p_static = tb->central_pressure;
   std::size_t detached_max = 0;
+  int phase = 1;
+  if (resume) {
+    if (resume->driver != kCollisionDriver)
+      throw NumericalFailure("checkpoint of another kind (" + resume->driver + ") for a collision");
+    sim.restore(*resume, "sim.");
+    const auto S = [&](const char* k) { return checkpoint_scalar(*resume, k); };
+    phase = static_cast<int>(S("phase"));
+    p_peak = S("p_peak"); vap_peak = S("vap_peak"); next_sample = S("next_sample"); e_scale = S("e_scale");
+    detached_max = static_cast<std::size_t>(S("detached_max")); wall_before = S("wall_seconds");
+    hydro_before = S("hydro_seconds"); ta = S("analysis_seconds");
+    if (const auto it = resume->strings.find("hydro_end"); it != resume->strings.end()) hydro_end = it->second;
+    r.history = resume->history;
+  } else {
+    sim.initialise();
+    e_scale = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
+    sim.set_energy_scale(e_scale);
+    c.obs.on_snapshot(make_snapshot(sim));
+  }
+  // The loop state every checkpoint carries; phase 2 adds its own.
+  auto checkpoint_base = [&](int ph) {
+    Checkpoint cp;
+    cp.driver = kCollisionDriver;
+    cp.scalars = {{"phase", ph}, {"p_peak", p_peak}, {"vap_peak", vap_peak}, {"next_sample", next_sample},
+                  {"e_scale", e_scale}, {"detached_max", static_cast<double>(detached_max)},
+                  {"wall_seconds", wall_before + since(t0)},
+                  {"hydro_seconds", ph == 1 ? hydro_before + since(th0) : hydro_before},
+                  {"analysis_seconds", ta}};
+    sim.save(cp, "sim.");
+    cp.strings["hydro_end"] = hydro_end;
+    cp.history = r.history;
+    return cp;
+  };
   try {
-    for (;;) {
+    for (; phase == 1;) {
       const auto& pp = sim.particles();
       double pmax = 0;
       for (std::size_t i = 0; i < pp.size(); ++i) if (pp.h[i] < ex.h_max) pmax = std::max(pmax, pp.p[i]);
@@ -460,7 +492,8 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
       if (t >= t_max) { hydro_end = "6 crossing times (pressure had not decayed)"; break; }
       const double dt = sim.step(std::min(t_end, t_max) - t, 1e-9 * t_cross);
       c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end) ? t_end : t_max,
-                                 sim.energy_relative_error(), since(t0)});
+                                 sim.energy_relative_error(), wall_before + since(t0)});
+      if (c.obs.want_checkpoint()) c.obs.on_checkpoint(checkpoint_base(1));
       if (c.obs.should_stop()) throw NumericalFailure("cancelled at t = " + fmt(sim.time()) + " s");
     }
   } catch (const NumericalFailure& e) {
@@ -470,8 +503,10 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
     r.wall_seconds = since(t0);
     return out;
   }
-  out.hydro_wall = since(th0);
-  c.obs.on_snapshot(make_snapshot(sim));
+  out.hydro_wall = phase == 1 ? hydro_before + since(th0) : hydro_before;
+  hydro_before = out.hydro_wall;
+  const bool resumed_in_phase2 = phase == 2;
+  if (!resumed_in_phase2) c.obs.on_snapshot(make_snapshot(sim));
   r.steps = sim.steps();
   r.energy_relative_error = sim.energy_relative_error();
   const double t_hydro = sim.time();
@@ -481,8 +516,8 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
                       std::to_string(detached_max));
   const Particles<3>& pe = sim.particles();
   const double vap_end = vapour_fraction(pe, mats);
-  auto st = stats_now(pe);
-  add_sample(r, t_hydro, "hydro", st, Mt, vap_end);
+  auto st = resumed_in_phase2 ? analysis::RemnantStats{} : stats_now(pe);
+  if (!resumed_in_phase2) add_sample(r, t_hydro, "hydro", st, Mt, vap_end);
 
   // Phase 2: gravity only.
   const auto tg0 = Clock::now();
@@ -491,14 +526,37 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   std::size_t dropped = 0;
   bool converged = false;
   if (t < t_end && c.gravity) {
-    Clumps cl = make_clumps(pe, st, c.grav.G);
-    const std::size_t clumps0 = cl.p.size();
+    Clumps cl;
+    std::size_t clumps0 = 0;
     gravity::Field f;
     const double t_stop = std::min(t_end, t_hydro + 10 * t_dyn);
     double next_an = t + 0.05 * t_dyn;
-    std::vector<std::pair<double, double>> mlr{{t, st.largest_mass}};
-    merges += merge_touching(cl, c.grav.G);
-    clump_gravity(cl, c.grav, f);
+    std::vector<std::pair<double, double>> mlr;
+    if (resumed_in_phase2) {
+      const auto S = [&](const char* k) { return checkpoint_scalar(*resume, k); };
+      cl.p = restore_particles<3>(*resume, "clumps.");
+      const auto& act = resume->ints.at("clumps.active");
+      cl.active.assign(act.begin(), act.end());
+      for (int k = 0; k < 3; ++k) f.a[k] = resume->arrays.at("field.a" + std::to_string(k));
+      f.phi = resume->arrays.at("field.phi");
+      if (cl.active.size() != cl.p.size() || f.phi.size() != cl.p.size())
+        throw NumericalFailure("checkpoint: clump arrays of different lengths");
+      const auto& mt_ = resume->arrays.at("mlr.t");
+      const auto& mm_ = resume->arrays.at("mlr.m");
+      for (std::size_t i = 0; i < mt_.size() && i < mm_.size(); ++i) mlr.emplace_back(mt_[i], mm_[i]);
+      t = S("t2"); next_an = S("next_an"); clumps0 = static_cast<std::size_t>(S("clumps0"));
+      merges = static_cast<int>(S("merges")); nb_steps = static_cast<int>(S("nb_steps"));
+      dropped = static_cast<std::size_t>(S("dropped"));
+      out.gravity_wall = S("gravity_seconds");
+      st = clump_stats(cl, ro);
+    } else {
+      cl = make_clumps(pe, st, c.grav.G);
+      clumps0 = cl.p.size();
+      mlr.emplace_back(t, st.largest_mass);
+      merges += merge_touching(cl, c.grav.G);
+      clump_gravity(cl, c.grav, f);
+    }
+    const double gravity_before = out.gravity_wall;
     while (t < t_stop * (1 - 1e-12)) {
       // Largest clump: reference for the collision guard and the drop test.
       std::size_t lr = 0;
@@ -553,7 +611,23 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
             if (tt >= t - 0.5 * t_dyn) { lo = std::min(lo, m); hi = std::max(hi, m); }
           if (hi - lo < 0.005 * Mt) { converged = true; break; }
         }
-        c.obs.on_progress(Progress{sim.steps() + nb_steps, t, dt, t_stop, sim.energy_relative_error(), since(t0)});
+        c.obs.on_progress(Progress{sim.steps() + nb_steps, t, dt, t_stop, sim.energy_relative_error(),
+                                   wall_before + since(t0)});
+        if (c.obs.want_checkpoint()) {
+          Checkpoint cp = checkpoint_base(2);
+          save_particles(cl.p, "clumps.", cp);
+          cp.ints["clumps.active"].assign(cl.active.begin(), cl.active.end());
+          for (int k = 0; k < 3; ++k) cp.arrays["field.a" + std::to_string(k)] = f.a[k];
+          cp.arrays["field.phi"] = f.phi;
+          std::vector<double> mt_, mm_;
+          for (const auto& [tt, m] : mlr) { mt_.push_back(tt); mm_.push_back(m); }
+          cp.arrays["mlr.t"] = mt_;
+          cp.arrays["mlr.m"] = mm_;
+          cp.scalars.insert({{"t2", t}, {"next_an", next_an}, {"clumps0", static_cast<double>(clumps0)},
+                             {"merges", merges}, {"nb_steps", nb_steps}, {"dropped", static_cast<double>(dropped)},
+                             {"gravity_seconds", gravity_before + since(tg0)}});
+          c.obs.on_checkpoint(cp);
+        }
         if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled at t = " + fmt(t) + " s"; return out; }
       }
     }
@@ -566,7 +640,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
     r.physics.push_back(std::string("gravity-only phase: none (") + (c.gravity ? "t_end reached in the hydro phase" : "self-gravity off") + ")");
     converged = false;
   }
-  out.gravity_wall = since(tg0);
+  out.gravity_wall += since(tg0);
   out.analysis_wall = ta;
   r.ok = true;
   r.t_end = t;
@@ -597,50 +671,101 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col) {
   r.fields["cold_floor_energy_fraction"] = sim.floor_energy() / e_scale;
   r.physics.push_back("cold-state floor: " + fmt(100 * sim.floor_energy() / e_scale, 2) +
                       "% of the energy scale added where u would fall below 0 (docs/physics.md section 6)");
-  r.wall_seconds = since(t0);
+  r.wall_seconds = wall_before + since(t0);
   return out;
 }
+
+}  // namespace
+
+SearchPlan search_plan(const scene::Scene& sc) {
+  const auto& qs = std::get<scene::QdstarSearch>(sc.problem);
+  const eos::Material mt = material_of(qs.target.material);
+  const double G = gravity::Options{}.G;
+  const double Mt = scene::hydrostatic_profile(mt.till, qs.target.radius, G).total_mass();
+  const double v = qs.speed, angle = qs.angle_degrees * std::numbers::pi / 180;
+  SearchPlan plan;
+  plan.spec.target_mass = Mt;
+  plan.spec.speed = v;
+  plan.spec.q_quantum = 0.5 * (Mt / qs.target.particles) * v * v / Mt;
+  plan.ls12_c19 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 1.9, 0.36);
+  plan.ls12_c5 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 5.0, 0.37);
+  plan.spec.q_guess = plan.ls12_c5;
+  plan.spec.max_runs = qs.max_runs;
+  plan.rho0 = mt.till.rho0;
+  plan.first_line = "Q_D* search: first trial at the Leinhardt & Stewart (2012) c* = 5 prediction " +
+                    fmt(plan.ls12_c5) + " J/kg; impactors of whole particles (Q quantum " +
+                    fmt(plan.spec.q_quantum) + " J/kg)";
+  return plan;
+}
+
+scene::Scene search_trial(const scene::Scene& sc, double q) {
+  const auto& qs = std::get<scene::QdstarSearch>(sc.problem);
+  scene::Scene out = sc;
+  scene::Collision col;
+  col.target = qs.target;
+  col.impactor.material = qs.impactor_material.empty() ? qs.target.material : qs.impactor_material;
+  col.mass_ratio = 2 * q / (qs.speed * qs.speed);  // M_p / M_t from Q = M_p v^2 / (2 M_t)
+  col.speed = qs.speed;
+  col.angle_degrees = qs.angle_degrees;
+  out.problem = col;
+  return out;
+}
+
+analysis::Trial trial_of(const std::map<std::string, double>& f, bool ok) {
+  auto get = [&](const char* k) { const auto it = f.find(k); return it == f.end() ? 0.0 : it->second; };
+  return {get("specific_impact_energy"), get("reduced_specific_impact_energy"), get("largest_remnant_mass_fraction"),
+          get("largest_remnant_mass_fraction_total"), ok};
+}
+
+std::map<std::string, double> trial_record(const Result& r) {
+  auto get = [&](const char* k) { const auto it = r.fields.find(k); return it == r.fields.end() ? 0.0 : it->second; };
+  return {{"q", get("specific_impact_energy")}, {"q_r", get("reduced_specific_impact_energy")},
+          {"largest_remnant_mass_fraction", get("largest_remnant_mass_fraction")},
+          {"largest_remnant_mass_fraction_total", get("largest_remnant_mass_fraction_total")},
+          {"second_remnant_mass_fraction", get("second_remnant_mass_fraction")},
+          {"impactor_particles", get("impactor_particles")}, {"ok", r.ok ? 1.0 : 0.0},
+          {"wall_seconds", r.wall_seconds}, {"energy_relative_error", r.energy_relative_error}};
+}
+
+void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r) {
+  const auto& e = d.estimate;
+  r.physics.push_back("Q_D* search: " + d.reason);
+  r.ok = d.kind == analysis::Decision::Kind::kDone;
+  if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
+  r.fields["qdstar"] = e.qdstar;
+  r.fields["qdstar_uncertainty"] = e.qdstar_uncertainty;
+  r.fields["q_rd_star"] = e.q_rd_star;
+  r.fields["q_rd_star_uncertainty"] = e.q_rd_star_uncertainty;
+  r.fields["qdstar_log_fit"] = e.qdstar_log_fit;
+  r.fields["target_mass"] = plan.spec.target_mass;
+  r.metrics["ls12_qdstar_c1.9"] = plan.ls12_c19;
+  r.metrics["ls12_qdstar_c5"] = plan.ls12_c5;
+  r.metrics["runs"] = static_cast<double>(runs);
+}
+
+namespace {
 
 Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
   Result r;
   const auto t0 = Clock::now();
-  const auto tb = target_body(c, qs.target);
-  const double Mt = tb->mass, v = qs.speed, angle = qs.angle_degrees * std::numbers::pi / 180;
-  const eos::Material mt = material_of(qs.target.material);
-  analysis::SearchSpec spec;
-  spec.target_mass = Mt;
-  spec.speed = v;
-  spec.q_quantum = 0.5 * tb->particle_mass * v * v / Mt;
-  const double ls19 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 1.9, 0.36);
-  const double ls5 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 5.0, 0.37);
-  spec.q_guess = ls5;
-  spec.max_runs = qs.max_runs;
+  const auto tb = target_body(c, qs.target);  // settled before the first trial, timed as settling
+  const SearchPlan plan = search_plan(c.sc);
+  const analysis::SearchSpec& spec = plan.spec;
   std::vector<analysis::Trial> trials;
   double settle = since(t0), hydro = 0, grav = 0, ana = 0;
-  r.physics.push_back("Q_D* search: first trial at the Leinhardt & Stewart (2012) c* = 5 prediction " + fmt(ls5) +
-                      " J/kg; impactors of whole particles (Q quantum " + fmt(spec.q_quantum) + " J/kg)");
+  r.physics.push_back(plan.first_line);
   analysis::Decision d;
   for (;;) {
     d = analysis::next_step(spec, trials);
     if (d.kind != analysis::Decision::Kind::kRun) break;
-    scene::Collision col;
-    col.target = qs.target;
-    col.impactor.material = qs.impactor_material.empty() ? qs.target.material : qs.impactor_material;
-    col.mass_ratio = 2 * d.next_q / (v * v);  // M_p / M_t from Q = M_p v^2 / (2 M_t)
-    col.speed = v;
-    col.angle_degrees = qs.angle_degrees;
-    CollisionRun cr = run_collision(c, col);
+    const scene::Scene trial = search_trial(c.sc, d.next_q);
+    CollisionRun cr = run_collision(c, std::get<scene::Collision>(trial.problem));
     settle += cr.settle_wall;
     hydro += cr.hydro_wall;
     grav += cr.gravity_wall;
     ana += cr.analysis_wall;
-    trials.push_back({cr.q, cr.q_r, cr.lr_fraction, cr.lr_fraction_total, cr.r.ok});
-    r.runs.push_back({{"q", cr.q}, {"q_r", cr.q_r}, {"largest_remnant_mass_fraction", cr.lr_fraction},
-                      {"largest_remnant_mass_fraction_total", cr.lr_fraction_total},
-                      {"second_remnant_mass_fraction", cr.second_fraction},
-                      {"impactor_particles", static_cast<double>(cr.impactor_particles)},
-                      {"ok", cr.r.ok ? 1.0 : 0.0}, {"wall_seconds", cr.r.wall_seconds},
-                      {"energy_relative_error", cr.r.energy_relative_error}});
+    trials.push_back(trial_of(cr.r.fields, cr.r.ok));
+    r.runs.push_back(trial_record(cr.r));
     r.steps += cr.r.steps;
     r.particles = std::max(r.particles, cr.r.particles);
     r.energy_relative_error = std::max(r.energy_relative_error, cr.r.energy_relative_error);
@@ -649,23 +774,11 @@ Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
       for (const auto& s : cr.r.physics) if (s.rfind("hydro phase", 0) == 0) r.physics.push_back("run " + std::to_string(trials.size()) + " " + s);
     if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled"; return r; }
   }
-  r.physics.push_back("Q_D* search: " + d.reason);
-  const auto& e = d.estimate;
-  r.ok = d.kind == analysis::Decision::Kind::kDone;
-  if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
-  r.fields["qdstar"] = e.qdstar;
-  r.fields["qdstar_uncertainty"] = e.qdstar_uncertainty;
-  r.fields["q_rd_star"] = e.q_rd_star;
-  r.fields["q_rd_star_uncertainty"] = e.q_rd_star_uncertainty;
-  r.fields["qdstar_log_fit"] = e.qdstar_log_fit;
-  r.fields["target_mass"] = Mt;
-  r.metrics["ls12_qdstar_c1.9"] = ls19;
-  r.metrics["ls12_qdstar_c5"] = ls5;
+  search_fields(plan, d, trials.size(), r);
   r.metrics["settle_seconds"] = settle;
   r.metrics["hydro_seconds"] = hydro;
   r.metrics["gravity_seconds"] = grav;
   r.metrics["analysis_seconds"] = ana;
-  r.metrics["runs"] = static_cast<double>(trials.size());
   r.wall_seconds = since(t0);
   return r;
 }
@@ -798,7 +911,7 @@ Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
 
 }  // namespace
 
-Result run_body_scene(const scene::Scene& sc, Observer& obs, BodyCache& cache) {
+Result run_body_scene(const scene::Scene& sc, Observer& obs, BodyCache& cache, const Checkpoint* resume) {
   Ctx c{sc, obs, cache, 1.0, true, {}};
   c.eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver.scheme, 3);
   c.gravity = sc.physics.self_gravity != scene::Physics::Gravity::kOff;
@@ -806,7 +919,9 @@ Result run_body_scene(const scene::Scene& sc, Observer& obs, BodyCache& cache) {
   c.grav.alpha = sc.physics.alpha;
   Result r;
   try {
-    if (const auto* col = std::get_if<scene::Collision>(&sc.problem)) r = run_collision(c, *col).r;
+    if (resume && !std::holds_alternative<scene::Collision>(sc.problem))
+      throw NumericalFailure("only collisions resume from a checkpoint (this scene restarts from t = 0)");
+    if (const auto* col = std::get_if<scene::Collision>(&sc.problem)) r = run_collision(c, *col, resume).r;
     else if (const auto* q = std::get_if<scene::QdstarSearch>(&sc.problem)) r = run_search(c, *q);
     else if (const auto* sp = std::get_if<scene::Sphere>(&sc.problem)) r = run_sphere(c, *sp);
     else if (const auto* e = std::get_if<scene::Evrard>(&sc.problem)) r = run_evrard(c, *e);

@@ -176,8 +176,12 @@ void gresho_errors(const Simulation<D>& s, Result& r) {
   }
 }
 
+/// Checkpoint layout of the hydro scenes (changing it: bump the version).
 template <int D>
-Result run_dim(const scene::Scene& sc, Observer& obs) {
+std::string hydro_driver() { return "hydro/" + std::to_string(D) + "/1"; }
+
+template <int D>
+Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) {
   Result r;
   const auto t0 = std::chrono::steady_clock::now();
   const double eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver.scheme, D);
@@ -201,10 +205,21 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
   Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), sc.solver, eta);
   const double dt_min = sc.solver.dt_min > 0 ? sc.solver.dt_min : 1e-9 * sc.t_end;
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  double wall_before = 0;  // wall time of the runs before the last checkpoint, s
   try {
-    sim.initialise();
-    obs.on_snapshot(make_snapshot(sim));
     int next = 1;
+    if (resume) {
+      if (resume->driver != hydro_driver<D>())
+        throw NumericalFailure("checkpoint of another kind (" + resume->driver + ") for a " + hydro_driver<D>() + " run");
+      sim.restore(*resume, "sim.");
+      next = static_cast<int>(checkpoint_scalar(*resume, "next_snapshot"));
+      wall_before = checkpoint_scalar(*resume, "wall_seconds");
+      r.physics.push_back("resumed from a checkpoint at t = " + std::to_string(sim.time()) + " (step " +
+                          std::to_string(sim.steps()) + ")");
+    } else {
+      sim.initialise();
+      obs.on_snapshot(make_snapshot(sim));
+    }
     while (next <= sc.snapshots) {
       const double t_out = sc.t_end * next / sc.snapshots;
       const double dt = sim.step(t_out - sim.time(), dt_min);
@@ -212,8 +227,16 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
         obs.on_snapshot(make_snapshot(sim));
         ++next;
       }
-      Progress pg{sim.steps(), sim.time(), dt, sc.t_end, sim.energy_relative_error(), elapsed()};
+      Progress pg{sim.steps(), sim.time(), dt, sc.t_end, sim.energy_relative_error(), wall_before + elapsed()};
       obs.on_progress(pg);
+      if (obs.want_checkpoint()) {
+        Checkpoint cp;
+        cp.driver = hydro_driver<D>();
+        sim.save(cp, "sim.");
+        cp.scalars["next_snapshot"] = next;
+        cp.scalars["wall_seconds"] = wall_before + elapsed();
+        obs.on_checkpoint(cp);
+      }
       if (obs.should_stop()) throw NumericalFailure("cancelled at t = " + std::to_string(sim.time()));
     }
     r.ok = true;
@@ -231,7 +254,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs) {
     else if (const auto* se = std::get_if<scene::Sedov>(&sc.problem)) sedov_errors<D>(sim, *se, r);
     else if (std::holds_alternative<scene::Gresho>(sc.problem)) gresho_errors<D>(sim, r);
   }
-  r.wall_seconds = elapsed();
+  r.wall_seconds = wall_before + elapsed();
   return r;
 }
 
@@ -242,7 +265,7 @@ Result run(const scene::Scene& scene, Observer& observer) {
   return run(scene, observer, cache);
 }
 
-Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache) {
+Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache, const Checkpoint* resume) {
   scene::validate(scene);
 #ifdef _OPENMP
   if (scene.solver.threads > 0) omp_set_num_threads(scene.solver.threads);
@@ -252,14 +275,14 @@ Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache) {
     if (scene.physics.self_gravity == scene::Physics::Gravity::kOff &&
         (std::holds_alternative<scene::Sphere>(scene.problem) || std::holds_alternative<scene::Evrard>(scene.problem)))
       throw InvalidInput("physics.self_gravity", "this scene is held together by self-gravity: OFF is not allowed");
-    return run_body_scene(scene, observer, cache);
+    return run_body_scene(scene, observer, cache, resume);
   }
   if (scene.physics.self_gravity == scene::Physics::Gravity::kOn)
     throw InvalidInput("physics.self_gravity", "ON needs bodies (collision, qdstar, sphere or evrard scenes)");
   switch (scene.dimension) {
-    case 1: return run_dim<1>(scene, observer);
-    case 2: return run_dim<2>(scene, observer);
-    default: return run_dim<3>(scene, observer);
+    case 1: return run_dim<1>(scene, observer, resume);
+    case 2: return run_dim<2>(scene, observer, resume);
+    default: return run_dim<3>(scene, observer, resume);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "scene/scene.hpp"
+#include "sim/checkpoint.hpp"
 
 namespace qdstar::sim {
 
@@ -34,8 +35,13 @@ class Observer {
   virtual void on_progress(const Progress&) {}
   /// Called for the initial state and each requested output time.
   virtual void on_snapshot(const Snapshot&) {}
-  /// Polled every step: return true to stop early (cancel).
+  /// Polled every step: return true to stop early (cancel, or a server that drains). A driver asks
+  /// want_checkpoint() first, so a drain can checkpoint before it stops.
   virtual bool should_stop() { return false; }
+  /// Polled every step (the gravity-only phase: at each analysis): true = call on_checkpoint now.
+  virtual bool want_checkpoint() { return false; }
+  /// A checkpoint of the run: pass it back to run() to resume where it was written.
+  virtual void on_checkpoint(const Checkpoint&) {}
 };
 
 struct L1Error {
@@ -67,7 +73,10 @@ class BodyCache;
 /// Validate and run. Never throws for numerical trouble: Result.ok = false with the reason.
 /// Throws qdstar::InvalidInput for bad scenes.
 Result run(const scene::Scene& scene, Observer& observer);
-/// The same with a cache of settled bodies shared across runs (a campaign settles each body once).
-Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache);
+/// The same with a cache of settled bodies shared across runs (a campaign settles each body once),
+/// resuming from `resume` (a checkpoint this scene's run gave on_checkpoint) when not null. A
+/// resumed run gives the same result as an uninterrupted one (bit for bit with the same thread
+/// count); it does not repeat the snapshots written before the checkpoint.
+Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache, const Checkpoint* resume = nullptr);
 
 }  // namespace qdstar::sim

@@ -20,6 +20,7 @@
 #include "gravity/gravity.hpp"
 #include "neighbors/kdtree.hpp"
 #include "scene/scene.hpp"
+#include "sim/checkpoint.hpp"
 #include "sph/hydro.hpp"
 
 namespace qdstar::sim {
@@ -86,6 +87,43 @@ class Simulation {
     dt_prev_ = dt;
     prepare();
     return dt;
+  }
+
+  /// Everything the next step reads, under `prefix`: the particles (derived fields included), the
+  /// gravity field of the last pass (the relative opening criterion reads it), the fixed softening
+  /// lengths and the energy books. Neighbour lists are not saved: they are sorted by index and
+  /// contributions beyond the kernel support are exactly zero, so a rebuilt list gives the same sums.
+  void save(Checkpoint& cp, const std::string& prefix) const {
+    save_particles(p_, prefix + "p.", cp);
+    for (int k = 0; k < 3; ++k) cp.arrays[prefix + "g.a" + std::to_string(k)] = grav_.a[k];
+    cp.arrays[prefix + "g.phi"] = grav_.phi;
+    cp.arrays[prefix + "soft"] = soft_;
+    const double sc[] = {t_, dt_prev_, e0_, boundary_work_, floor_energy_, damped_energy_, energy_scale_,
+                         static_cast<double>(steps_), static_cast<double>(list_builds_)};
+    for (std::size_t i = 0; i < kSaved.size(); ++i) cp.scalars[prefix + kSaved[i]] = sc[i];
+  }
+
+  /// Resume from save() instead of initialise(): the same state, lists rebuilt at once. Throws
+  /// NumericalFailure naming what is missing or inconsistent.
+  void restore(const Checkpoint& cp, const std::string& prefix) {
+    Particles<D> q = restore_particles<D>(cp, prefix + "p.");
+    if (q.size() != p_.size()) throw NumericalFailure("checkpoint: particle count differs from the scene's");
+    p_ = std::move(q);
+    auto arr = [&](const std::string& name) {
+      const auto it = cp.arrays.find(prefix + name);
+      if (it == cp.arrays.end()) throw NumericalFailure("checkpoint: no array " + prefix + name);
+      return it->second;
+    };
+    for (int k = 0; k < 3; ++k) grav_.a[k] = arr("g.a" + std::to_string(k));
+    grav_.phi = arr("g.phi");
+    soft_ = arr("soft");
+    double* dst[] = {&t_, &dt_prev_, &e0_, &boundary_work_, &floor_energy_, &damped_energy_, &energy_scale_};
+    for (std::size_t i = 0; i < 7; ++i) *dst[i] = checkpoint_scalar(cp, prefix + kSaved[i]);
+    steps_ = static_cast<std::int64_t>(checkpoint_scalar(cp, prefix + kSaved[7]));
+    list_builds_ = static_cast<std::int64_t>(checkpoint_scalar(cp, prefix + kSaved[8]));
+    build_lists();
+    detached_ = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) detached_ += p_.h[i] >= extras_.h_max ? 1 : 0;
   }
 
   double time() const { return t_; }
@@ -168,7 +206,11 @@ class Simulation {
     // drift since the build still fits inside the radius used for it.
     double drift = built_ ? max_drift() : 0.0;
     if (!built_ || !fits(drift)) { build_lists(); drift = 0; }
+    // A retry after a rebuild starts h from the same values, so that h (Newton iteration) does not
+    // depend on when the lists were built (a resumed run rebuilds at other steps).
+    h_start_ = p_.h;
     for (int attempt = 0;; ++attempt) {
+      if (attempt > 0) p_.h = h_start_;
       const std::size_t bad = solver_.scheme == scene::Scheme::kGSPH
                                   ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, eta_, extras_.h_max)
                                   : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, eta_, extras_.h_max);
@@ -353,7 +395,9 @@ class Simulation {
   gravity::PointSet gpts_;
   gravity::Tree gtree_;
   gravity::Field grav_;
-  std::vector<double> gref_, soft_;
+  std::vector<double> gref_, soft_, h_start_;
+  static constexpr std::array<const char*, 9> kSaved = {"t", "dt_prev", "e0", "boundary_work", "floor_energy",
+                                                         "damped_energy", "energy_scale", "steps", "list_builds"};
   std::size_t detached_ = 0;
   double damped_energy_ = 0, energy_scale_ = 0;
   double support_ = 3;

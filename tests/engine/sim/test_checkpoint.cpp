@@ -1,0 +1,133 @@
+// Checkpoint and resume: a run stopped at a checkpoint and resumed from it ends bit for bit where an
+// uninterrupted run ends (same thread count), for a hydro scene and for a collision checkpointed in
+// each of its two phases. A checkpoint of another kind is refused with a reason.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <functional>
+#include <optional>
+
+#include "sim/bodies.hpp"
+#include "sim/run.hpp"
+
+namespace sc = qdstar::scene;
+namespace sm = qdstar::sim;
+
+namespace {
+
+/// Keeps the last snapshot; checkpoints (and then stops) at the first progress report that
+/// satisfies `when`.
+class Recorder : public sm::Observer {
+ public:
+  std::function<bool(const sm::Progress&)> when;
+  std::optional<sm::Checkpoint> checkpoint;
+  sm::Snapshot last;
+  int snapshots = 0;
+  sm::Progress progress;
+
+  void on_progress(const sm::Progress& p) override { progress = p; }
+  void on_snapshot(const sm::Snapshot& s) override { last = s; ++snapshots; }
+  bool want_checkpoint() override { return when && !checkpoint && when(progress); }
+  void on_checkpoint(const sm::Checkpoint& cp) override { checkpoint = cp; }
+  bool should_stop() override { return checkpoint.has_value(); }
+};
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+void expect_same_snapshot(const sm::Snapshot& a, const sm::Snapshot& b) {
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_TRUE(same_bits(a.x, b.x));
+  EXPECT_TRUE(same_bits(a.v, b.v));
+  EXPECT_TRUE(same_bits(a.u, b.u));
+  EXPECT_TRUE(same_bits(a.rho, b.rho));
+  EXPECT_TRUE(same_bits(a.h, b.h));
+}
+
+sc::Scene sod() {
+  sc::Scene s;
+  s.dimension = 1;
+  s.t_end = 0.2;
+  sc::ShockTube t;
+  t.left = {1.0, 0.0, 1.0, std::nullopt};
+  t.right = {0.125, 0.0, 0.1, std::nullopt};
+  t.particles = 400;
+  s.problem = t;
+  s.solver.threads = 2;
+  return s;
+}
+
+sc::Scene small_collision() {
+  sc::Scene s;
+  s.dimension = 3;
+  sc::Collision c;
+  c.target = {1e4, "basalt", 300};
+  c.target.settle = false;
+  c.impactor = {2500, "basalt", 0};
+  c.impactor.settle = false;
+  c.speed = 3000;
+  c.angle_degrees = 45;
+  s.problem = c;
+  s.solver.threads = 2;
+  return s;
+}
+
+/// Uninterrupted run, then a run stopped at the checkpoint `when` picks and a resumed one.
+/// `phase`: the collision phase the checkpoint must be in (0: not a collision).
+void check_resume(const sc::Scene& scene, std::function<bool(const sm::Progress&)> when, int phase = 0) {
+  sm::BodyCache cache;
+  Recorder full;
+  const auto a = sm::run(scene, full, cache);
+  ASSERT_TRUE(a.ok) << a.error;
+
+  Recorder first;
+  first.when = when;
+  const auto stopped = sm::run(scene, first, cache);
+  ASSERT_TRUE(first.checkpoint.has_value()) << "no checkpoint was taken";
+  EXPECT_FALSE(stopped.ok);
+  if (phase > 0) EXPECT_EQ(first.checkpoint->scalars.at("phase"), phase);
+
+  Recorder second;
+  const auto b = sm::run(scene, second, cache, &*first.checkpoint);
+  ASSERT_TRUE(b.ok) << b.error;
+  // The snapshots after the checkpoint (none when the gravity-only phase resumes: its last
+  // snapshot is the hydro phase's end).
+  if (phase == 2) EXPECT_EQ(second.snapshots, 0);
+  else expect_same_snapshot(full.last, second.last);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.energy_relative_error, b.energy_relative_error);
+  EXPECT_EQ(a.fields, b.fields);
+  EXPECT_EQ(a.history.size(), b.history.size());
+  for (std::size_t i = 0; i < std::min(a.history.size(), b.history.size()); ++i) EXPECT_EQ(a.history[i], b.history[i]) << i;
+}
+
+}  // namespace
+
+TEST(Checkpoint, ShockTubeResumesBitForBit) {
+  check_resume(sod(), [](const sm::Progress& p) { return p.t > 0.07; });
+}
+
+TEST(Checkpoint, CollisionResumesInTheHydroPhase) {
+  check_resume(small_collision(), [](const sm::Progress& p) { return p.step == 40; }, 1);
+}
+
+TEST(Checkpoint, CollisionResumesInTheGravityPhase) {
+  // The gravity-only phase reports progress at each analysis, with step = hydro steps + its own.
+  sm::BodyCache cache;
+  Recorder probe;
+  const auto a = sm::run(small_collision(), probe, cache);
+  ASSERT_TRUE(a.ok) << a.error;
+  const auto hydro_steps = a.steps;
+  check_resume(small_collision(), [hydro_steps](const sm::Progress& p) { return p.step > hydro_steps + 5; }, 2);
+}
+
+TEST(Checkpoint, AnotherKindIsRefused) {
+  sm::Checkpoint cp;
+  cp.driver = "collision/1";
+  sm::Observer obs;
+  sm::BodyCache cache;
+  const auto r = sm::run(sod(), obs, cache, &cp);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("another kind"), std::string::npos) << r.error;
+}
