@@ -1,4 +1,5 @@
-// qdstard: run scenes from the command line (the gRPC service comes later).
+// qdstard: the gRPC service, and scenes from the command line.
+//   qdstard serve --data DIR --listen ADDR --workers N [--config FILE]   the service (docs/architecture.md)
 //   qdstard run SCENE.json --out DIR [--threads N]   one scene; snapshots + summary.json in DIR
 //   qdstard demo [--out DIR] [--threads N]           Sod tube and a small 3D Sedov blast vs exact
 // Data on stdout, progress and errors on stderr. Exit codes: 0 ok, 1 I/O or internal error,
@@ -17,6 +18,7 @@
 #include "core/error.hpp"
 #include "demo.hpp"
 #include "runner.hpp"
+#include "service.hpp"
 
 #ifndef QDSTAR_VERSION
 #define QDSTAR_VERSION "unknown"
@@ -163,7 +165,7 @@ int cmd_demo(const std::string& out_dir, std::optional<int> threads) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"qdstard " QDSTAR_VERSION ": Godunov SPH simulations (command-line runner)"};
+  CLI::App app{"qdstard " QDSTAR_VERSION ": Godunov SPH collision simulations (gRPC service and runner)"};
   app.set_version_flag("--version", QDSTAR_VERSION);
   app.require_subcommand(1);
 
@@ -180,6 +182,22 @@ int main(int argc, char** argv) {
   demo->add_option("-o,--out", demo_out, "Output directory")->capture_default_str();
   demo->add_option("-t,--threads", threads, "OpenMP threads (0 = all)")->check(CLI::NonNegativeNumber);
 
+  ServeConfig cfg;
+  std::string data_dir = cfg.data.string();
+  auto* serve_cmd = app.add_subcommand("serve", "Serve the gRPC API: queue, run and store jobs and sweeps under DATA");
+  serve_cmd->set_config("--config", "", "INI/TOML file with the same option names (e.g. workers = 2)");
+  serve_cmd->add_option("--data", data_dir, "Data directory: DATA/qdstar.sqlite, DATA/jobs/, DATA/bodies/")->capture_default_str();
+  serve_cmd->add_option("--listen", cfg.listen, "Address to listen on (host:port, unix:PATH)")->capture_default_str();
+  serve_cmd->add_option("--workers", cfg.workers, "Jobs run at once")->check(CLI::Range(1, 256))->capture_default_str();
+  serve_cmd->add_option("--threads-per-job", cfg.threads_per_job, "OpenMP threads per job (0 = cores / workers)")
+      ->check(CLI::Range(0, 1024))->capture_default_str();
+  serve_cmd->add_option("--max-particles", cfg.max_particles, "Largest job, particles")->check(CLI::Range(1LL, 2'000'000'000LL))->capture_default_str();
+  serve_cmd->add_option("--max-queued", cfg.max_queued, "Most queued jobs")->check(CLI::Range(1LL, 10'000'000LL))->capture_default_str();
+  serve_cmd->add_option("--checkpoint-seconds", cfg.checkpoint_seconds, "Wall time between checkpoints of a running job, s")
+      ->check(CLI::Range(0.1, 86400.0))->capture_default_str();
+  serve_cmd->add_option("--drain-seconds", cfg.drain_seconds, "SIGTERM: longest wait for running jobs to checkpoint, s")
+      ->check(CLI::Range(0.0, 3600.0))->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -187,6 +205,10 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitUsage;
   }
 
+  if (*serve_cmd) {
+    cfg.data = data_dir;
+    return serve(cfg);
+  }
   install_stop_handlers();
   try {
     if (*run) return cmd_run(scene_path, run_out, threads);

@@ -730,8 +730,13 @@ std::map<std::string, double> trial_record(const Result& r) {
 void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r) {
   const auto& e = d.estimate;
   r.physics.push_back("Q_D* search: " + d.reason);
-  r.ok = d.kind == analysis::Decision::Kind::kDone;
+  // A resolution-limited search (no whole-particle impactor left where the next run should be)
+  // completes with the estimate of its runs, marked as such; any other stop without an estimate fails.
+  const bool limited = d.kind == analysis::Decision::Kind::kFailed &&
+                       d.reason.find("resolution-limited") != std::string::npos && std::isfinite(e.qdstar) && e.qdstar > 0;
+  r.ok = d.kind == analysis::Decision::Kind::kDone || limited;
   if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
+  r.fields["resolution_limited"] = limited ? 1 : 0;
   r.fields["qdstar"] = e.qdstar;
   r.fields["qdstar_uncertainty"] = e.qdstar_uncertainty;
   r.fields["q_rd_star"] = e.q_rd_star;

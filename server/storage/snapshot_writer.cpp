@@ -335,8 +335,42 @@ std::string xdmf_time_series(const std::vector<XdmfEntry>& entries) {
   return x.str();
 }
 
-SnapshotWriter::SnapshotWriter(std::filesystem::path dir, Provenance provenance)
-    : dir_(std::move(dir)), provenance_(std::move(provenance)) {}
+namespace {
+
+/// Time (s) and particle count of a snapshot file written by write_snapshot_hdf5; false if unreadable.
+bool read_header(const std::filesystem::path& path, double& time, std::size_t& n) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return false;
+  bool ok = false;
+  const hid_t g = H5Gopen2(f, "/Header", H5P_DEFAULT);
+  if (g >= 0) {
+    const hid_t at = H5Aopen(g, "Time", H5P_DEFAULT);
+    const hid_t an = H5Aopen(g, "NumPart_ThisFile", H5P_DEFAULT);
+    std::uint64_t counts[6] = {0, 0, 0, 0, 0, 0};
+    if (at >= 0 && an >= 0 && H5Aread(at, H5T_NATIVE_DOUBLE, &time) >= 0 && H5Aread(an, H5T_NATIVE_UINT64, counts) >= 0) {
+      n = static_cast<std::size_t>(counts[0]);
+      ok = true;
+    }
+    if (at >= 0) H5Aclose(at);
+    if (an >= 0) H5Aclose(an);
+    H5Gclose(g);
+  }
+  H5Fclose(f);
+  return ok;
+}
+
+}  // namespace
+
+SnapshotWriter::SnapshotWriter(std::filesystem::path dir, Provenance provenance, std::size_t first_index)
+    : dir_(std::move(dir)), provenance_(std::move(provenance)) {
+  for (std::size_t i = 0; i < first_index; ++i) {
+    const auto path = dir_ / file_name(i);
+    double t = 0;
+    std::size_t n = 0;
+    files_.push_back(path);
+    if (read_header(path, t, n)) entries_.push_back({file_name(i), t, n});
+  }
+}
 
 std::string SnapshotWriter::file_name(std::size_t index) {
   char buf[48];

@@ -52,7 +52,9 @@ std::string xdmf_time_series(const std::vector<XdmfEntry>& entries);
 /// Numbered snapshots in one directory (which must exist) plus the XDMF sidecar.
 class SnapshotWriter {
  public:
-  explicit SnapshotWriter(std::filesystem::path dir, Provenance provenance = {});
+  /// `first_index` > 0 continues a series (a resumed job): files 0 .. first_index-1 already in `dir`
+  /// stay in the XDMF list and the next snapshot gets number first_index.
+  explicit SnapshotWriter(std::filesystem::path dir, Provenance provenance = {}, std::size_t first_index = 0);
 
   /// Write the next snapshot; returns its path. Throws as write_snapshot_hdf5.
   std::filesystem::path write(const sim::Snapshot& s);

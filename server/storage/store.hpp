@@ -58,6 +58,7 @@ struct JobRecord {
   std::string checkpoint;          ///< latest checkpoint file, relative to the data directory
   std::vector<std::string> snapshots;  ///< snapshot files, relative to the data directory
   bool runs_on_worker = true;      ///< false for search jobs (scheduled by the server, not run)
+  bool cancel_requested = false;   ///< a cancel was asked for (read only: set by request_cancel)
 };
 
 struct EventRecord {
@@ -116,6 +117,11 @@ class Store {
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
+
+  /// Page sizes of list_jobs and list_sweeps: page_size <= 0 means the default; larger than the
+  /// maximum means the maximum. A malformed page_token throws std::invalid_argument("page_token: ...").
+  static constexpr int kDefaultPageSize = 100;
+  static constexpr int kMaxPageSize = 1000;
 
   static int schema_version();     ///< latest version this build writes
   int file_schema_version();       ///< PRAGMA user_version of the open file

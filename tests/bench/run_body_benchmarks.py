@@ -63,6 +63,7 @@ def qdstar(build, specs):
                 s = {"ok": False, "error": err[-500:]}
         rec = {"radius": R, "particles": N, "speed": v, "angle": ang, "wall": wall, "rss_mib": rss, "rc": rc,
                "ok": s.get("ok"), "error": s.get("error"), "qdstar": s.get("qdstar"),
+               "resolution_limited": s.get("resolution_limited"),
                "qdstar_uncertainty": s.get("qdstar_uncertainty"), "q_rd_star": s.get("q_rd_star"),
                "qdstar_log_fit": s.get("qdstar_log_fit"), "metrics": s.get("metrics", {}), "runs": s.get("runs", []),
                "physics": s.get("physics", [])}
@@ -127,7 +128,8 @@ def write(res):
             b = ba.get(r["speed"])
             ba99 = (b[0] * (r["radius"] * 100) ** b[1] + b[2] * 2.7 * (r["radius"] * 100) ** b[3]) * 1e-4 if b else None
             split = " / ".join(fmt(m.get(k), 3) for k in ("settle_seconds", "hydro_seconds", "gravity_seconds", "analysis_seconds"))
-            status = "" if r["ok"] else (" (resolution-limited)" if "resolution-limited" in str(r["error"]) else " (failed)")
+            limited = r.get("resolution_limited") or "resolution-limited" in str(r["error"])
+            status = " (resolution-limited)" if limited else ("" if r["ok"] else " (failed)")
             L.append(f"| {r['radius']/1e3:g} | {r['particles']:,} | {r['speed']/1e3:g} | {r['angle']} | {fmt(r['qdstar'])}{status} | "
                      f"{fmt(r['qdstar_uncertainty'], 2)} | {fmt(r['qdstar_log_fit'])} | {fmt(r['q_rd_star'])} | "
                      f"{fmt(m.get('ls12_qdstar_c1.9'))} | {fmt(m.get('ls12_qdstar_c5'))} | {fmt(ba99)} | {len(r['runs'])} | "
@@ -194,6 +196,7 @@ def main():
         rec = {"radius": q["target"]["radius"], "particles": q["target"]["particles"], "speed": q["speed"],
                "angle": q.get("angle_degrees", 0), "wall": s.get("wall_seconds"), "rss_mib": None, "rc": 0,
                "ok": s.get("ok"), "error": s.get("error"), "qdstar": s.get("qdstar"),
+               "resolution_limited": s.get("resolution_limited"),
                "qdstar_uncertainty": s.get("qdstar_uncertainty"), "q_rd_star": s.get("q_rd_star"),
                "qdstar_log_fit": s.get("qdstar_log_fit"), "metrics": s.get("metrics", {}), "runs": s.get("runs", []),
                "physics": s.get("physics", [])}

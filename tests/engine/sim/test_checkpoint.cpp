@@ -86,7 +86,9 @@ void check_resume(const sc::Scene& scene, std::function<bool(const sm::Progress&
   const auto stopped = sm::run(scene, first, cache);
   ASSERT_TRUE(first.checkpoint.has_value()) << "no checkpoint was taken";
   EXPECT_FALSE(stopped.ok);
-  if (phase > 0) EXPECT_EQ(first.checkpoint->scalars.at("phase"), phase);
+  if (phase > 0) {
+    EXPECT_EQ(first.checkpoint->scalars.at("phase"), phase);
+  }
 
   Recorder second;
   const auto b = sm::run(scene, second, cache, &*first.checkpoint);

@@ -1,0 +1,132 @@
+// qdstar server: the job manager of `qdstard serve`. It owns the store (DATA/qdstar.sqlite), the
+// worker threads that run collision (and other) jobs, the scheduling of Q_D* searches as trial jobs,
+// checkpoints (DATA/jobs/ID/checkpoint.h5), snapshots (DATA/jobs/ID/snapshot_NNNN.hdf5 + XDMF) and the
+// hub that wakes watch streams. RPC handlers (service.cpp) only call the methods here, which never
+// run a simulation on the caller's thread.
+//
+// Job states: QUEUED -> RUNNING -> COMPLETED | FAILED | CANCELLED; a drain or a crash puts RUNNING
+// jobs back to QUEUED, and they resume from their last checkpoint.
+#pragma once
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/support/status.h>
+
+#include "qdstar/v1/service.pb.h"
+#include "sim/bodies.hpp"
+#include "storage/store.hpp"
+
+namespace qdstar::server {
+
+struct ServeConfig {
+  std::filesystem::path data = "qdstar-data";  ///< data directory
+  std::string listen = "127.0.0.1:50051";
+  int workers = 1;                    ///< worker threads (jobs run at once)
+  int threads_per_job = 0;            ///< OpenMP threads per job; 0 = cores / workers
+  std::int64_t max_particles = 2'000'000;  ///< per job; more: RESOURCE_EXHAUSTED
+  std::int64_t max_queued = 10'000;   ///< queued jobs; more: RESOURCE_EXHAUSTED
+  double checkpoint_seconds = 60;     ///< wall time between checkpoints of a running job, s
+  double drain_seconds = 30;          ///< SIGTERM: longest wait for running jobs to checkpoint, s
+};
+
+/// An error for the caller's status (code + message naming the field).
+struct ApiError {
+  grpc::StatusCode code;
+  std::string message;
+};
+
+/// Latest progress per job and a change counter that watch streams wait on. A publisher never
+/// waits for a reader: readers take the latest state.
+class Hub {
+ public:
+  void publish(const std::string& id, const v1::Progress* progress, const std::string& message = "");
+  /// Wait until the global version passes `seen` or the timeout; returns the current version.
+  std::uint64_t wait(std::uint64_t seen, std::chrono::milliseconds timeout);
+  std::uint64_t version() const;
+  /// Version of one job's entry (0 = never published).
+  std::uint64_t version(const std::string& id) const;
+  std::optional<v1::Progress> progress(const std::string& id) const;
+  /// Messages of `id` newer than `cursor` (updated).
+  std::vector<std::string> messages(const std::string& id, std::uint64_t& cursor) const;
+  void wake_all();
+
+ private:
+  struct Entry {
+    std::uint64_t version = 0;
+    std::optional<v1::Progress> progress;
+    std::vector<std::pair<std::uint64_t, std::string>> messages;  // last 64
+  };
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::uint64_t version_ = 0;
+  std::map<std::string, Entry> entries_;
+};
+
+class JobManager {
+ public:
+  /// Opens (migrates) the store, requeues jobs a previous process left RUNNING, and reschedules
+  /// searches. Throws std::runtime_error naming the problem.
+  explicit JobManager(ServeConfig config);
+  ~JobManager();
+  JobManager(const JobManager&) = delete;
+  JobManager& operator=(const JobManager&) = delete;
+
+  void start();
+  /// Stop accepting work; running jobs checkpoint and go back to QUEUED; joins the workers (at most
+  /// drain_seconds, then they are abandoned to the next start's requeue).
+  void drain();
+  bool draining() const { return draining_; }
+
+  v1::SubmitJobResponse submit_job(const v1::SubmitJobRequest& req);
+  v1::SubmitSweepResponse submit_sweep(const v1::SubmitSweepRequest& req);
+  v1::Job get_job(const std::string& id, bool events = true);
+  v1::ListJobsResponse list_jobs(const v1::ListJobsRequest& req);
+  v1::Job cancel_job(const std::string& id);
+  v1::Sweep get_sweep(const std::string& id);
+  v1::ListSweepsResponse list_sweeps(const v1::ListSweepsRequest& req);
+  v1::Sweep cancel_sweep(const std::string& id);
+  v1::QdstarCurve curve(const v1::QueryCurveRequest& req);
+  /// The snapshot file of a job (validated name), for FetchSnapshot.
+  std::filesystem::path snapshot_path(const std::string& job_id, const std::string& name);
+
+  Hub& hub() { return hub_; }
+  storage::Store& store() { return *store_; }
+  const ServeConfig& config() const { return cfg_; }
+
+ private:
+  void worker_loop(int index);
+  void run_job(const storage::JobRecord& job);
+  /// Next step of a search job: enqueue its next trial, or finish it with Q_D*.
+  void advance_search(const std::string& id);
+  storage::JobRecord new_record(const v1::Scene& scene, const std::string& key, int priority,
+                                const google::protobuf::Map<std::string, std::string>& labels);
+  void check_scene(const v1::Scene& scene, const std::string& field) const;
+  std::filesystem::path job_dir(const std::string& id) const { return cfg_.data / "jobs" / id; }
+  void notify_workers();
+
+  ServeConfig cfg_;
+  std::unique_ptr<storage::Store> store_;
+  std::unique_ptr<sim::BodyCache> bodies_;
+  Hub hub_;
+  std::atomic<bool> draining_{false}, stopping_{false};
+  std::vector<std::thread> workers_;
+  std::mutex work_mu_;
+  std::condition_variable work_cv_;
+  std::mutex search_mu_;
+  std::mutex cancel_mu_;
+  std::set<std::string> cancel_;  // running jobs asked to stop
+  std::atomic<int> running_{0};
+};
+
+}  // namespace qdstar::server

@@ -1,0 +1,203 @@
+// qdstar server: the gRPC service of `qdstard serve`. Handlers check the request and call the job
+// manager; nothing here runs a simulation. Watch streams send the current state first, then the
+// latest state at each change (a slow reader skips intermediate states, it never holds a job back),
+// and end with UNAVAILABLE when the server drains. Health and reflection services are on.
+#include "service.hpp"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <pthread.h>
+#include <thread>
+
+#include "qdstar/v1/service.grpc.pb.h"
+
+namespace qdstar::server {
+namespace {
+
+using grpc::ServerContext;
+using grpc::Status;
+using grpc::StatusCode;
+
+/// Runs `f`, mapping ApiError (and anything unexpected) to a status.
+template <class F>
+Status call(F&& f) {
+  try {
+    f();
+    return Status::OK;
+  } catch (const ApiError& e) {
+    return Status(e.code, e.message);
+  } catch (const std::exception& e) {
+    return Status(StatusCode::INTERNAL, e.what());
+  }
+}
+
+bool final_state(v1::State s) { return s == v1::COMPLETED || s == v1::FAILED || s == v1::CANCELLED; }
+
+class Service final : public v1::QdstarService::Service {
+ public:
+  explicit Service(JobManager& m) : m_(m) {}
+
+  Status SubmitJob(ServerContext*, const v1::SubmitJobRequest* req, v1::SubmitJobResponse* out) override {
+    return call([&] { *out = m_.submit_job(*req); });
+  }
+  Status GetJob(ServerContext*, const v1::GetJobRequest* req, v1::Job* out) override {
+    return call([&] { *out = m_.get_job(req->id()); });
+  }
+  Status ListJobs(ServerContext*, const v1::ListJobsRequest* req, v1::ListJobsResponse* out) override {
+    return call([&] { *out = m_.list_jobs(*req); });
+  }
+  Status CancelJob(ServerContext*, const v1::CancelJobRequest* req, v1::Job* out) override {
+    return call([&] { *out = m_.cancel_job(req->id()); });
+  }
+  Status SubmitSweep(ServerContext*, const v1::SubmitSweepRequest* req, v1::SubmitSweepResponse* out) override {
+    return call([&] { *out = m_.submit_sweep(*req); });
+  }
+  Status GetSweep(ServerContext*, const v1::GetSweepRequest* req, v1::Sweep* out) override {
+    return call([&] { *out = m_.get_sweep(req->id()); });
+  }
+  Status ListSweeps(ServerContext*, const v1::ListSweepsRequest* req, v1::ListSweepsResponse* out) override {
+    return call([&] { *out = m_.list_sweeps(*req); });
+  }
+  Status CancelSweep(ServerContext*, const v1::CancelSweepRequest* req, v1::Sweep* out) override {
+    return call([&] { *out = m_.cancel_sweep(req->id()); });
+  }
+  Status QueryCurve(ServerContext*, const v1::QueryCurveRequest* req, v1::QdstarCurve* out) override {
+    return call([&] { *out = m_.curve(*req); });
+  }
+
+  Status WatchJob(ServerContext* ctx, const v1::WatchJobRequest* req, grpc::ServerWriter<v1::JobUpdate>* w) override {
+    v1::Job job;
+    if (Status s = call([&] { job = m_.get_job(req->id(), false); }); !s.ok()) return s;
+    std::uint64_t seen = m_.hub().version(req->id()), cursor = 0;
+    for (;;) {
+      v1::JobUpdate u;
+      *u.mutable_job() = job;
+      for (auto& msg : m_.hub().messages(req->id(), cursor)) u.add_messages(std::move(msg));
+      if (!w->Write(u)) return Status(StatusCode::CANCELLED, "the watcher went away");
+      if (final_state(job.state())) return Status::OK;
+      // Wait for a change of this job (or a drain, or the client leaving).
+      for (;;) {
+        if (m_.draining()) return Status(StatusCode::UNAVAILABLE, "the server is draining; watch again after it restarts");
+        if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "the watcher went away");
+        m_.hub().wait(m_.hub().version(), std::chrono::milliseconds(500));
+        const auto v = m_.hub().version(req->id());
+        if (v != seen) { seen = v; break; }
+      }
+      if (Status s = call([&] { job = m_.get_job(req->id(), false); }); !s.ok()) return s;
+    }
+  }
+
+  Status WatchSweep(ServerContext* ctx, const v1::WatchSweepRequest* req, grpc::ServerWriter<v1::SweepUpdate>* w) override {
+    for (;;) {
+      v1::SweepUpdate u;
+      if (Status s = call([&] {
+            *u.mutable_sweep() = m_.get_sweep(req->id());
+            for (const auto& id : u.sweep().job_ids()) {
+              v1::Job j = m_.get_job(id, false);
+              j.clear_summary();
+              *u.add_jobs() = std::move(j);
+            }
+          });
+          !s.ok())
+        return s;
+      if (!w->Write(u)) return Status(StatusCode::CANCELLED, "the watcher went away");
+      if (final_state(u.sweep().state())) return Status::OK;
+      // At most four updates a second, at the next change.
+      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(250);
+      const auto seen = m_.hub().version();
+      for (;;) {
+        if (m_.draining()) return Status(StatusCode::UNAVAILABLE, "the server is draining; watch again after it restarts");
+        if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "the watcher went away");
+        const auto v = m_.hub().wait(seen, std::chrono::milliseconds(500));
+        if (v != seen && std::chrono::steady_clock::now() >= until) break;
+        if (v != seen) std::this_thread::sleep_until(until);
+      }
+    }
+  }
+
+  Status FetchSnapshot(ServerContext* ctx, const v1::FetchSnapshotRequest* req, grpc::ServerWriter<v1::SnapshotChunk>* w) override {
+    if (req->chunk_size() < 0 || req->chunk_size() > (4 << 20))
+      return Status(StatusCode::INVALID_ARGUMENT, "chunk_size: must be in [0, 4194304] bytes");
+    std::filesystem::path path;
+    if (Status s = call([&] { path = m_.snapshot_path(req->job_id(), req->name()); }); !s.ok()) return s;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return Status(StatusCode::NOT_FOUND, "snapshot file missing: " + path.filename().string());
+    std::error_code ec;
+    const auto total = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
+    const std::size_t chunk = req->chunk_size() > 0 ? static_cast<std::size_t>(req->chunk_size()) : (1u << 20);
+    std::string buf(chunk, '\0');
+    std::int64_t offset = 0;
+    do {
+      in.read(buf.data(), static_cast<std::streamsize>(chunk));
+      const auto got = in.gcount();
+      v1::SnapshotChunk c;
+      c.set_name(path.filename().string());
+      c.set_total_size(total);
+      c.set_offset(offset);
+      c.set_data(buf.data(), static_cast<std::size_t>(got));
+      if (ctx->IsCancelled() || !w->Write(c)) return Status(StatusCode::CANCELLED, "the reader went away");
+      offset += got;
+    } while (in && offset < total);
+    return Status::OK;
+  }
+
+ private:
+  JobManager& m_;
+};
+
+}  // namespace
+
+int serve(const ServeConfig& config) {
+  // SIGTERM/SIGINT go to one thread that waits for them (sigwait): blocked everywhere else.
+  sigset_t sigs;
+  sigemptyset(&sigs);
+  sigaddset(&sigs, SIGTERM);
+  sigaddset(&sigs, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
+
+  std::unique_ptr<JobManager> manager;
+  try {
+    manager = std::make_unique<JobManager>(config);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qdstard: cannot open %s: %s\n", config.data.c_str(), e.what());
+    return 1;
+  }
+  Service service(*manager);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  builder.SetMaxSendMessageSize(16 << 20);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    std::fprintf(stderr, "qdstard: cannot listen on %s\n", config.listen.c_str());
+    return 1;
+  }
+  manager->start();
+  auto* health = server->GetHealthCheckService();
+  if (health) health->SetServingStatus(true);
+  std::fprintf(stderr, "qdstard: serving on %s (data %s, %d worker(s))\n", config.listen.c_str(), config.data.c_str(),
+               config.workers);
+  std::fflush(stderr);
+
+  int sig = 0;
+  sigwait(&sigs, &sig);
+  std::fprintf(stderr, "qdstard: %s: draining (running jobs checkpoint and return to the queue)\n",
+               sig == SIGTERM ? "SIGTERM" : "SIGINT");
+  if (health) health->SetServingStatus(false);
+  manager->drain();
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  server->Wait();
+  manager.reset();
+  std::fprintf(stderr, "qdstard: stopped\n");
+  return 0;
+}
+
+}  // namespace qdstar::server

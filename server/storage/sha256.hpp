@@ -1,0 +1,31 @@
+// qdstar storage: SHA-256 (FIPS 180-4), self-contained, for scene hashes and body-cache file names.
+#pragma once
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace qdstar::storage {
+
+/// Incremental SHA-256: update() any number of times, then digest() once.
+class Sha256 {
+ public:
+  Sha256();
+  void update(std::string_view data);
+  /// The 32-byte digest; the object must not be updated afterwards.
+  std::array<std::uint8_t, 32> digest();
+
+ private:
+  void block(const std::uint8_t* p);
+
+  std::array<std::uint32_t, 8> h_;      ///< chaining state
+  std::array<std::uint8_t, 64> buf_{};  ///< partial block
+  std::size_t buffered_ = 0;            ///< bytes in buf_
+  std::uint64_t length_ = 0;            ///< message length so far, bytes
+};
+
+/// SHA-256 of `data` as 64 lower-case hex digits.
+std::string sha256_hex(std::string_view data);
+
+}  // namespace qdstar::storage

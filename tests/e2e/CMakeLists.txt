@@ -1,0 +1,12 @@
+# End to end: qdstard serve and the qdstar CLI over loopback TCP (submit, watch, export, kill -9 and
+# restart, SIGTERM drain, cancel, bad input, a small sweep and its curve). Python standard library.
+if(NOT TARGET qdstard OR NOT TARGET qdstar)
+  return()
+endif()
+find_program(QDSTAR_E2E_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(QDSTAR_E2E_PYTHON)
+  add_test(NAME service_e2e
+    COMMAND ${QDSTAR_E2E_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/service_test.py $<TARGET_FILE:qdstard> $<TARGET_FILE:qdstar>
+            ${CMAKE_CURRENT_BINARY_DIR}/work)
+  set_tests_properties(service_e2e PROPERTIES LABELS "service;e2e" TIMEOUT 1800)
+endif()

@@ -1,0 +1,274 @@
+#!/usr/bin/env python3
+"""qdstard serve + the qdstar CLI end to end over loopback TCP (the real binaries):
+submit, deduplicate, watch, complete, export a snapshot (read back with h5py when installed),
+kill -9 mid-job and restart (the result equals an uninterrupted `qdstard run`, bit for bit),
+SIGTERM drain (the running job is requeued, then completes after a restart), cancel, a small
+Q_D* sweep and its curve, bad input (INVALID_ARGUMENT naming the field, database unchanged),
+and SQLite integrity afterwards. Standard library only (h5py optional).
+
+usage: service_test.py QDSTARD QDSTAR WORK_DIR
+"""
+import json
+import os
+import shutil
+import signal
+import socket
+import sqlite3
+import subprocess
+import sys
+import time
+
+QDSTARD, QDSTAR, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+failures = []
+
+
+def expect(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what, file=sys.stderr, flush=True)
+    else:
+        print("ok:", what, flush=True)
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+class Server:
+    def __init__(self, data, *extra):
+        self.data, self.extra = data, extra
+        self.port = free_port()
+        self.addr = f"127.0.0.1:{self.port}"
+        self.proc = None
+
+    def start(self):
+        self.log = open(os.path.join(WORK, f"server-{self.port}-{time.time():.0f}.log"), "w")
+        self.proc = subprocess.Popen([QDSTARD, "serve", "--data", self.data, "--listen", self.addr,
+                                      "--workers", "1", "--threads-per-job", "2", *self.extra],
+                                     stdout=self.log, stderr=subprocess.STDOUT)
+        for _ in range(200):
+            rc, _, _ = cli("list", "--limit", "1", server=self.addr, check=False)
+            if rc == 0:
+                return self
+            time.sleep(0.1)
+        raise RuntimeError("server did not start")
+
+    def kill9(self):
+        self.proc.send_signal(signal.SIGKILL)
+        self.proc.wait()
+
+    def term(self, timeout=60):
+        t0 = time.time()
+        self.proc.send_signal(signal.SIGTERM)
+        rc = self.proc.wait(timeout=timeout)
+        return rc, time.time() - t0
+
+
+def cli(*args, server=None, check=True, timeout=600):
+    env = dict(os.environ)
+    if server:
+        env["QDSTAR_SERVER"] = server
+    p = subprocess.run([QDSTAR, *args], capture_output=True, text=True, timeout=timeout, env=env)
+    if check and p.returncode != 0:
+        print(f"qdstar {' '.join(args)}: rc={p.returncode}\n{p.stderr}", file=sys.stderr)
+    return p.returncode, p.stdout, p.stderr
+
+
+def get(server, job_id):
+    rc, out, err = cli("get", job_id, "-o", "json", server=server)
+    return json.loads(out) if rc == 0 else {"state": "ERROR", "error": err}
+
+
+def wait_state(server, job_id, states, timeout=600):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        j = get(server, job_id)
+        if j.get("state") in states:
+            return j
+        time.sleep(0.3)
+    return get(server, job_id)
+
+
+def scene_file(name, scene):
+    path = os.path.join(WORK, name)
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    return path
+
+
+def submit(server, path, *args):
+    rc, out, err = cli("submit", path, "-o", "json", *args, server=server)
+    return rc, (json.loads(out.splitlines()[0]) if rc == 0 and out.strip() else {}), err
+
+
+def db_rows(data):
+    con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
+    try:
+        return {t: con.execute(f"select count(*) from {t}").fetchone()[0] for t in ("jobs", "events", "sweeps")}
+    finally:
+        con.close()
+
+
+def integrity(data):
+    con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
+    try:
+        return con.execute("pragma integrity_check").fetchone()[0]
+    finally:
+        con.close()
+
+
+shutil.rmtree(WORK, ignore_errors=True)
+os.makedirs(WORK)
+data = os.path.join(WORK, "data")
+
+SOD = {"dimension": 1, "t_end": 0.2, "snapshots": 2, "shock_tube": {"left": {"density": 1, "velocity": 0, "pressure": 1},
+       "right": {"density": 0.125, "velocity": 0, "pressure": 0.1}, "gamma": 1.4, "particles": 400}}
+# A small collision (unsettled lattices) that takes several seconds: enough for checkpoints.
+COLLISION = {"dimension": 3, "collision": {"target": {"radius": 10000, "material": "basalt", "particles": 1500, "settle": False},
+             "impactor": {"radius": 1500, "material": "basalt", "settle": False}, "speed": 3000, "angle_degrees": 45}}
+
+srv = Server(data, "--checkpoint-seconds", "1").start()
+
+# --- submit, complete, deduplicate ---------------------------------------------------------------
+sod = scene_file("sod.json", SOD)
+rc, job, err = submit(srv.addr, sod, "--label", "case=sod")
+expect(rc == 0 and job.get("id", "").startswith("job-") and job.get("state") in ("QUEUED", "RUNNING"), f"submit: rc={rc} {job} {err}")
+j = wait_state(srv.addr, job["id"], ("COMPLETED", "FAILED"), 120)
+expect(j.get("state") == "COMPLETED" and j.get("l1", {}).get("density", 1) < 0.05,
+       f"sod completes with its summary at the top level: {j.get('state')} {j.get('l1')} {j.get('error')}")
+rc, again, _ = submit(srv.addr, sod)
+expect(rc == 0 and again.get("id") == job["id"] and again.get("existing") is True, f"identical scene returns the existing job: {again.get('id')} {again.get('existing')}")
+rc, k1, _ = submit(srv.addr, sod, "--key", "k-1")
+sod2 = scene_file("sod2.json", dict(SOD, t_end=0.1))
+rc2, _, err2 = submit(srv.addr, sod2, "--key", "k-1")
+expect(rc2 == 3 and "ALREADY_EXISTS" in err2, f"idempotency key reused with another scene: rc={rc2} {err2.strip()}")
+
+# --- export a snapshot ---------------------------------------------------------------------------
+snap = os.path.join(WORK, "sod_last.hdf5")
+rc, _, err = cli("export", job["id"], "--out", snap, server=srv.addr)
+expect(rc == 0 and os.path.getsize(snap) > 1000, f"export: rc={rc} {err.strip()}")
+try:
+    import h5py
+    with h5py.File(snap, "r") as f:
+        n = f["/Header"].attrs["NumPart_ThisFile"][0]
+        expect(f["/PartType0/Coordinates"].shape == (n, 3) and abs(f["/Header"].attrs["Time"] - 0.2) < 1e-12,
+               f"h5py reads the exported snapshot ({n} particles, t = {f['/Header'].attrs['Time']})")
+except ImportError:
+    print("h5py not installed: export read-back skipped")
+
+# --- watch a collision to the end -----------------------------------------------------------------
+col = scene_file("collision.json", COLLISION)
+rc, cj, err = submit(srv.addr, col)
+expect(rc == 0, f"submit collision: {err.strip()}")
+t0 = time.time()
+rc, out, err = cli("watch", cj["id"], "-o", "json", server=srv.addr)
+lines = [json.loads(l) for l in out.splitlines() if l.strip()]
+expect(rc == 0 and len(lines) >= 2, f"watch streams updates until the end: rc={rc} {len(lines)} lines {err.strip()[:200]}")
+uninterrupted = get(srv.addr, cj["id"])
+expect(uninterrupted.get("state") == "COMPLETED" and 0 < uninterrupted.get("largest_remnant_mass_fraction", 0) <= 1.3,
+       f"collision completes: M_lr/M_t = {uninterrupted.get('largest_remnant_mass_fraction')}")
+collision_wall = time.time() - t0
+
+# --- the same scene with `qdstard run` (reference for the restart test) ----------------------------
+ref_dir = os.path.join(WORK, "ref")
+p = subprocess.run([QDSTARD, "run", col, "--out", ref_dir, "--threads", "2"], capture_output=True, text=True, timeout=900)
+ref = json.load(open(os.path.join(ref_dir, "summary.json")))
+KEYS = ["largest_remnant_mass_fraction", "second_remnant_mass_fraction", "specific_impact_energy", "energy_relative_error", "steps"]
+expect(all(ref[k] == uninterrupted[k] for k in KEYS), "the service's result equals `qdstard run` bit for bit: " +
+       ", ".join(f"{k} {ref[k]!r} vs {uninterrupted[k]!r}" for k in KEYS))
+
+# --- kill -9 mid-job, restart, same result ---------------------------------------------------------
+col2 = scene_file("collision2.json", dict(COLLISION, name="restart"))
+rc, kj, _ = submit(srv.addr, col2)
+t0 = time.time()
+while time.time() - t0 < 300:
+    j = get(srv.addr, kj["id"])
+    if j.get("state") == "RUNNING" and any(e.get("kind") == "checkpoint" for e in j.get("events", [])):
+        break
+    time.sleep(0.2)
+expect(j.get("state") == "RUNNING", f"job running with a checkpoint before the kill: {j.get('state')}")
+srv.kill9()
+expect(integrity(data) == "ok", "integrity_check after kill -9")
+srv = Server(data, "--checkpoint-seconds", "1").start()
+j = wait_state(srv.addr, kj["id"], ("COMPLETED", "FAILED"), 600)
+resumed = any("resumed" in e.get("message", "") or e.get("kind") == "restart" for e in j.get("events", []))
+ref2_dir = os.path.join(WORK, "ref2")
+subprocess.run([QDSTARD, "run", col2, "--out", ref2_dir, "--threads", "2"], capture_output=True, text=True, timeout=900)
+ref2 = json.load(open(os.path.join(ref2_dir, "summary.json")))
+expect(j.get("state") == "COMPLETED" and resumed and all(ref2[k] == j.get(k) for k in KEYS),
+       f"after kill -9 and a restart the job resumes and matches an uninterrupted run bit for bit: {j.get('state')} resumed={resumed} " +
+       ", ".join(f"{k} {ref2[k]!r} vs {j.get(k)!r}" for k in KEYS))
+
+# --- SIGTERM drain -------------------------------------------------------------------------------
+col3 = scene_file("collision3.json", dict(COLLISION, name="drain"))
+rc, dj, _ = submit(srv.addr, col3)
+wait_state(srv.addr, dj["id"], ("RUNNING",), 120)
+time.sleep(1.5)
+rc, took = srv.term()
+expect(rc == 0 and took < 30, f"SIGTERM drains and exits in {took:.1f} s with rc={rc}")
+con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
+state = con.execute("select state from jobs where id = ?", (dj["id"],)).fetchone()[0]
+con.close()
+expect(state == "QUEUED", f"the drained job is back in the queue: {state}")
+expect(integrity(data) == "ok", "integrity_check after the drain")
+srv = Server(data, "--checkpoint-seconds", "1").start()
+j = wait_state(srv.addr, dj["id"], ("COMPLETED", "FAILED"), 600)
+expect(j.get("state") == "COMPLETED", f"the drained job completes after the restart: {j.get('state')} {j.get('error')}")
+
+# --- cancel --------------------------------------------------------------------------------------
+col4 = scene_file("collision4.json", dict(COLLISION, name="cancel"))
+rc, xj, _ = submit(srv.addr, col4)
+wait_state(srv.addr, xj["id"], ("RUNNING",), 120)
+rc, _, _ = cli("cancel", xj["id"], server=srv.addr)
+j = wait_state(srv.addr, xj["id"], ("CANCELLED", "COMPLETED", "FAILED"), 60)
+expect(j.get("state") == "CANCELLED", f"a running job is cancelled: {j.get('state')}")
+rc, _, err = cli("cancel", xj["id"], server=srv.addr, check=False)
+expect(rc == 3 and "FAILED_PRECONDITION" in err, f"cancelling a finished job: rc={rc} {err.strip()}")
+rc, _, err = cli("get", "job-0000000000000000", server=srv.addr, check=False)
+expect(rc == 3 and "NOT_FOUND" in err, f"unknown job: rc={rc} {err.strip()}")
+
+# --- bad input: INVALID_ARGUMENT naming the field, nothing stored -----------------------------------
+before = db_rows(data)
+BAD = [
+    ({"collision": {"target": {"radius": -1, "material": "basalt", "particles": 100}, "impactor": {"radius": 100}, "speed": 3000}, "dimension": 3}, "radius"),
+    ({"collision": {"target": {"radius": 1e4, "material": "unobtainium", "particles": 100}, "impactor": {"radius": 100}, "speed": 3000}, "dimension": 3}, "material"),
+    ({"collision": {"target": {"radius": 1e4, "material": "basalt", "particles": 100}, "impactor": {"radius": 100}, "speed": -5}, "dimension": 3}, "speed"),
+    ({"collision": {"target": {"radius": 1e4, "material": "basalt", "particles": 5}, "impactor": {"radius": 100}, "speed": 3000}, "dimension": 3}, "particles"),
+    ({"collision": {"target": {"radius": 1e4, "material": "basalt", "particles": 100}, "impactor": {"radius": 100}, "speed": 3000, "angle_degrees": 95}, "dimension": 3}, "angle"),
+    ({"shock_tube": {"particles": 400, "gamma": 1.4, "left": {"density": -1, "pressure": 1}, "right": {"density": 1, "pressure": 1}}}, "density"),
+    ({"dimension": 7, "noh": {}}, "dimension"),
+    ({"solver": {"cfl": 2.0}, "noh": {}}, "cfl"),
+    ({}, "scene"),
+]
+for i, (scene, field) in enumerate(BAD):
+    path = scene_file(f"bad{i}.json", scene)
+    rc, _, err = cli("submit", path, server=srv.addr, check=False)
+    expect(rc == 3 and "INVALID_ARGUMENT" in err and field in err, f"bad input {i} ({field}): rc={rc} {err.strip()[:160]}")
+expect(db_rows(data) == before, f"bad input leaves the database unchanged: {before} -> {db_rows(data)}")
+
+# --- a small Q_D* sweep and its curve ----------------------------------------------------------------
+t0 = time.time()
+rc, out, err = cli("sweep", "--name", "e2e", "--grid-radii", "10000", "--materials", "basalt", "--speeds", "3000",
+                   "--angles", "45", "--particles", "400", "-o", "json", server=srv.addr)
+sw = json.loads(out.splitlines()[0]) if rc == 0 else {}
+expect(rc == 0 and sw.get("id", "").startswith("sweep-"), f"sweep submitted: rc={rc} {err.strip()[:200]}")
+rc, out, err = cli("watch", sw.get("id", "x"), "-o", "json", server=srv.addr, check=False, timeout=900)
+rc, out, err = cli("curve", "--material", "basalt", "--speed", "3000", "--angle", "45", "-o", "json",
+                   "--plot", os.path.join(WORK, "curve.svg"), server=srv.addr)
+curve = json.loads(out) if rc == 0 and out.strip() else {}
+pts = curve.get("points", [])
+expect(len(pts) == 1 and pts[0].get("qdstar", 0) > 0, f"curve has the sweep's Q_D* point ({time.time() - t0:.0f} s): {pts}")
+expect(os.path.exists(os.path.join(WORK, "curve.svg")), "curve --plot writes the SVG")
+
+rc, took = srv.term()
+expect(rc == 0, f"final SIGTERM: rc={rc} in {took:.1f} s")
+expect(integrity(data) == "ok", "integrity_check at the end")
+print(f"collision job wall {collision_wall:.1f} s")
+if failures:
+    print(f"{len(failures)} failure(s)", file=sys.stderr)
+    sys.exit(1)
+print("all passed")
