@@ -3,7 +3,8 @@
 #
 #   deploy/setup.sh deps    install the Debian packages (skipped when all are present)
 #   deploy/setup.sh build   configure and build Release into build/ (Ninja)
-#   deploy/setup.sh demo    deps + build + build/server/qdstard demo (Sod tube and 3D Sedov vs exact)
+#   deploy/setup.sh demo    deps + build + the main job: qdstard serve on out/data, a small Q_D* sweep
+#                           submitted and watched, the curve printed and plotted (out/qdstar_curve.svg)
 #   deploy/setup.sh test    deps + build + the whole test suite, then the unit tests again under
 #                           AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)
 #
@@ -72,11 +73,32 @@ cmd_build() {
   cmake --build build -j "$JOBS"
 }
 
+# The main job: qdstard on an embedded default (SQLite file and HDF5 folder under out/data), a small
+# Q_D* sweep (basalt, 3 km/s, 45 deg, four target radii at 1,000 particles) submitted with its
+# progress streamed, then the stored curve printed and plotted (out/qdstar_curve.svg). The sweep has
+# an idempotency key: a second run finds the stored sweep instead of running it again.
 cmd_demo() {
   cmd_deps
   cmd_build
-  log "demo: build/server/qdstard demo (outputs under out/demo)"
-  build/server/qdstard demo --out out/demo
+  local data="${QDSTAR_DATA:-out/data}" addr="127.0.0.1:${QDSTAR_PORT:-50051}" pid
+  mkdir -p "$data" out
+  log "demo: qdstard serve --data $data --listen $addr (log: out/qdstard.log)"
+  build/server/qdstard serve --data "$data" --listen "$addr" --workers 1 >out/qdstard.log 2>&1 &
+  pid=$!
+  trap 'kill -TERM '"$pid"' 2>/dev/null; wait '"$pid"' 2>/dev/null || true' EXIT
+  export QDSTAR_SERVER="$addr"
+  local i
+  for i in $(seq 100); do
+    build/client/qdstar list --limit 1 >/dev/null 2>&1 && break
+    kill -0 "$pid" 2>/dev/null || die "qdstard did not start: $(tail -3 out/qdstard.log)"
+    sleep 0.2
+  done
+  log "demo: a Q_D* sweep (4 searches); progress below"
+  build/client/qdstar sweep --name demo-basalt-3kms --grid-radii 3000,10000,30000,100000 --materials basalt \
+    --speeds 3000 --angles 45 --particles 1000 --key demo-basalt-3kms-v1 --watch
+  log "demo: the stored Q_D* curve (plot: out/qdstar_curve.svg)"
+  build/client/qdstar curve --material basalt --speed 3000 --angle 45 --particles 1000 --plot out/qdstar_curve.svg
+  log "demo: the engine's own checks: build/server/qdstard demo (Sod tube and 3D Sedov against exact solutions)"
 }
 
 cmd_test() {

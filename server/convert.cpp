@@ -354,6 +354,7 @@ scene::Evrard to_engine(const v1::Evrard& m) {
 
 scene::Physics to_engine(const v1::Physics& m) {
   scene::Physics p;
+  if (!v1::Physics::Gravity_IsValid(m.self_gravity())) throw InvalidInput("physics.self_gravity", "unknown value " + std::to_string(m.self_gravity()) + "; allowed: AUTO, ON, OFF");
   switch (m.self_gravity()) {
     case v1::Physics::ON: p.self_gravity = scene::Physics::Gravity::kOn; break;
     case v1::Physics::OFF: p.self_gravity = scene::Physics::Gravity::kOff; break;
@@ -370,7 +371,7 @@ v1::Scene parse_scene_json(std::string_view text) {
   json j;
   try {
     j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
     std::string what = e.what();
     if (const auto p = what.find("] "); what.rfind("[json.exception", 0) == 0 && p != std::string::npos) {
       what = what.substr(p + 2);

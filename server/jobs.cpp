@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -86,16 +87,17 @@ std::string json_text(const pb::Message& m) {
   return out;
 }
 
-double ms_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 /// Observer of a job on a worker: progress to the hub (and the store once a second), snapshots to
 /// the job's directory, checkpoints every checkpoint_seconds (or when asked to stop), stop on a
 /// cancel or a drain.
 class JobObserver final : public sim::Observer {
  public:
+  /// `trials_done`: for a search's trial, the search's finished trials (its progress is shown on
+  /// the search too).
   JobObserver(JobManager& m, const storage::JobRecord& job, std::filesystem::path dir,
-              std::function<bool()> stop, std::size_t first_snapshot)
-      : m_(m), job_(job), dir_(std::move(dir)), stop_(std::move(stop)),
+              std::function<bool()> stop, std::size_t first_snapshot, int trials_done)
+      : m_(m), job_(job), dir_(std::move(dir)), stop_(std::move(stop)), trials_done_(trials_done),
         writer_(dir_, {"qdstar", QDSTAR_VERSION, job.scene_json}, first_snapshot) {
     last_cp_ = last_store_ = Clock::now();
   }
@@ -106,11 +108,22 @@ class JobObserver final : public sim::Observer {
     g.set_time(p.t);
     g.set_dt(p.dt);
     g.set_t_end(p.t_end);
-    const double f = p.t_end > 0 && std::isfinite(p.t_end) ? std::clamp(p.t / p.t_end, 0.0, 1.0) : 0.0;
+    // Fraction done: t/t_end, except that body scenes map their phases onto consecutive ranges
+    // (settle 0-15%, hydro 15-75%, gravity-only 75-100%, each from where the phase began), so the
+    // fraction never goes back.
+    const std::string phase = p.phase;
+    if (phase != phase_) { phase_ = phase; phase_t0_ = phase == "gravity" ? p.t : 0.0; }
+    double f = p.t_end > phase_t0_ && std::isfinite(p.t_end) ? std::clamp((p.t - phase_t0_) / (p.t_end - phase_t0_), 0.0, 1.0) : 0.0;
+    if (phase == "settle") f = 0.15 * f;
+    else if (phase == "hydro") f = 0.15 + 0.6 * f;
+    else if (phase == "gravity") f = 0.75 + 0.25 * f;
+    f = std::max(f, g.fraction());
     g.set_fraction(f);
     g.set_wall_seconds(p.wall_seconds);
     g.set_eta_seconds(f > 1e-6 ? p.wall_seconds * (1 - f) / f : -1);
     g.set_energy_relative_error(p.energy_relative_error);
+    g.set_phase(p.phase);
+    if (p.largest_remnant_mass_fraction >= 0) g.set_largest_remnant_mass_fraction(p.largest_remnant_mass_fraction);
     if (early_dt_.size() < 20) early_dt_.push_back(p.dt);
     else if (!early_dt_.empty()) {
       std::vector<double> s = early_dt_;
@@ -120,6 +133,16 @@ class JobObserver final : public sim::Observer {
     const auto now = Clock::now();
     if (now - last_pub_ > std::chrono::milliseconds(100)) {
       m_.hub().publish(job_.id, &g);
+      if (!job_.parent_id.empty()) {
+        // The search shows its running trial: trials done plus this one's fraction, over the four
+        // window runs a search needs at least.
+        v1::Progress sp = g;
+        sp.set_phase("search: trial " + std::to_string(trials_done_ + 1));
+        sp.set_trials_done(trials_done_);
+        sp.set_fraction(std::min(0.95, (trials_done_ + f) / std::max(4.0, trials_done_ + 1.0)));
+        sp.set_eta_seconds(-1);
+        m_.hub().publish(job_.parent_id, &sp);
+      }
       last_pub_ = now;
     }
     if (now - last_store_ > std::chrono::seconds(1)) {
@@ -170,6 +193,9 @@ class JobObserver final : public sim::Observer {
   const storage::JobRecord& job_;
   std::filesystem::path dir_;
   std::function<bool()> stop_;
+  int trials_done_ = 0;
+  std::string phase_;
+  double phase_t0_ = 0;  ///< simulated time at which the current phase began, s
   storage::SnapshotWriter writer_;
   v1::Progress progress_;
   std::vector<double> early_dt_;
@@ -180,7 +206,7 @@ class JobObserver final : public sim::Observer {
 
 /// A search's summary "runs" entry from a trial's stored summary.
 std::map<std::string, double> run_entry(const nlohmann::json& s, bool ok) {
-  auto get = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : NAN; };
+  auto get = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::numeric_limits<double>::quiet_NaN(); };
   return {{"q", get("specific_impact_energy")}, {"q_r", get("reduced_specific_impact_energy")},
           {"largest_remnant_mass_fraction", get("largest_remnant_mass_fraction")},
           {"largest_remnant_mass_fraction_total", get("largest_remnant_mass_fraction_total")},
@@ -600,7 +626,7 @@ v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
     f->set_rho0(rho0);
     f->set_b_coefficient(std::exp(a0) / rho0);
     f->set_rms_log_residual(std::sqrt(ssr / n));
-    f->set_b_uncertainty(lx.size() > 2 ? std::sqrt(ssr / (n - 2) / sxx) : NAN);
+    f->set_b_uncertainty(lx.size() > 2 ? std::sqrt(ssr / (n - 2) / sxx) : std::numeric_limits<double>::quiet_NaN());
   }
   return out;
 }
@@ -664,7 +690,15 @@ void JobManager::run_job(const storage::JobRecord& job) {
     scene::Scene sc = to_engine(msg);
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     sc.solver.threads = cfg_.threads_per_job > 0 ? cfg_.threads_per_job : std::max(1, hw / cfg_.workers);
-    obs.emplace(*this, job, dir, stop, first_snapshot);
+    int trials_done = 0;
+    if (!job.parent_id.empty()) {
+      storage::JobFilter f;
+      f.parent_id = job.parent_id;
+      std::string next;
+      for (const auto& c : store_->list_jobs(f, storage::Store::kMaxPageSize, "", next))
+        trials_done += storage::is_final_state(c.state) ? 1 : 0;
+    }
+    obs.emplace(*this, job, dir, stop, first_snapshot, trials_done);
     result = sim::run(sc, *obs, *bodies_, resume ? &*resume : nullptr);
     ran = true;
   } catch (const InvalidInput& e) {
@@ -672,8 +706,14 @@ void JobManager::run_job(const storage::JobRecord& job) {
   } catch (const std::exception& e) {
     error = std::string("internal error: ") + e.what();
   }
-  if (auto* dc = dynamic_cast<storage::DiskBodyCache*>(bodies_.get()); dc && !dc->last_error().empty())
-    store_->add_event(job.id, "message", "body cache: " + dc->last_error());
+  if (auto* dc = dynamic_cast<storage::DiskBodyCache*>(bodies_.get())) {
+    const std::string e = dc->last_error();
+    std::lock_guard<std::mutex> lk(cancel_mu_);
+    if (!e.empty() && e != body_error_) {
+      body_error_ = e;
+      try { store_->add_event(job.id, "message", "body cache: " + e); } catch (...) {}
+    }
+  }
   try {
     if (draining_ && !cancelled() && !(ran && result.ok)) {
       store_->requeue(job.id, "server draining: checkpointed and requeued");
@@ -747,7 +787,10 @@ void JobManager::advance_search(const std::string& id) {
       }
       if (!ok) r.physics.push_back("run " + std::to_string(trials.size()) + " failed: " + c.error);
     }
-    if (job->state == storage::kQueued) store_->mark_running(id);
+    if (job->state == storage::kQueued) {
+      store_->mark_running(id);
+      if (!job->sweep_id.empty()) store_->refresh_sweep(job->sweep_id);
+    }
     const analysis::Decision d = analysis::next_step(plan.spec, trials);
     v1::Progress pg;
     pg.set_phase("search");
@@ -804,6 +847,9 @@ void JobManager::advance_search(const std::string& id) {
     std::error_code ec;
     std::filesystem::create_directories(job_dir(id), ec);
     storage::write_summary(job_dir(id) / "summary.json", s);
+    pg.set_fraction(1);
+    pg.set_eta_seconds(0);
+    store_->set_progress(id, progress_to_json(pg));
     store_->finish_job(id, r.ok ? storage::kCompleted : storage::kFailed, r.error,
                        s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), point);
     pg.set_fraction(1);

@@ -126,6 +126,7 @@ class JobManager {
   std::mutex search_mu_;
   std::mutex cancel_mu_;
   std::set<std::string> cancel_;  // running jobs asked to stop
+  std::string body_error_;        // the body cache's last error already logged (under cancel_mu_)
   std::atomic<int> running_{0};
 };
 

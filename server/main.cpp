@@ -164,6 +164,44 @@ int cmd_demo(const std::string& out_dir, std::optional<int> threads) {
 
 }  // namespace
 
+/// `qdstard serve --config FILE`: `name = value` lines (# comments, blank lines, an optional
+/// [serve] header) with the long option names; an option given on the command line wins. Each value
+/// goes through the option's own parser and range check. False with a message naming the line.
+bool read_serve_config(const std::string& path, CLI::App& serve_cmd, std::string& error) {
+  std::ifstream in(path);
+  if (!in) { error = "cannot read config " + path; return false; }
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    auto trim = [](std::string x) {
+      const auto a = x.find_first_not_of(" \t\r"), b = x.find_last_not_of(" \t\r");
+      return a == std::string::npos ? std::string() : x.substr(a, b - a + 1);
+    };
+    line = trim(line);
+    if (line.empty() || line == "[serve]") continue;
+    const auto eq = line.find('=');
+    const std::string where = path + ":" + std::to_string(lineno) + ": ";
+    if (eq == std::string::npos) { error = where + "expected `name = value`"; return false; }
+    std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
+    if (value.size() >= 2 && value.front() == '"' && value.back() == '"') value = value.substr(1, value.size() - 2);
+    CLI::Option* opt = nullptr;
+    try { opt = serve_cmd.get_option("--" + key); } catch (const CLI::Error&) {}
+    if (opt == nullptr || key == "config") { error = where + "unknown option \"" + key + "\""; return false; }
+    if (opt->count() > 0) continue;  // the command line wins
+    try {
+      opt->add_result(value);
+      opt->run_callback();
+    } catch (const CLI::Error& e) {
+      error = where + key + ": " + e.what();
+      return false;
+    }
+  }
+  return true;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"qdstard " QDSTAR_VERSION ": Godunov SPH collision simulations (gRPC service and runner)"};
   app.set_version_flag("--version", QDSTAR_VERSION);
@@ -185,7 +223,10 @@ int main(int argc, char** argv) {
   ServeConfig cfg;
   std::string data_dir = cfg.data.string();
   auto* serve_cmd = app.add_subcommand("serve", "Serve the gRPC API: queue, run and store jobs and sweeps under DATA");
-  serve_cmd->set_config("--config", "", "INI/TOML file with the same option names (e.g. workers = 2)");
+  std::string config_path;
+  serve_cmd->add_option("--config", config_path, "File of `name = value` lines with the option names below (e.g. "
+                                                 "workers = 2); the command line overrides it")
+      ->check(CLI::ExistingFile);
   serve_cmd->add_option("--data", data_dir, "Data directory: DATA/qdstar.sqlite, DATA/jobs/, DATA/bodies/")->capture_default_str();
   serve_cmd->add_option("--listen", cfg.listen, "Address to listen on (host:port, unix:PATH)")->capture_default_str();
   serve_cmd->add_option("--workers", cfg.workers, "Jobs run at once")->check(CLI::Range(1, 256))->capture_default_str();
@@ -206,6 +247,13 @@ int main(int argc, char** argv) {
   }
 
   if (*serve_cmd) {
+    if (!config_path.empty()) {
+      std::string error;
+      if (!read_serve_config(config_path, *serve_cmd, error)) {
+        std::fprintf(stderr, "qdstard: %s\n", error.c_str());
+        return kExitUsage;
+      }
+    }
     cfg.data = data_dir;
     return serve(cfg);
   }

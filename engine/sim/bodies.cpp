@@ -154,7 +154,7 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
     const double t_settle = 5 * 2 * R / cs;
     while (sim.time() < t_settle * (1 - 1e-12)) {
       const double dt = sim.step(t_settle - sim.time(), 1e-9 * t_settle);
-      c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_settle, 0.0, since(t0)});
+      c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_settle, 0.0, since(t0), "settle"});
       if (c.obs.should_stop()) throw NumericalFailure("cancelled while settling a body");
     }
     p = sim.particles();
@@ -492,7 +492,8 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
       if (t >= t_max) { hydro_end = "6 crossing times (pressure had not decayed)"; break; }
       const double dt = sim.step(std::min(t_end, t_max) - t, 1e-9 * t_cross);
       c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end) ? t_end : t_max,
-                                 sim.energy_relative_error(), wall_before + since(t0)});
+                                 sim.energy_relative_error(), wall_before + since(t0), "hydro",
+                                 r.history.empty() ? -1.0 : r.history.back()["largest_remnant_mass_fraction"]});
       if (c.obs.want_checkpoint()) c.obs.on_checkpoint(checkpoint_base(1));
       if (c.obs.should_stop()) throw NumericalFailure("cancelled at t = " + fmt(sim.time()) + " s");
     }
@@ -612,7 +613,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
           if (hi - lo < 0.005 * Mt) { converged = true; break; }
         }
         c.obs.on_progress(Progress{sim.steps() + nb_steps, t, dt, t_stop, sim.energy_relative_error(),
-                                   wall_before + since(t0)});
+                                   wall_before + since(t0), "gravity", st.largest_mass / Mt});
         if (c.obs.want_checkpoint()) {
           Checkpoint cp = checkpoint_base(2);
           save_particles(cl.p, "clumps.", cp);

@@ -27,6 +27,8 @@ struct Progress {
   double t = 0, dt = 0, t_end = 0;      ///< s
   double energy_relative_error = 0;
   double wall_seconds = 0;
+  const char* phase = "";               ///< body scenes: "settle", "hydro", "gravity"
+  double largest_remnant_mass_fraction = -1;  ///< collisions: M_lr/M_t at the last analysis (-1: none yet)
 };
 
 class Observer {

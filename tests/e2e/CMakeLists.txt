@@ -10,3 +10,10 @@ if(QDSTAR_E2E_PYTHON)
             ${CMAKE_CURRENT_BINARY_DIR}/work)
   set_tests_properties(service_e2e PROPERTIES LABELS "service;e2e" TIMEOUT 1800)
 endif()
+if(QDSTAR_E2E_PYTHON)
+  # Load, bounded in time: 20 clients submitting, watching and listing for a minute.
+  add_test(NAME service_load
+    COMMAND ${QDSTAR_E2E_PYTHON} ${PROJECT_SOURCE_DIR}/tests/bench/service_bench.py $<TARGET_FILE:qdstard>
+            $<TARGET_FILE:qdstar> ${CMAKE_CURRENT_BINARY_DIR}/load --load-seconds 60 --clients 20)
+  set_tests_properties(service_load PROPERTIES LABELS "service;load" TIMEOUT 600)
+endif()

@@ -1,0 +1,468 @@
+// qdstar client: subcommands (gRPC calls, then output.hpp / watch.hpp / plot.hpp / render.hpp).
+#include "commands.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "output.hpp"
+#include "plot.hpp"
+#include "render.hpp"
+#include "watch.hpp"
+
+namespace qdstar::client {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool is_final(v1::State s) { return s == v1::COMPLETED || s == v1::FAILED || s == v1::CANCELLED; }
+
+int exit_code_of(v1::State s) { return s == v1::COMPLETED ? kExitOk : kExitJobFailed; }
+
+void print_line(const Json& j) {
+  std::fputs((json_line(j) + "\n").c_str(), stdout);
+  std::fflush(stdout);
+}
+
+void print_text(const std::string& text) {
+  std::fputs(text.c_str(), stdout);
+  std::fflush(stdout);
+}
+
+Json sweep_json(const v1::Sweep& s) {
+  Json j = message_json(s);
+  j["id"] = s.id();
+  j["state"] = v1::State_Name(s.state());
+  return j;
+}
+
+/// A stream that ended without error before a final state.
+[[noreturn]] void ended_early(const Connection& c, const std::string& id, v1::State last) {
+  throw RpcError(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                              "the watch stream of " + id + " ended while it was " + v1::State_Name(last)),
+                 c.address());
+}
+
+int watch_job(Connection& c, Format f, const std::string& id) {
+  grpc::ClientContext ctx;  // no deadline: a watch lasts as long as the job
+  v1::WatchJobRequest req;
+  req.set_id(id);
+  auto reader = c.stub().WatchJob(&ctx, req);
+  const Terminal term = terminal_of(stderr);
+  const bool bars = f == Format::kTable && term.tty;
+  std::optional<LiveBlock> block;
+  if (bars) block.emplace(stderr);
+  v1::JobUpdate u;
+  v1::Job last;
+  bool any = false;
+  while (reader->Read(&u)) {
+    any = true;
+    last = u.job();
+    if (bars) {
+      for (const auto& m : u.messages()) block->print_above(id + ": " + m);
+      const Terminal now = terminal_of(stderr);  // follows a resized window
+      block->draw({bar_line(id, last.progress().fraction(), job_tail(last), now.columns, now.color)},
+                  is_final(last.state()));
+    } else {
+      Json j = job_json(last);
+      if (!u.messages().empty()) j["messages"] = std::vector<std::string>(u.messages().begin(), u.messages().end());
+      print_line(j);
+    }
+  }
+  const grpc::Status status = reader->Finish();
+  if (block) block->end();
+  c.check(status);
+  if (!any || !is_final(last.state())) ended_early(c, id, last.state());
+  if (bars) print_text(job_details(last));
+  if (last.state() != v1::COMPLETED) {
+    std::fprintf(stderr, "qdstar: %s %s%s%s\n", id.c_str(), v1::State_Name(last.state()).c_str(),
+                 last.error().empty() ? "" : ": ", last.error().c_str());
+  }
+  return exit_code_of(last.state());
+}
+
+int watch_sweep(Connection& c, Format f, const std::string& id) {
+  grpc::ClientContext ctx;
+  v1::WatchSweepRequest req;
+  req.set_id(id);
+  auto reader = c.stub().WatchSweep(&ctx, req);
+  const Terminal term = terminal_of(stderr);
+  const bool bars = f == Format::kTable && term.tty;
+  std::optional<LiveBlock> block;
+  if (bars) block.emplace(stderr);
+  v1::SweepUpdate u;
+  v1::Sweep last;
+  bool any = false;
+  while (reader->Read(&u)) {
+    any = true;
+    last = u.sweep();
+    if (bars) {
+      block->draw(sweep_lines(u, terminal_of(stderr)), is_final(last.state()));
+    } else {
+      Json j = sweep_json(last);
+      j["jobs"] = Json::array();
+      for (const auto& job : u.jobs()) j["jobs"].push_back(job_json(job));
+      print_line(j);
+    }
+  }
+  const grpc::Status status = reader->Finish();
+  if (block) block->end();
+  c.check(status);
+  if (!any || !is_final(last.state())) ended_early(c, id, last.state());
+  if (bars) print_text(sweep_details(last));
+  if (last.state() != v1::COMPLETED) {
+    std::fprintf(stderr, "qdstar: %s %s\n", id.c_str(), v1::State_Name(last.state()).c_str());
+  } else if (last.failed() > 0 || last.cancelled() > 0) {
+    std::fprintf(stderr, "qdstar: %s completed with %d failed and %d cancelled searches\n", id.c_str(), last.failed(),
+                 last.cancelled());
+  }
+  return exit_code_of(last.state());
+}
+
+void print_job(Format f, const v1::Job& job, std::optional<bool> existing = std::nullopt) {
+  if (f == Format::kJson) {
+    Json j = job_json(job);
+    if (existing) j["existing"] = *existing;
+    print_line(j);
+  } else {
+    print_text(job_details(job));
+  }
+}
+
+void print_sweep(Format f, const v1::Sweep& sweep, std::optional<bool> existing = std::nullopt) {
+  if (f == Format::kJson) {
+    Json j = sweep_json(sweep);
+    if (existing) j["existing"] = *existing;
+    print_line(j);
+  } else {
+    print_text(sweep_details(sweep));
+  }
+}
+
+/// Removes a temporary file unless released.
+struct TempFile {
+  fs::path path;
+  bool keep = false;
+  ~TempFile() {
+    std::error_code ec;
+    if (!keep && !path.empty()) fs::remove(path, ec);
+  }
+};
+
+std::string mib(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", bytes / (1024.0 * 1024.0));
+  return buf;
+}
+
+}  // namespace
+
+bool is_sweep_id(const std::string& id) {
+  if (id.rfind("job-", 0) == 0) return false;
+  if (id.rfind("sweep-", 0) == 0) return true;
+  throw UsageError("'" + id + "' is neither a job id (job-...) nor a sweep id (sweep-...)");
+}
+
+int cmd_submit(Connection& c, Format f, const SubmitArgs& a) {
+  v1::SubmitJobRequest req;
+  parse_json_message(read_input_file(a.scene_path), *req.mutable_scene(),
+                     "invalid scene " + (a.scene_path == "-" ? std::string("<stdin>") : a.scene_path));
+  req.set_idempotency_key(a.key);
+  req.set_priority(a.priority);
+  for (const auto& [k, v] : parse_labels(a.labels)) (*req.mutable_labels())[k] = v;
+  grpc::ClientContext ctx;
+  c.set_deadline(ctx);
+  v1::SubmitJobResponse resp;
+  c.check(c.stub().SubmitJob(&ctx, req, &resp));
+  print_job(f, resp.job(), resp.existing());
+  if (resp.existing()) {
+    std::fprintf(stderr, "qdstar: %s exists already (same scene or idempotency key)\n", resp.job().id().c_str());
+  }
+  return a.watch ? watch_job(c, f, resp.job().id()) : kExitOk;
+}
+
+int cmd_sweep(Connection& c, Format f, const SweepArgs& a) {
+  v1::SubmitSweepRequest req;
+  if (!a.file.empty()) {
+    parse_json_message(read_input_file(a.file), req,
+                       "invalid sweep " + (a.file == "-" ? std::string("<stdin>") : a.file));
+  } else {
+    std::string missing;
+    if (a.radii.empty()) missing += " --grid-radii";
+    if (a.materials.empty()) missing += " --materials";
+    if (a.speeds.empty()) missing += " --speeds";
+    if (a.angles.empty()) missing += " --angles";
+    if (a.particles.empty()) missing += " --particles";
+    if (!missing.empty()) throw UsageError("sweep: give --file SWEEP.json or the grid (missing" + missing + ")");
+    auto& g = *req.mutable_grid();
+    for (const double r : a.radii) g.add_target_radii(r);
+    for (const auto& m : a.materials) g.add_materials(m);
+    for (const double v : a.speeds) g.add_speeds(v);
+    for (const double x : a.angles) g.add_angles_degrees(x);
+    for (const auto n : a.particles) g.add_particles(n);
+    g.set_impactor_material(a.impactor_material);
+    if (a.max_runs) g.set_max_runs(*a.max_runs);
+  }
+  // Options given on the command line override the file's.
+  if (!a.name.empty()) req.set_name(a.name);
+  if (!a.key.empty()) req.set_idempotency_key(a.key);
+  if (a.priority) req.set_priority(*a.priority);
+  for (const auto& [k, v] : parse_labels(a.labels)) (*req.mutable_labels())[k] = v;
+  grpc::ClientContext ctx;
+  c.set_deadline(ctx);
+  v1::SubmitSweepResponse resp;
+  c.check(c.stub().SubmitSweep(&ctx, req, &resp));
+  print_sweep(f, resp.sweep(), resp.existing());
+  if (resp.existing()) {
+    std::fprintf(stderr, "qdstar: %s exists already (same idempotency key)\n", resp.sweep().id().c_str());
+  }
+  return a.watch ? watch_sweep(c, f, resp.sweep().id()) : kExitOk;
+}
+
+int cmd_watch(Connection& c, Format f, const std::string& id) {
+  return is_sweep_id(id) ? watch_sweep(c, f, id) : watch_job(c, f, id);
+}
+
+int cmd_list(Connection& c, Format f, const ListArgs& a) {
+  const int page_size = a.limit > 0 ? std::min(a.limit, 1000) : 0;
+  std::string token;
+  bool more = false;
+  const auto enough = [&](int n) { return a.limit > 0 && n >= a.limit; };
+  if (a.sweeps) {
+    if (!a.kind.empty() || !a.sweep_id.empty() || !a.parent_id.empty() || !a.labels.empty()) {
+      throw UsageError("list --sweeps takes only --state, --limit and --all");
+    }
+    std::vector<v1::Sweep> sweeps;
+    do {
+      v1::ListSweepsRequest req;
+      for (const auto& s : a.states) req.add_states(parse_state(s));
+      req.set_page_size(page_size);
+      req.set_page_token(token);
+      grpc::ClientContext ctx;
+      c.set_deadline(ctx);
+      v1::ListSweepsResponse resp;
+      c.check(c.stub().ListSweeps(&ctx, req, &resp));
+      for (const auto& s : resp.sweeps()) {
+        if (!enough(static_cast<int>(sweeps.size()))) sweeps.push_back(s);
+      }
+      token = resp.next_page_token();
+      more = !token.empty();
+    } while (a.all && more && !enough(static_cast<int>(sweeps.size())));
+    if (f == Format::kJson) {
+      for (const auto& s : sweeps) print_line(sweep_json(s));
+    } else if (!sweeps.empty()) {
+      print_text(sweeps_table(sweeps));
+    }
+    if (sweeps.empty()) std::fprintf(stderr, "qdstar: no sweeps\n");
+  } else {
+    std::vector<v1::Job> jobs;
+    const auto labels = parse_labels(a.labels);
+    do {
+      v1::ListJobsRequest req;
+      for (const auto& s : a.states) req.add_states(parse_state(s));
+      req.set_kind(a.kind);
+      req.set_sweep_id(a.sweep_id);
+      req.set_parent_id(a.parent_id);
+      for (const auto& [k, v] : labels) (*req.mutable_labels())[k] = v;
+      req.set_page_size(page_size);
+      req.set_page_token(token);
+      grpc::ClientContext ctx;
+      c.set_deadline(ctx);
+      v1::ListJobsResponse resp;
+      c.check(c.stub().ListJobs(&ctx, req, &resp));
+      for (const auto& j : resp.jobs()) {
+        if (!enough(static_cast<int>(jobs.size()))) jobs.push_back(j);
+      }
+      token = resp.next_page_token();
+      more = !token.empty();
+    } while (a.all && more && !enough(static_cast<int>(jobs.size())));
+    if (f == Format::kJson) {
+      for (const auto& j : jobs) print_line(job_json(j));
+    } else if (!jobs.empty()) {
+      print_text(jobs_table(jobs));
+    }
+    if (jobs.empty()) std::fprintf(stderr, "qdstar: no jobs\n");
+  }
+  if (more && !a.all && a.limit == 0) std::fprintf(stderr, "qdstar: more results: --all lists them all\n");
+  return kExitOk;
+}
+
+int cmd_get(Connection& c, Format f, const std::string& id) {
+  grpc::ClientContext ctx;
+  c.set_deadline(ctx);
+  if (is_sweep_id(id)) {
+    v1::GetSweepRequest req;
+    req.set_id(id);
+    v1::Sweep sweep;
+    c.check(c.stub().GetSweep(&ctx, req, &sweep));
+    print_sweep(f, sweep);
+  } else {
+    v1::GetJobRequest req;
+    req.set_id(id);
+    v1::Job job;
+    c.check(c.stub().GetJob(&ctx, req, &job));
+    print_job(f, job);
+  }
+  return kExitOk;
+}
+
+int cmd_cancel(Connection& c, Format f, const std::string& id) {
+  grpc::ClientContext ctx;
+  c.set_deadline(ctx);
+  if (is_sweep_id(id)) {
+    v1::CancelSweepRequest req;
+    req.set_id(id);
+    v1::Sweep sweep;
+    c.check(c.stub().CancelSweep(&ctx, req, &sweep));
+    print_sweep(f, sweep);
+  } else {
+    v1::CancelJobRequest req;
+    req.set_id(id);
+    v1::Job job;
+    c.check(c.stub().CancelJob(&ctx, req, &job));
+    print_job(f, job);
+  }
+  return kExitOk;
+}
+
+int cmd_curve(Connection& c, Format f, const CurveArgs& a) {
+  if (!a.plot.empty() && fs::path(a.plot).extension() != ".svg") {
+    throw UsageError("--plot " + a.plot + ": the plot is SVG, use a .svg file name");
+  }
+  v1::QueryCurveRequest req;
+  req.set_material(a.material);
+  req.set_speed(a.speed);
+  req.set_angle_degrees(a.angle);
+  req.set_particles(a.particles);
+  if (a.tolerance) req.set_tolerance(*a.tolerance);
+  grpc::ClientContext ctx;
+  c.set_deadline(ctx);
+  v1::QdstarCurve curve;
+  c.check(c.stub().QueryCurve(&ctx, req, &curve));
+  if (f == Format::kJson) {
+    print_line(message_json(curve));
+  } else {
+    char head[160];
+    std::snprintf(head, sizeof head, "Q_D* of %s targets at %.4g m/s, %.3g deg%s: %d point(s)\n", a.material.c_str(),
+                  a.speed, a.angle, a.particles > 0 ? (", " + std::to_string(a.particles) + " particles").c_str() : "",
+                  curve.points_size());
+    print_text(head + curve_table(curve));
+  }
+  if (!a.plot.empty()) {
+    write_file_atomic(a.plot, curve_svg(curve, req));
+    std::fprintf(stderr, "qdstar: wrote %s\n", a.plot.c_str());
+  }
+  return kExitOk;
+}
+
+int cmd_export(Connection& c, Format f, const ExportArgs& a) {
+  if (is_sweep_id(a.id)) throw UsageError("export takes a job id, not a sweep id");
+  v1::FetchSnapshotRequest req;
+  req.set_job_id(a.id);
+  req.set_name(a.name);
+  grpc::ClientContext ctx;  // no deadline: snapshots can be large
+  auto reader = c.stub().FetchSnapshot(&ctx, req);
+  const Terminal term = terminal_of(stderr);
+  std::optional<LiveBlock> block;
+  if (term.tty) block.emplace(stderr);
+  const auto start = std::chrono::steady_clock::now();
+
+  v1::SnapshotChunk chunk;
+  fs::path path;
+  TempFile tmp;
+  std::ofstream out;
+  std::string name;
+  std::int64_t total = -1, written = 0;
+  while (reader->Read(&chunk)) {
+    if (total < 0) {  // first chunk: where to write
+      name = chunk.name();
+      total = chunk.total_size();
+      const std::string base = fs::path(name).filename().empty() ? "snapshot.hdf5" : fs::path(name).filename().string();
+      path = a.out.empty() ? fs::path(base) : fs::path(a.out);
+      if (fs::is_directory(path)) path /= base;
+      tmp.path = path.parent_path() / ("." + path.filename().string() + ".part" + std::to_string(::getpid()));
+      out.open(tmp.path, std::ios::binary | std::ios::trunc);
+      if (!out) throw IoError("cannot write " + tmp.path.string());
+    }
+    if (chunk.offset() != written) {
+      ctx.TryCancel();
+      throw RpcError(
+          grpc::Status(grpc::StatusCode::DATA_LOSS, "snapshot chunk at offset " + std::to_string(chunk.offset()) +
+                                                        ", expected " + std::to_string(written)),
+          c.address());
+    }
+    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+    if (!out) {
+      ctx.TryCancel();
+      throw IoError("cannot write " + tmp.path.string());
+    }
+    written += static_cast<std::int64_t>(chunk.data().size());
+    if (block) {
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const std::string tail = " " + mib(static_cast<double>(written)) + "/" + mib(static_cast<double>(total)) +
+                               " MiB " + mib(seconds > 0 ? static_cast<double>(written) / seconds : 0.0) + " MiB/s";
+      block->draw({bar_line(path.filename().string(),
+                            total > 0 ? static_cast<double>(written) / static_cast<double>(total) : 1.0, tail,
+                            term.columns, term.color)});
+    }
+  }
+  const grpc::Status status = reader->Finish();
+  if (block) block->end();
+  c.check(status);
+  if (total < 0) throw RpcError(grpc::Status(grpc::StatusCode::DATA_LOSS, "no snapshot data received"), c.address());
+  if (written != total) {
+    throw RpcError(grpc::Status(grpc::StatusCode::DATA_LOSS, "incomplete snapshot: " + std::to_string(written) +
+                                                                 " of " + std::to_string(total) + " bytes"),
+                   c.address());
+  }
+  out.close();
+  if (!out) throw IoError("cannot write " + tmp.path.string());
+  std::error_code ec;
+  fs::rename(tmp.path, path, ec);
+  if (ec) throw IoError("cannot write " + path.string() + ": " + ec.message());
+  tmp.keep = true;
+  if (f == Format::kJson) {
+    print_line(Json{{"job_id", a.id}, {"name", name}, {"path", path.string()}, {"bytes", written}});
+  } else {
+    print_text(path.string() + "\n");
+    std::fprintf(stderr, "qdstar: wrote %s (%s MiB)\n", path.c_str(), mib(static_cast<double>(written)).c_str());
+  }
+  return kExitOk;
+}
+
+int cmd_render(Format f, const RenderArgs& a) {
+  const std::string ext = fs::path(a.out).extension().string();
+  if (ext != ".png" && ext != ".ppm") throw UsageError("--out " + a.out + ": expected a .png or .ppm file name");
+  if (a.range.size() != 0 && (a.range.size() != 2 || !(a.range[0] > 0) || !(a.range[1] > a.range[0]))) {
+    throw UsageError("--range expects LO,HI with 0 < LO < HI");
+  }
+  const Particles p = read_snapshot(a.snapshot);
+  const int axis = a.axis == "x" ? 0 : a.axis == "y" ? 1 : 2;
+  const View view = fit_view(p, axis, a.width, a.extent);
+  RenderStyle style;
+  style.projection = a.projection == "column" ? Projection::kColumn : Projection::kMax;
+  style.colormap = a.colormap == "viridis" ? Colormap::kViridis : Colormap::kInferno;
+  if (a.range.size() == 2) style.range = std::array<double, 2>{a.range[0], a.range[1]};
+  style.time = p.time;
+  const Grid grid = project(p, view, style.projection, a.slab);
+  const Image image = compose_image(grid, view, style);
+  write_image(a.out, image);
+  if (f == Format::kJson) {
+    print_line(Json{{"path", a.out},
+                    {"width", image.width},
+                    {"height", image.height},
+                    {"particles", p.position.size()},
+                    {"time", p.time},
+                    {"pixel_size", view.pixel}});
+  } else {
+    print_text(a.out + "\n");
+    std::fprintf(stderr, "qdstar: wrote %s (%dx%d pixels, %zu particles, %.3g m a pixel)\n", a.out.c_str(), image.width,
+                 image.height, p.position.size(), view.pixel);
+  }
+  return kExitOk;
+}
+
+}  // namespace qdstar::client

@@ -1,0 +1,52 @@
+// qdstar client: the connection to qdstard (insecure channel, per-call deadline) and gRPC errors.
+// Address: --server, else $QDSTAR_SERVER, else localhost:50051.
+#pragma once
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "qdstar/v1/service.grpc.pb.h"
+
+namespace qdstar::client {
+
+inline constexpr const char* kDefaultServer = "localhost:50051";
+
+/// The address to use: `flag` when non-empty, else $QDSTAR_SERVER when set and non-empty, else the
+/// default.
+std::string resolve_server_address(const std::string& flag);
+
+/// "INVALID_ARGUMENT", "NOT_FOUND", ... ("CODE_17" for a code gRPC does not name).
+std::string status_code_name(grpc::StatusCode code);
+
+/// A call that did not return OK: exit code 3. what() = "CODE: message", plus "(server ADDR)" when
+/// the server could not be reached (UNAVAILABLE, DEADLINE_EXCEEDED).
+class RpcError : public std::runtime_error {
+ public:
+  RpcError(const grpc::Status& status, const std::string& address);
+  grpc::StatusCode code() const { return code_; }
+
+ private:
+  grpc::StatusCode code_;
+};
+
+class Connection {
+ public:
+  /// timeout_seconds: deadline of each unary call (s); <= 0 means none. Streams have none.
+  Connection(std::string address, double timeout_seconds);
+
+  v1::QdstarService::Stub& stub() { return *stub_; }
+  const std::string& address() const { return address_; }
+  /// Set the deadline of a unary call on `ctx` (streams: leave the context as it is).
+  void set_deadline(grpc::ClientContext& ctx) const;
+  /// Throw RpcError unless `status` is OK.
+  void check(const grpc::Status& status) const;
+
+ private:
+  std::string address_;
+  double timeout_seconds_;
+  std::unique_ptr<v1::QdstarService::Stub> stub_;
+};
+
+}  // namespace qdstar::client

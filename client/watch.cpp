@@ -1,0 +1,163 @@
+// qdstar client: progress display on a terminal.
+#include "watch.hpp"
+
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "output.hpp"
+
+namespace qdstar::client {
+namespace {
+
+bool finished(v1::State s) { return s == v1::COMPLETED || s == v1::FAILED || s == v1::CANCELLED; }
+
+/// "basalt R=1e+04 m v=3000 m/s 45deg" for a search scene ("" otherwise).
+std::string point_text(const v1::Scene& scene) {
+  if (!scene.has_qdstar()) return scene.name();
+  const auto& q = scene.qdstar();
+  std::string s = q.target().material().empty() ? "basalt" : q.target().material();
+  if (!q.impactor_material().empty() && q.impactor_material() != s) s += "<-" + q.impactor_material();
+  char numbers[96];
+  std::snprintf(numbers, sizeof numbers, " R=%.3g m v=%.4g m/s %.3gdeg", q.target().radius(), q.speed(),
+                q.angle_degrees());
+  s += numbers;
+  if (q.target().has_particles()) s += " N=" + std::to_string(q.target().particles());
+  return s;
+}
+
+}  // namespace
+
+Terminal terminal_of(std::FILE* out) {
+  Terminal t;
+  t.tty = ::isatty(::fileno(out)) != 0;
+  const char* no_color = std::getenv("NO_COLOR");
+  t.color = t.tty && (no_color == nullptr || no_color[0] == '\0');
+  winsize ws{};
+  if (t.tty && ::ioctl(::fileno(out), TIOCGWINSZ, &ws) == 0) {
+    if (ws.ws_col > 20) t.columns = ws.ws_col;
+    if (ws.ws_row > 4) t.rows = ws.ws_row;
+  }
+  return t;
+}
+
+std::string bar_line(const std::string& head, double fraction, const std::string& tail, int columns, bool color) {
+  constexpr int kTailRoom = 70;  // typical tail length: the bar takes what the terminal has beyond it
+  const int visible = std::max(columns - 1, 20);
+  const int h = static_cast<int>(head.size()) + (head.empty() ? 0 : 1);
+  const int width = std::clamp(visible - h - 2 - kTailRoom, 10, 30);
+  const double f = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
+  const int filled = static_cast<int>(std::floor(f * width));
+  std::string bar(static_cast<std::size_t>(filled), '=');
+  if (filled < width) bar += '>';
+  bar.resize(static_cast<std::size_t>(width), ' ');
+  std::string rest = tail;
+  const auto room = static_cast<std::size_t>(std::max(0, visible - h - 2 - width));
+  if (rest.size() > room) rest.resize(room);
+  const char* on = color ? "\033[32m" : "";
+  const char* off = color ? "\033[0m" : "";
+  return (head.empty() ? "" : head + " ") + "[" + on + bar + off + "]" + rest;
+}
+
+std::string job_tail(const v1::Job& job) {
+  std::string s = " ";
+  if (job.state() != v1::RUNNING) s += v1::State_Name(job.state()) + " ";
+  if (job.state() == v1::QUEUED && !job.has_progress()) return s;
+  s += progress_text(job.progress());
+  if (!job.error().empty()) s += " " + job.error();
+  return s;
+}
+
+std::string sweep_job_line(const v1::Job& job, int columns) {
+  std::string state = v1::State_Name(job.state());
+  state.resize(std::max<std::size_t>(state.size(), 9), ' ');
+  std::string line = "  " + job.id() + " " + state + " " + point_text(job.scene());
+  if (job.state() == v1::RUNNING) {
+    line += "  " + progress_text(job.progress());
+  }
+  if (const std::string r = result_text(job); finished(job.state()) && !r.empty()) line += "  " + r;
+  const auto visible = static_cast<std::size_t>(std::max(columns - 1, 20));
+  if (line.size() > visible) line.resize(visible);
+  return line;
+}
+
+std::vector<std::string> sweep_lines(const v1::SweepUpdate& u, const Terminal& term) {
+  const auto max_jobs = static_cast<std::size_t>(std::max(term.rows - 3, 1));
+  std::vector<const v1::Job*> shown;
+  for (const auto& j : u.jobs()) {
+    if (j.state() == v1::RUNNING && shown.size() < max_jobs) shown.push_back(&j);
+  }
+  for (const auto& j : u.jobs()) {
+    if (j.state() != v1::RUNNING && shown.size() < max_jobs) shown.push_back(&j);
+  }
+  std::vector<std::string> lines;  // in the sweep's order
+  for (const auto& j : u.jobs()) {
+    if (std::find(shown.begin(), shown.end(), &j) != shown.end()) lines.push_back(sweep_job_line(j, term.columns));
+  }
+  if (shown.size() < static_cast<std::size_t>(u.jobs().size())) {
+    lines.push_back("  ... " + std::to_string(u.jobs().size() - static_cast<int>(shown.size())) + " more");
+  }
+  const auto& s = u.sweep();
+  char done[96];
+  std::snprintf(done, sizeof done, " %.1f%% %d/%d completed", 100.0 * std::clamp(s.fraction(), 0.0, 1.0), s.completed(),
+                s.points());
+  std::string tail = done;
+  if (s.failed() > 0) tail += ", " + std::to_string(s.failed()) + " failed";
+  if (s.cancelled() > 0) tail += ", " + std::to_string(s.cancelled()) + " cancelled";
+  if (s.state() != v1::RUNNING) tail += " " + v1::State_Name(s.state());
+  lines.push_back(bar_line(s.id(), s.fraction(), tail, term.columns, term.color));
+  return lines;
+}
+
+void LiveBlock::draw(std::vector<std::string> lines, bool force) {
+  if (ended_) return;
+  lines_ = std::move(lines);
+  pending_ = true;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && drawn_ > 0 && now - last_ < std::chrono::milliseconds(100)) return;
+  last_ = now;
+  redraw();
+}
+
+void LiveBlock::redraw() {
+  std::string s;
+  if (drawn_ > 0) {
+    s += "\r";
+    if (drawn_ > 1) s += "\033[" + std::to_string(drawn_ - 1) + "A";
+  }
+  for (std::size_t i = 0; i < lines_.size(); ++i) s += lines_[i] + "\033[K" + (i + 1 < lines_.size() ? "\n" : "");
+  s += "\033[J";  // clear what is left below (a block that shrank)
+  std::fputs(s.c_str(), out_);
+  std::fflush(out_);
+  drawn_ = lines_.size();
+  pending_ = false;
+}
+
+void LiveBlock::print_above(const std::string& line) {
+  if (ended_) {
+    std::fprintf(out_, "%s\n", line.c_str());
+    return;
+  }
+  std::string s;
+  if (drawn_ > 0) {
+    s += "\r";
+    if (drawn_ > 1) s += "\033[" + std::to_string(drawn_ - 1) + "A";
+    s += "\033[J";
+  }
+  std::fprintf(out_, "%s%s\n", s.c_str(), line.c_str());
+  drawn_ = 0;
+  if (!lines_.empty()) redraw();
+}
+
+void LiveBlock::end() {
+  if (ended_) return;
+  if (pending_) redraw();
+  ended_ = true;
+  if (drawn_ > 0) std::fputc('\n', out_);
+  std::fflush(out_);
+}
+
+}  // namespace qdstar::client

@@ -1,0 +1,264 @@
+#!/usr/bin/env python3
+"""qdstard under load, and what the service costs over `qdstard run`.
+
+  service_bench.py QDSTARD QDSTAR WORK [--load-seconds 60] [--clients 20] [--overhead] [--write-docs]
+
+--load-seconds: CLIENTS concurrent clients, each looping submit (a small shock tube), watch to the
+    end and list, for that long. Checks that every job submitted is accounted for (COMPLETED at the
+    end), that no watch stream got stuck (each ends within its timeout), and reports the latency of
+    each call (the CLI's wall time, process start included). Exits 1 on a failed check.
+--overhead: the same collision scene (about 20 s) with `qdstard run` and through the service (submit
+    + watch with progress streaming), three times each, medians compared; then the job's wall time
+    with five watchers that never read (their pipes fill up) against none.
+--write-docs: the results into docs/benchmarks.md (between <!-- service:begin --> and
+    <!-- service:end -->) and docs/benchmarks_service.json.
+Standard library only.
+"""
+import argparse
+import json
+import os
+import shutil
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+
+ap = argparse.ArgumentParser()
+ap.add_argument("qdstard")
+ap.add_argument("qdstar")
+ap.add_argument("work")
+ap.add_argument("--load-seconds", type=float, default=0)
+ap.add_argument("--clients", type=int, default=20)
+ap.add_argument("--overhead", action="store_true")
+ap.add_argument("--repeats", type=int, default=3)
+ap.add_argument("--write-docs", action="store_true")
+args = ap.parse_args()
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+failures = []
+
+
+def expect(cond, what):
+    print(("ok: " if cond else "FAIL: ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+def start_server(data, *extra):
+    addr = f"127.0.0.1:{free_port()}"
+    log = open(os.path.join(args.work, f"server-{time.time():.0f}.log"), "w")
+    proc = subprocess.Popen([args.qdstard, "serve", "--data", data, "--listen", addr, *extra], stdout=log, stderr=subprocess.STDOUT)
+    for _ in range(200):
+        if subprocess.run([args.qdstar, "--server", addr, "list", "--limit", "1"], capture_output=True).returncode == 0:
+            return proc, addr
+        time.sleep(0.1)
+    raise RuntimeError("server did not start")
+
+
+def stop_server(proc):
+    proc.send_signal(signal.SIGTERM)
+    return proc.wait(timeout=120)
+
+
+def cli(addr, *a, timeout=300):
+    t0 = time.time()
+    p = subprocess.run([args.qdstar, "--server", addr, *a], capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stdout, p.stderr, time.time() - t0
+
+
+def pct(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
+
+
+def load_test(seconds, clients):
+    data = os.path.join(args.work, "load-data")
+    shutil.rmtree(data, ignore_errors=True)
+    proc, addr = start_server(data, "--workers", "2", "--threads-per-job", "1")
+    lat = {"submit": [], "watch": [], "list": [], "get": []}
+    ids, errors, stuck = [], [], []
+    lock = threading.Lock()
+    deadline = time.time() + seconds
+
+    def client(k):
+        n = 0
+        while time.time() < deadline:
+            scene = {"name": f"load-{k}-{n}", "dimension": 1, "t_end": 0.05,
+                     "shock_tube": {"left": {"density": 1, "pressure": 1}, "right": {"density": 0.125, "pressure": 0.1},
+                                    "gamma": 1.4, "particles": 200}}
+            path = os.path.join(args.work, f"load-{k}.json")
+            with open(path, "w") as f:
+                json.dump(scene, f)
+            rc, out, err, dt = cli(addr, "submit", path, "-o", "json", timeout=60)
+            with lock:
+                lat["submit"].append(dt)
+            if rc != 0:
+                with lock:
+                    errors.append(f"submit rc={rc} {err.strip()[:200]}")
+                continue
+            jid = json.loads(out.splitlines()[0])["id"]
+            with lock:
+                ids.append(jid)
+            try:
+                rc, out, err, dt = cli(addr, "watch", jid, "-o", "json", timeout=120)
+                with lock:
+                    lat["watch"].append(dt)
+                if rc != 0:
+                    with lock:
+                        errors.append(f"watch {jid} rc={rc} {err.strip()[:200]}")
+            except subprocess.TimeoutExpired:
+                with lock:
+                    stuck.append(jid)
+            rc, out, err, dt = cli(addr, "list", "--limit", "20", "-o", "json", timeout=60)
+            with lock:
+                lat["list"].append(dt)
+                if rc != 0:
+                    errors.append(f"list rc={rc} {err.strip()[:200]}")
+            n += 1
+
+    threads = [threading.Thread(target=client, args=(k,)) for k in range(clients)]
+    t0 = time.time()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    wall = time.time() - t0
+    # Every job accounted for: each submitted id is COMPLETED.
+    states = {}
+    for jid in ids:
+        rc, out, err, dt = cli(addr, "get", jid, "-o", "json", timeout=60)
+        lat["get"].append(dt)
+        states[jid] = json.loads(out).get("state") if rc == 0 else f"rc={rc}"
+    rc = stop_server(proc)
+    incomplete = {j: s for j, s in states.items() if s != "COMPLETED"}
+    expect(len(ids) > clients, f"load: {len(ids)} jobs submitted by {clients} clients in {wall:.0f} s")
+    expect(not incomplete, f"load: every job accounted for and COMPLETED ({len(incomplete)} not: {list(incomplete.items())[:5]})")
+    expect(not stuck, f"load: no watch stream stuck ({len(stuck)} timed out)")
+    expect(not errors, f"load: no call failed ({len(errors)}: {errors[:3]})")
+    expect(rc == 0, f"load: server drained and exited with rc={rc}")
+    res = {"clients": clients, "seconds": seconds, "wall": wall, "jobs": len(ids), "errors": len(errors), "stuck": len(stuck),
+           "latency": {k: {"n": len(v), "p50": pct(v, 0.5), "p95": pct(v, 0.95), "max": max(v) if v else None} for k, v in lat.items()}}
+    for k, v in res["latency"].items():
+        print(f"load: {k:6s} n={v['n']:4d} p50={v['p50']:.3f} s p95={v['p95']:.3f} s max={v['max'] or 0:.3f} s")
+    return res
+
+
+COLLISION = {"dimension": 3, "collision": {"target": {"radius": 10000, "material": "basalt", "particles": 3000, "settle": False},
+             "impactor": {"radius": 1500, "material": "basalt", "settle": False}, "speed": 3000, "angle_degrees": 45}}
+
+
+def overhead_test(repeats):
+    res = {"scene": COLLISION, "run": [], "service": [], "service_job_wall": [], "slow_watchers": None}
+    for i in range(repeats):
+        path = os.path.join(args.work, f"ov-run-{i}.json")
+        with open(path, "w") as f:
+            json.dump(dict(COLLISION, name=f"run-{i}"), f)
+        t0 = time.time()
+        subprocess.run([args.qdstard, "run", path, "--out", os.path.join(args.work, f"ov-run-{i}"), "--threads", "2"],
+                       capture_output=True, check=True)
+        res["run"].append(time.time() - t0)
+        print(f"overhead: qdstard run {res['run'][-1]:.2f} s", flush=True)
+    data = os.path.join(args.work, "ov-data")
+    shutil.rmtree(data, ignore_errors=True)
+    proc, addr = start_server(data, "--workers", "1", "--threads-per-job", "2")
+    for i in range(repeats):
+        path = os.path.join(args.work, f"ov-svc-{i}.json")
+        with open(path, "w") as f:
+            json.dump(dict(COLLISION, name=f"svc-{i}"), f)
+        t0 = time.time()
+        rc, out, err, _ = cli(addr, "submit", path, "--watch", "-o", "json", timeout=900)
+        res["service"].append(time.time() - t0)
+        jid = json.loads(out.splitlines()[0])["id"]
+        j = json.loads(cli(addr, "get", jid, "-o", "json")[1])
+        res["service_job_wall"].append(j.get("wall_seconds"))
+        print(f"overhead: service submit + watch {res['service'][-1]:.2f} s (job wall {j.get('wall_seconds'):.2f} s), "
+              f"{len(out.splitlines())} progress lines", flush=True)
+    # Five watchers that never read their output: their pipes fill, their streams stall.
+    path = os.path.join(args.work, "ov-slow.json")
+    with open(path, "w") as f:
+        json.dump(dict(COLLISION, name="slow-watchers"), f)
+    rc, out, err, _ = cli(addr, "submit", path, "-o", "json")
+    jid = json.loads(out.splitlines()[0])["id"]
+    sleepers = [subprocess.Popen([args.qdstar, "--server", addr, "watch", jid, "-o", "json"], stdout=subprocess.PIPE,
+                                 stderr=subprocess.DEVNULL) for _ in range(5)]
+    t0 = time.time()
+    while True:
+        j = json.loads(cli(addr, "get", jid, "-o", "json")[1])
+        if j.get("state") in ("COMPLETED", "FAILED", "CANCELLED") or time.time() - t0 > 900:
+            break
+        time.sleep(0.5)
+    for p in sleepers:
+        p.kill()
+        p.wait()
+    res["slow_watchers"] = {"state": j.get("state"), "job_wall": j.get("wall_seconds")}
+    stop_server(proc)
+    r, s = statistics.median(res["run"]), statistics.median(res["service"])
+    res["overhead"] = s / r - 1
+    base = statistics.median(res["service_job_wall"])
+    res["slow_watchers"]["slowdown"] = res["slow_watchers"]["job_wall"] / base - 1
+    expect(res["overhead"] < 0.05, f"overhead: service {s:.2f} s against run {r:.2f} s: {100 * res['overhead']:+.1f}% (< 5%)")
+    expect(res["slow_watchers"]["state"] == "COMPLETED" and res["slow_watchers"]["slowdown"] < 0.05,
+           f"slow watchers: job wall {res['slow_watchers']['job_wall']:.2f} s with five stalled watchers against "
+           f"{base:.2f} s ({100 * res['slow_watchers']['slowdown']:+.1f}%)")
+    return res
+
+
+def write_docs(load, over):
+    out = {"load": load, "overhead": over}
+    with open(os.path.join(ROOT, "docs", "benchmarks_service.json"), "w") as f:
+        json.dump(out, f, indent=1)
+    L = ["<!-- service:begin -->", "## The service (qdstard serve)", "",
+         "Measured by `python3 tests/bench/service_bench.py build/server/qdstard build/client/qdstar /tmp/svc "
+         "--load-seconds 60 --overhead --write-docs` on this 2-core VM (Release).", ""]
+    if over:
+        r, s = statistics.median(over["run"]), statistics.median(over["service"])
+        L += ["**Overhead** (the same 3,000-particle collision, unsettled lattices, 2 threads; medians of "
+              f"{len(over['run'])}):", "",
+              "| path | wall [s] |", "|---|---|",
+              f"| `qdstard run` | {r:.2f} |",
+              f"| `qdstar submit --watch` through qdstard (progress streamed) | {s:.2f} |",
+              f"| the job's own wall time in the service | {statistics.median(over['service_job_wall']):.2f} |", "",
+              f"The service adds {100 * over['overhead']:+.1f}% (target < 5%). With five watchers that never read "
+              f"(their streams stall on full pipes) the job took {over['slow_watchers']['job_wall']:.2f} s "
+              f"({100 * over['slow_watchers']['slowdown']:+.1f}% against the median job wall above).", ""]
+    if load:
+        L += [f"**Load**: {load['clients']} concurrent clients for {load['seconds']:.0f} s, each looping `submit` (a "
+              "200-particle shock tube), `watch` to the end and `list`; 2 workers. "
+              f"{load['jobs']} jobs, all COMPLETED; {load['errors']} failed calls; {load['stuck']} stuck streams. "
+              "Latency is the CLI's wall time per call, process start included (about 10 ms of it):", "",
+              "| call | n | p50 [s] | p95 [s] | max [s] |", "|---|---|---|---|---|"]
+        for k, v in load["latency"].items():
+            L.append(f"| {k} | {v['n']} | {v['p50']:.3f} | {v['p95']:.3f} | {v['max'] or 0:.3f} |")
+        L += ["", "`watch` includes the job's time in the queue and its run: it measures throughput, not the API."]
+    L.append("<!-- service:end -->")
+    path = os.path.join(ROOT, "docs", "benchmarks.md")
+    text = open(path).read()
+    block = "\n".join(L)
+    if "<!-- service:begin -->" in text:
+        a, rest = text.split("<!-- service:begin -->", 1)
+        b = rest.split("<!-- service:end -->", 1)[1]
+        text = a + block + b
+    else:
+        text = text.rstrip("\n") + "\n\n" + block + "\n"
+    open(path, "w").write(text)
+
+
+os.makedirs(args.work, exist_ok=True)
+load = load_test(args.load_seconds, args.clients) if args.load_seconds > 0 else None
+over = overhead_test(args.repeats) if args.overhead else None
+if args.write_docs:
+    write_docs(load, over)
+if failures:
+    print(f"{len(failures)} failure(s)", file=sys.stderr)
+    sys.exit(1)
+print("all passed")

@@ -1,0 +1,228 @@
+// Tests for client/output.cpp and client/watch.cpp: the JSON of get (summary fields at the top level,
+// enums as names, snake_case, int64 as numbers), JSON input errors, tables and progress lines.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <ctime>
+
+#include "common.hpp"
+#include "output.hpp"
+#include "watch.hpp"
+
+namespace qdstar::client {
+namespace {
+
+v1::Job completed_job() {
+  v1::Job job;
+  job.set_id("job-00000000000000ab");
+  job.set_state(v1::COMPLETED);
+  job.set_kind("qdstar");
+  job.set_scene_hash("abc123");
+  job.set_parent_id("job-00000000000000aa");
+  job.set_priority(5);
+  job.set_particles(1234);
+  (*job.mutable_labels())["campaign"] = "ba99";
+  job.mutable_scene()->mutable_solver()->set_scheme(v1::Solver::GSPH);
+  job.mutable_progress()->set_step(5000000000LL);
+  job.mutable_progress()->set_fraction(1.0);
+  auto& fields = *job.mutable_summary()->mutable_fields();
+  fields["largest_remnant_mass_fraction"].set_number_value(0.52);
+  fields["qdstar"].set_number_value(1.2e4);
+  fields["particles"].set_number_value(1240);  // the summary's count (with boundary layers) wins
+  fields["ok"].set_bool_value(true);
+  auto* run = fields["runs"].mutable_list_value()->add_values()->mutable_struct_value();
+  (*run->mutable_fields())["q"].set_number_value(1e4);
+  (*run->mutable_fields())["largest_remnant_mass_fraction"].set_number_value(0.6);
+  return job;
+}
+
+TEST(ClientJobJson, SummaryFieldsAtTheTopLevel) {
+  const Json j = job_json(completed_job());
+  EXPECT_EQ(j["id"], "job-00000000000000ab");
+  EXPECT_EQ(j["state"], "COMPLETED");
+  EXPECT_DOUBLE_EQ(j["largest_remnant_mass_fraction"].get<double>(), 0.52);
+  EXPECT_DOUBLE_EQ(j["qdstar"].get<double>(), 1.2e4);
+  EXPECT_EQ(j["ok"], true);
+  ASSERT_TRUE(j["runs"].is_array());
+  EXPECT_DOUBLE_EQ(j["runs"][0]["q"].get<double>(), 1e4);
+  EXPECT_TRUE(j["summary"].contains("qdstar"));  // the summary itself stays too
+  EXPECT_EQ(j["particles"], 1240);               // summary.json's value
+}
+
+TEST(ClientJobJson, ProtoFieldNamesEnumNamesAndNumbers) {
+  const Json j = job_json(completed_job());
+  EXPECT_EQ(j["scene_hash"], "abc123");
+  EXPECT_EQ(j["parent_id"], "job-00000000000000aa");
+  EXPECT_EQ(j["labels"]["campaign"], "ba99");
+  EXPECT_EQ(j["scene"]["solver"]["scheme"], "GSPH");
+  EXPECT_TRUE(j["progress"]["step"].is_number_integer());
+  EXPECT_EQ(j["progress"]["step"].get<long long>(), 5000000000LL);
+  EXPECT_FALSE(j.contains("sceneHash"));
+  v1::Job queued = completed_job();
+  queued.clear_summary();
+  EXPECT_EQ(job_json(queued)["particles"], 1234);  // the Job's int64, as a number
+}
+
+TEST(ClientJobJson, StateAlwaysPresentAndOneLine) {
+  v1::Job job;
+  job.set_id("job-1");
+  const Json j = job_json(job);
+  EXPECT_EQ(j["state"], "STATE_UNSPECIFIED");
+  const std::string line = json_line(job_json(completed_job()));
+  EXPECT_EQ(line.find('\n'), std::string::npos);
+  EXPECT_EQ(line.rfind("{\"id\":\"job-00000000000000ab\",\"state\":\"COMPLETED\"", 0), 0u) << line;
+}
+
+TEST(ClientJobJson, HugeInt64StaysAString) {
+  v1::Job job;
+  job.set_particles(1LL << 60);
+  EXPECT_TRUE(job_json(job)["particles"].is_string());
+}
+
+std::string usage_error(std::string_view text, google::protobuf::Message& msg) {
+  try {
+    parse_json_message(text, msg, "invalid scene s.json");
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ClientJsonInput, UnknownFieldsNamedWithTheirPath) {
+  v1::Scene scene;
+  const std::string e = usage_error(R"({"solver": {"shceme": "GSPH"}, "noh": {}})", scene);
+  EXPECT_NE(e.find("invalid scene s.json: solver.shceme: unknown field"), std::string::npos) << e;
+  EXPECT_NE(e.find("scheme"), std::string::npos) << e;
+  v1::SubmitSweepRequest sweep;
+  const std::string e2 = usage_error(R"({"list": {"scenes": [{"noh": {}}, {"noh": {"parts": 3}}]}})", sweep);
+  EXPECT_NE(e2.find("list.scenes[1].noh.parts: unknown field"), std::string::npos) << e2;
+}
+
+TEST(ClientJsonInput, BadValuesAndBadJson) {
+  v1::Scene scene;
+  EXPECT_NE(usage_error(R"({"solver": {"riemann": "HLLC"}})", scene).find("solver.riemann"), std::string::npos);
+  EXPECT_NE(usage_error("{bad", scene).find("not valid JSON"), std::string::npos);
+  EXPECT_NE(usage_error("[1]", scene).find("expected a JSON object"), std::string::npos);
+  EXPECT_EQ(usage_error(R"({"tEnd": 0.1, "noh": {"particles": 10}})", scene), "");  // JSON names too
+  v1::Scene ok;
+  parse_json_message(R"({"dimension": 2, "solver": {"scheme": "SPH"}, "noh": {"particles": 10}})", ok, "x");
+  EXPECT_EQ(ok.dimension(), 2);
+  EXPECT_EQ(ok.solver().scheme(), v1::Solver::SPH);
+  EXPECT_EQ(ok.noh().particles(), 10);
+}
+
+TEST(ClientJsonInput, LabelsAndStates) {
+  const auto labels = parse_labels({"a=1", "b=x=y", "c="});
+  EXPECT_EQ(labels.at("a"), "1");
+  EXPECT_EQ(labels.at("b"), "x=y");
+  EXPECT_EQ(labels.at("c"), "");
+  EXPECT_THROW(parse_labels({"novalue"}), UsageError);
+  EXPECT_THROW(parse_labels({"=v"}), UsageError);
+  EXPECT_EQ(parse_state("running"), v1::RUNNING);
+  EXPECT_EQ(parse_state("CANCELLED"), v1::CANCELLED);
+  EXPECT_THROW(parse_state("done"), UsageError);
+  EXPECT_THROW(parse_state("STATE_UNSPECIFIED"), UsageError);
+}
+
+TEST(ClientTables, AlignedColumns) {
+  const std::string t = format_table({{"ID"}, {"N", true}, {"NOTE"}}, {{"a", "1", "x"}, {"bbb", "100", ""}});
+  EXPECT_EQ(t,
+            "ID     N  NOTE\n"
+            "a      1  x\n"
+            "bbb  100\n");
+}
+
+TEST(ClientTables, JobsTableRow) {
+  setenv("TZ", "UTC", 1);
+  tzset();
+  v1::Job job = completed_job();
+  job.mutable_created_at()->set_seconds(1700000000);
+  v1::Job running;
+  running.set_id("job-00000000000000ac");
+  running.set_state(v1::RUNNING);
+  running.set_kind("collision");
+  running.set_particles(20000);
+  running.mutable_progress()->set_fraction(0.425);
+  running.mutable_progress()->set_largest_remnant_mass_fraction(0.61);
+  const std::string t = jobs_table({job, running});
+  EXPECT_EQ(t,
+            "ID                    STATE      KIND       PRIORITY  PARTICLES  CREATED              PROGRESS  RESULT\n"
+            "job-00000000000000ab  COMPLETED  qdstar            5       1234  2023-11-14 22:13:20    100.0%  "
+            "Q_D*=1.2e+04 J/kg\n"
+            "job-00000000000000ac  RUNNING    collision         0      20000  -                       42.5%  "
+            "M_lr/M_t~0.610\n");
+}
+
+TEST(ClientTables, DetailsAndTimes) {
+  setenv("TZ", "UTC", 1);
+  tzset();
+  google::protobuf::Timestamp t;
+  EXPECT_EQ(format_time(t), "-");
+  t.set_seconds(1700000000);
+  EXPECT_EQ(format_time(t), "2023-11-14 22:13:20");
+  const std::string d = job_details(completed_job());
+  EXPECT_NE(d.find("\nstate       COMPLETED\n"), std::string::npos) << d;
+  EXPECT_NE(d.find("  largest_remnant_mass_fraction  0.52\n"), std::string::npos) << d;
+  EXPECT_NE(d.find("runs:\n"), std::string::npos) << d;
+  EXPECT_EQ(format_duration(65), "1m05s");
+  EXPECT_EQ(format_duration(-1), "?");
+  EXPECT_EQ(format_duration(7260), "2h01m");
+}
+
+TEST(ClientProgress, TextNamesEveryQuantity) {
+  v1::Progress p;
+  p.set_fraction(0.42);
+  p.set_phase("hydro");
+  p.set_step(120);
+  p.set_time(840);
+  p.set_t_end(2000);
+  p.set_dt(0.12);
+  p.set_energy_relative_error(1e-4);
+  p.set_largest_remnant_mass_fraction(0.62);
+  p.set_eta_seconds(185);
+  EXPECT_EQ(progress_text(p), "42.0% hydro ETA 3m05s M_lr/M_t=0.620 step 120 t=840/2e+03 s dt=1.20e-01 s dE=1.0e-04");
+  p.set_eta_seconds(-1);
+  EXPECT_EQ(progress_text(p).substr(0, 17), "42.0% hydro ETA ?");
+}
+
+TEST(ClientProgress, BarFitsTheTerminal) {
+  const std::string tail(200, 'x');
+  for (const int columns : {40, 80, 200}) {
+    const std::string line = bar_line("job-1", 0.5, tail, columns, false);
+    EXPECT_EQ(line.size(), static_cast<std::size_t>(columns - 1)) << columns;
+    EXPECT_EQ(line.rfind("job-1 [", 0), 0u);
+  }
+  EXPECT_EQ(bar_line("", 0.5, "", 20, false), "[=====>    ]");
+  EXPECT_EQ(bar_line("", 1.0, " done", 20, false), "[==========] done");
+  EXPECT_EQ(bar_line("", 0.0, "", 20, true), "[\033[32m>         \033[0m]");
+}
+
+TEST(ClientProgress, SweepLinesLimitedToTheTerminal) {
+  v1::SweepUpdate u;
+  u.mutable_sweep()->set_id("sweep-1");
+  u.mutable_sweep()->set_points(10);
+  u.mutable_sweep()->set_completed(3);
+  u.mutable_sweep()->set_fraction(0.35);
+  u.mutable_sweep()->set_state(v1::RUNNING);
+  for (int i = 0; i < 10; ++i) {
+    auto* j = u.add_jobs();
+    j->set_id("job-" + std::to_string(i));
+    j->set_state(i == 7 ? v1::RUNNING : i < 3 ? v1::COMPLETED : v1::QUEUED);
+    auto* q = j->mutable_scene()->mutable_qdstar();
+    q->mutable_target()->set_radius(1e4);
+    q->set_speed(3000);
+    q->set_angle_degrees(45);
+  }
+  Terminal term;
+  term.rows = 7;  // room for 4 jobs, "... more" and the total
+  const auto lines = sweep_lines(u, term);
+  ASSERT_EQ(lines.size(), 6u);
+  EXPECT_NE(lines[0].find("job-0 COMPLETED basalt R=1e+04 m v=3000 m/s 45deg"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[3].find("job-7 RUNNING"), std::string::npos) << lines[3];  // running first, in sweep order
+  EXPECT_EQ(lines[4], "  ... 6 more");
+  EXPECT_EQ(lines[5].rfind("sweep-1 [", 0), 0u);
+  EXPECT_NE(lines[5].find("35.0% 3/10 completed"), std::string::npos) << lines[5];
+}
+
+}  // namespace
+}  // namespace qdstar::client
