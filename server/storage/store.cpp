@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <limits>
 #include <string_view>
 #include <utility>
 
@@ -108,6 +109,31 @@ CREATE TABLE qdstar_points (
 );
 CREATE INDEX qdstar_points_lookup ON qdstar_points(material, speed, angle_degrees);
 )sql",
+    // 2: the uncertainties and Q*_RD of a Q_D* point may be unknown (NULL, read back as NaN): a
+    // resolution-limited search with three window runs has an estimate but no fit uncertainty.
+    R"sql(
+CREATE TABLE qdstar_points_v2 (
+  job_id                TEXT    PRIMARY KEY REFERENCES jobs(id) ON DELETE CASCADE,
+  material              TEXT    NOT NULL,
+  impactor_material     TEXT    NOT NULL DEFAULT '',
+  target_radius         REAL    NOT NULL,             -- m
+  speed                 REAL    NOT NULL,             -- m/s
+  angle_degrees         REAL    NOT NULL,             -- degrees
+  particles             INTEGER NOT NULL,             -- target resolution
+  qdstar                REAL    NOT NULL,             -- J/kg
+  qdstar_uncertainty    REAL,                         -- J/kg, NULL = unknown
+  q_rd_star             REAL,                         -- J/kg, NULL = unknown
+  q_rd_star_uncertainty REAL,                         -- J/kg, NULL = unknown
+  rho0                  REAL    NOT NULL,             -- kg/m^3
+  status                TEXT    NOT NULL DEFAULT '',
+  runs                  INTEGER NOT NULL DEFAULT 0
+);
+INSERT INTO qdstar_points_v2 SELECT job_id, material, impactor_material, target_radius, speed, angle_degrees,
+  particles, qdstar, qdstar_uncertainty, q_rd_star, q_rd_star_uncertainty, rho0, status, runs FROM qdstar_points;
+DROP TABLE qdstar_points;
+ALTER TABLE qdstar_points_v2 RENAME TO qdstar_points;
+CREATE INDEX qdstar_points_lookup ON qdstar_points(material, speed, angle_degrees);
+)sql",
 };
 
 constexpr int kSchemaVersion = static_cast<int>(std::size(kMigrations));
@@ -162,7 +188,11 @@ class Stmt {
   }
   std::int64_t int64(int col) const { return sqlite3_column_int64(stmt_, col); }
   int int32(int col) const { return static_cast<int>(sqlite3_column_int64(stmt_, col)); }
-  double real(int col) const { return sqlite3_column_double(stmt_, col); }
+  /// A REAL column; NULL (how SQLite stores a bound NaN) reads as NaN.
+  double real(int col) const {
+    return sqlite3_column_type(stmt_, col) == SQLITE_NULL ? std::numeric_limits<double>::quiet_NaN()
+                                                          : sqlite3_column_double(stmt_, col);
+  }
 
  private:
   Stmt& check_bind(int rc) {

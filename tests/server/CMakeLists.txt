@@ -12,3 +12,15 @@ qdstar_add_test(test_store SOURCES test_store.cpp
   LIBS qdstar::options qdstar::storage SQLite::SQLite3 Threads::Threads LABELS unit)
 qdstar_add_test(test_checkpoint_io SOURCES test_checkpoint_io.cpp
   LIBS qdstar::options qdstar::storage hdf5::hdf5 LABELS unit)
+
+# The bad-input table: JobManager (server/jobs.cpp) fed malformed requests directly, without workers.
+if(TARGET qdstard)
+  find_package(gRPC CONFIG REQUIRED)
+  find_package(nlohmann_json CONFIG REQUIRED)
+  qdstar_add_test(test_validation SOURCES test_validation.cpp ${PROJECT_SOURCE_DIR}/server/jobs.cpp
+    ${PROJECT_SOURCE_DIR}/server/records.cpp ${PROJECT_SOURCE_DIR}/server/convert.cpp
+    LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage gRPC::grpc++ nlohmann_json::nlohmann_json
+         SQLite::SQLite3 LABELS unit)
+  target_include_directories(test_validation PRIVATE ${PROJECT_SOURCE_DIR}/server)
+  target_compile_definitions(test_validation PRIVATE QDSTAR_VERSION="test")
+endif()

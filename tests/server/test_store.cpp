@@ -3,6 +3,9 @@
 #include "storage/store.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
@@ -381,6 +384,30 @@ QdstarPoint point(const std::string& material, double radius, double speed, doub
   p.status = "converged";
   p.runs = 9;
   return p;
+}
+
+TEST(Store, UnknownUncertaintiesRoundTripAsNaN) {
+  // A resolution-limited search may have an estimate without a fit uncertainty (NaN): stored as
+  // NULL (schema version 2) and read back as NaN, not refused and not 0.
+  TempDir d;
+  Store s(d.db());
+  JobRecord j = make_job("job-nan", "job-nan");
+  j.kind = "qdstar";
+  j.runs_on_worker = false;
+  s.submit_job(j, 0);
+  s.mark_running("job-nan");
+  QdstarPoint p = point("basalt", 1000, 3000, 45, 1000);
+  p.qdstar_uncertainty = std::numeric_limits<double>::quiet_NaN();
+  p.q_rd_star_uncertainty = std::numeric_limits<double>::quiet_NaN();
+  p.status = "resolution-limited";
+  s.finish_job("job-nan", kCompleted, "", "{}", p);
+  const auto q = s.query_points("basalt", 3000, 45, 0, 1e-6);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_TRUE(std::isnan(q[0].qdstar_uncertainty));
+  EXPECT_TRUE(std::isnan(q[0].q_rd_star_uncertainty));
+  EXPECT_EQ(q[0].qdstar, p.qdstar);
+  EXPECT_EQ(q[0].status, "resolution-limited");
+  EXPECT_GE(Store::schema_version(), 2);
 }
 
 TEST(Store, FinishJobAndQueryPoints) {
