@@ -413,7 +413,36 @@ scene::Scene to_engine(const v1::Scene& m) {
   return s;
 }
 
-std::string canonical_json(const v1::Scene& msg) {
+namespace {
+
+/// -0.0 becomes +0.0 in every double field (recursively), so that a scene written with -0 and one
+/// written with 0 print, hash and deduplicate the same (protobuf reads "-0" back as +0).
+void positive_zeros(pb::Message& m) {
+  const auto* d = m.GetDescriptor();
+  const auto* r = m.GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const auto* f = d->field(i);
+    if (f->is_repeated()) {
+      const int n = r->FieldSize(m, f);
+      for (int k = 0; k < n; ++k) {
+        if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE && r->GetRepeatedDouble(m, f, k) == 0.0)
+          r->SetRepeatedDouble(&m, f, k, 0.0);
+        else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) positive_zeros(*r->MutableRepeatedMessage(&m, f, k));
+      }
+    } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE) {
+      if ((!f->has_presence() || r->HasField(m, f)) && r->GetDouble(m, f) == 0.0 && std::signbit(r->GetDouble(m, f)))
+        r->SetDouble(&m, f, 0.0);
+    } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE && r->HasField(m, f)) {
+      positive_zeros(*r->MutableMessage(&m, f));
+    }
+  }
+}
+
+}  // namespace
+
+std::string canonical_json(const v1::Scene& scene) {
+  v1::Scene msg = scene;
+  positive_zeros(msg);
   pb::util::JsonPrintOptions options;
   options.preserve_proto_field_names = true;
   options.add_whitespace = false;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -345,17 +346,24 @@ void JobManager::worker_loop(int) {
 }
 
 void JobManager::check_scene(const v1::Scene& scene, const std::string& field) const {
+  const std::string pre = field.empty() ? "" : field + ".";
   if (scene.problem_case() == v1::Scene::PROBLEM_NOT_SET) invalid(field, "a scene needs exactly one problem (shock_tube, collision, qdstar, ...)");
+  if (scene.name().size() > 256) invalid(pre + "name", "at most 256 characters (got " + std::to_string(scene.name().size()) + ")");
   try {
     scene::validate(to_engine(scene));
   } catch (const InvalidInput& e) {
     invalid(field.empty() ? e.field() : field + "." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
   }
   const auto n = scene_particles(scene);
-  if (n > cfg_.max_particles)
+  if (n > cfg_.max_particles) {
+    const std::string kind = scene_kind(scene);
+    const std::string where = kind == "collision" || kind == "qdstar" ? kind + ".target.particles"
+                              : kind == "sphere"                      ? "sphere.body.particles"
+                                                                      : kind + ".particles";
     throw ApiError{grpc::StatusCode::RESOURCE_EXHAUSTED,
-                   field + (field.empty() ? "" : ": ") + "the scene needs about " + std::to_string(n) +
-                       " particles; this server allows at most " + std::to_string(cfg_.max_particles) + " per job"};
+                   pre + where + ": the scene needs about " + std::to_string(n) + " particles; this server allows at most " +
+                       std::to_string(cfg_.max_particles) + " per job (--max-particles)"};
+  }
 }
 
 storage::JobRecord JobManager::new_record(const v1::Scene& scene, const std::string& key, int priority,
@@ -419,7 +427,9 @@ v1::SubmitSweepResponse JobManager::submit_sweep(const v1::SubmitSweepRequest& r
               auto* q = sc.mutable_qdstar();
               q->mutable_target()->set_radius(g.target_radii(r));
               q->mutable_target()->set_material(g.materials(m));
-              if (g.particles(n) > 2'000'000'000LL || g.particles(n) < 0) invalid("grid.particles", "out of range");
+              if (g.particles(n) > 2'000'000'000LL || g.particles(n) < 0)
+                invalid("grid.particles[" + std::to_string(n) + "]",
+                        "must be in [20, 2e7] (got " + std::to_string(g.particles(n)) + ")");
               q->mutable_target()->set_particles(static_cast<int>(g.particles(n)));
               q->set_speed(g.speeds(s));
               q->set_angle_degrees(g.angles_degrees(a));
@@ -436,9 +446,35 @@ v1::SubmitSweepResponse JobManager::submit_sweep(const v1::SubmitSweepRequest& r
   }
   std::vector<storage::JobRecord> jobs;
   for (std::size_t i = 0; i < scenes.size(); ++i) {
-    const std::string field = req.has_grid() ? "grid point " + std::to_string(i) : "list.scenes[" + std::to_string(i) + "]";
-    if (scenes[i].problem_case() != v1::Scene::kQdstar) invalid(field, "each sweep point is a Q_D* search (a scene with qdstar)");
-    check_scene(scenes[i], field);
+    if (req.has_grid()) {
+      // Errors name the grid's own list and index (grid.speeds[1]), not the derived scene.
+      try {
+        check_scene(scenes[i], "");
+      } catch (ApiError& e) {
+        const auto& g = req.grid();
+        const std::size_t np = g.particles_size(), na = g.angles_degrees_size(), ns = g.speeds_size(),
+                          nr = g.target_radii_size();
+        const std::size_t n = i % np, a = (i / np) % na, sp = (i / (np * na)) % ns, r = (i / (np * na * ns)) % nr,
+                          m = i / (np * na * ns * nr);
+        const std::pair<const char*, std::string> map[] = {
+            {"qdstar.target.radius", "grid.target_radii[" + std::to_string(r) + "]"},
+            {"qdstar.target.material", "grid.materials[" + std::to_string(m) + "]"},
+            {"qdstar.target.particles", "grid.particles[" + std::to_string(n) + "]"},
+            {"qdstar.speed", "grid.speeds[" + std::to_string(sp) + "]"},
+            {"qdstar.angle_degrees", "grid.angles_degrees[" + std::to_string(a) + "]"},
+            {"qdstar.impactor_material", "grid.impactor_material"},
+            {"qdstar.max_runs", "grid.max_runs"},
+            {"solver.", "grid.solver."},
+            {"physics.", "grid.physics."}};
+        for (const auto& [from, to] : map)
+          if (e.message.rfind(from, 0) == 0) { e.message = to + e.message.substr(std::strlen(from)); break; }
+        throw;
+      }
+    } else {
+      const std::string field = "list.scenes[" + std::to_string(i) + "]";
+      if (scenes[i].problem_case() != v1::Scene::kQdstar) invalid(field, "each sweep point is a Q_D* search (a scene with qdstar)");
+      check_scene(scenes[i], field);
+    }
     jobs.push_back(new_record(scenes[i], "", req.priority(), req.labels()));
   }
   storage::SweepRecord sw;

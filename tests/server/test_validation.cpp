@@ -531,21 +531,21 @@ Rows bad_input_table() {
           for (int i = 1; i < 10; ++i) g.add_angles_degrees(i);
         }), {"grid", "1000"});
   sweep(t, "grid material unknown", grid_with([](v1::SweepGrid& g) { g.set_materials(0, "adamantium"); }),
-        {"grid point 0", "material", "adamantium"});
+        {"grid.materials[0]", "adamantium"});
   sweep(t, "grid impactor_material unknown", grid_with([](v1::SweepGrid& g) { g.set_impactor_material("adamantium"); }),
-        {"grid point 0", "impactor_material"});
-  sweep(t, "grid speed NaN", grid_with([](v1::SweepGrid& g) { g.set_speeds(0, kNaN); }), {"grid point 0", "speed"});
+        {"grid.impactor_material"});
+  sweep(t, "grid speed NaN", grid_with([](v1::SweepGrid& g) { g.set_speeds(0, kNaN); }), {"grid.speeds[0]", "nan"});
   sweep(t, "grid second speed negative (first point valid)", grid_with([](v1::SweepGrid& g) { g.add_speeds(-1); }),
-        {"grid point 1", "speed"});
-  sweep(t, "grid radius 1e30", grid_with([](v1::SweepGrid& g) { g.set_target_radii(0, 1e30); }), {"grid point 0", "radius"});
-  sweep(t, "grid angle 95", grid_with([](v1::SweepGrid& g) { g.set_angles_degrees(0, 95); }), {"grid point 0", "angle_degrees"});
+        {"grid.speeds[1]", "-1"});
+  sweep(t, "grid radius 1e30", grid_with([](v1::SweepGrid& g) { g.set_target_radii(0, 1e30); }), {"grid.target_radii[0]", "1e+30"});
+  sweep(t, "grid angle 95", grid_with([](v1::SweepGrid& g) { g.set_angles_degrees(0, 95); }), {"grid.angles_degrees[0]", "95"});
   sweep(t, "grid particles -1", grid_with([](v1::SweepGrid& g) { g.set_particles(0, -1); }), {"grid.particles"});
   sweep(t, "grid particles 3e9", grid_with([](v1::SweepGrid& g) { g.set_particles(0, 3'000'000'000LL); }), {"grid.particles"});
   sweep(t, "grid particles 10 (< 20)", grid_with([](v1::SweepGrid& g) { g.set_particles(0, 10); }),
-        {"grid point 0", "particles"});
+        {"grid.particles[0]", "10"});
   sweep(t, "grid particles 1e5 (search needs 1.5e5 > server max)", grid_with([](v1::SweepGrid& g) { g.set_particles(0, 100'000); }),
         {"particles", std::to_string(kMaxParticles)}, StatusCode::RESOURCE_EXHAUSTED);
-  sweep(t, "grid max_runs 2", grid_with([](v1::SweepGrid& g) { g.set_max_runs(2); }), {"grid point 0", "max_runs"});
+  sweep(t, "grid max_runs 2", grid_with([](v1::SweepGrid& g) { g.set_max_runs(2); }), {"grid.max_runs"});
   sweep(t, "grid solver.scheme 7", grid_with([](v1::SweepGrid& g) {
           g.mutable_solver()->set_scheme(static_cast<v1::Solver::Scheme>(7));
         }), {"solver.scheme"});
