@@ -132,7 +132,7 @@ class JobObserver final : public sim::Observer {
       g.set_stalled(p.dt > 0 && p.dt < 1e-4 * s[10]);
     }
     const auto now = Clock::now();
-    if (now - last_pub_ > std::chrono::milliseconds(100)) {
+    if (now - last_pub_ > std::chrono::milliseconds(200)) {
       m_.hub().publish(job_.id, &g);
       if (!job_.parent_id.empty()) {
         // The search shows its running trial: trials done plus this one's fraction, over the four
@@ -146,7 +146,7 @@ class JobObserver final : public sim::Observer {
       }
       last_pub_ = now;
     }
-    if (now - last_store_ > std::chrono::seconds(1)) {
+    if (now - last_store_ > std::chrono::seconds(5)) {
       try { m_.store().set_progress(job_.id, progress_to_json(g)); } catch (...) {}
       last_store_ = now;
     }
@@ -636,11 +636,26 @@ v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
     c->set_job_id(p.job_id);
     c->set_status(p.status);
     c->set_runs(p.runs);
-    if (p.qdstar > 0 && p.target_radius > 0) {
-      lx.push_back(std::log(p.target_radius / 0.01));
-      ly.push_back(std::log(p.qdstar));
-      rho0 = p.rho0;
-    }
+  }
+  // The fit uses the converged points when they span two radii; resolution-limited estimates
+  // (from fewer runs, at the low-Q end of whole-particle impactors) only when there is no other choice.
+  auto fit_points = [&](bool converged_only) {
+    lx.clear();
+    ly.clear();
+    for (const auto& p : pts)
+      if (p.qdstar > 0 && p.target_radius > 0 && (!converged_only || p.status == "converged")) {
+        lx.push_back(std::log(p.target_radius / 0.01));
+        ly.push_back(std::log(p.qdstar));
+        rho0 = p.rho0;
+      }
+    std::vector<double> u = lx;
+    std::sort(u.begin(), u.end());
+    return std::unique(u.begin(), u.end()) - u.begin();
+  };
+  std::string terms = "gravity";
+  if (fit_points(true) < 2) {
+    fit_points(false);
+    terms = "gravity (including resolution-limited points)";
   }
   // Gravity term of Benz & Asphaug (1999) eq. 6, Q = B rho0 (R / 1 cm)^b: least squares in log-log
   // over the distinct radii (the strength term needs a strength model: strengthless runs have none).
@@ -657,7 +672,7 @@ v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
     double ssr = 0;
     for (std::size_t i = 0; i < lx.size(); ++i) ssr += std::pow(ly[i] - (a0 + b * lx[i]), 2);
     auto* f = out.mutable_fit();
-    f->set_terms("gravity");
+    f->set_terms(terms);
     f->set_b(b);
     f->set_rho0(rho0);
     f->set_b_coefficient(std::exp(a0) / rho0);

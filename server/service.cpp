@@ -74,21 +74,38 @@ class Service final : public v1::QdstarService::Service {
     v1::Job job;
     if (Status s = call([&] { job = m_.get_job(req->id(), false); }); !s.ok()) return s;
     std::uint64_t seen = m_.hub().version(req->id()), cursor = 0;
+    using Clock = std::chrono::steady_clock;
+    auto last_read = Clock::now();
     for (;;) {
       v1::JobUpdate u;
       *u.mutable_job() = job;
       for (auto& msg : m_.hub().messages(req->id(), cursor)) u.add_messages(std::move(msg));
+      const bool messages = u.messages_size() > 0;
       if (!w->Write(u)) return Status(StatusCode::CANCELLED, "the watcher went away");
       if (final_state(job.state())) return Status::OK;
-      // Wait for a change of this job (or a drain, or the client leaving).
+      // At most four updates a second, at the next change of this job (or a drain, or the client
+      // leaving).
+      const auto earliest = Clock::now() + std::chrono::milliseconds(250);
       for (;;) {
         if (m_.draining()) return Status(StatusCode::UNAVAILABLE, "the server is draining; watch again after it restarts");
         if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "the watcher went away");
         m_.hub().wait(m_.hub().version(), std::chrono::milliseconds(500));
         const auto v = m_.hub().version(req->id());
-        if (v != seen) { seen = v; break; }
+        if (v != seen) {
+          std::this_thread::sleep_until(earliest);
+          seen = m_.hub().version(req->id());
+          break;
+        }
       }
-      if (Status s = call([&] { job = m_.get_job(req->id(), false); }); !s.ok()) return s;
+      // Progress comes from the hub; the store is read again when the job reported an event (a
+      // state change comes with one) or every two seconds.
+      std::uint64_t peek = cursor;
+      if (messages || !m_.hub().messages(req->id(), peek).empty() || Clock::now() - last_read > std::chrono::seconds(2)) {
+        if (Status s = call([&] { job = m_.get_job(req->id(), false); }); !s.ok()) return s;
+        last_read = Clock::now();
+      } else if (auto p = m_.hub().progress(req->id())) {
+        *job.mutable_progress() = *p;
+      }
     }
   }
 

@@ -158,7 +158,11 @@ COLLISION = {"dimension": 3, "collision": {"target": {"radius": 10000, "material
 
 
 def overhead_test(repeats):
+    """Interleaved (run, service, run, service, ...) so that drifts of the machine hit both alike."""
     res = {"scene": COLLISION, "run": [], "service": [], "service_job_wall": [], "slow_watchers": None}
+    data = os.path.join(args.work, "ov-data")
+    shutil.rmtree(data, ignore_errors=True)
+    proc, addr = start_server(data, "--workers", "1", "--threads-per-job", "2")
     for i in range(repeats):
         path = os.path.join(args.work, f"ov-run-{i}.json")
         with open(path, "w") as f:
@@ -167,11 +171,6 @@ def overhead_test(repeats):
         subprocess.run([args.qdstard, "run", path, "--out", os.path.join(args.work, f"ov-run-{i}"), "--threads", "2"],
                        capture_output=True, check=True)
         res["run"].append(time.time() - t0)
-        print(f"overhead: qdstard run {res['run'][-1]:.2f} s", flush=True)
-    data = os.path.join(args.work, "ov-data")
-    shutil.rmtree(data, ignore_errors=True)
-    proc, addr = start_server(data, "--workers", "1", "--threads-per-job", "2")
-    for i in range(repeats):
         path = os.path.join(args.work, f"ov-svc-{i}.json")
         with open(path, "w") as f:
             json.dump(dict(COLLISION, name=f"svc-{i}"), f)
@@ -181,26 +180,29 @@ def overhead_test(repeats):
         jid = json.loads(out.splitlines()[0])["id"]
         j = json.loads(cli(addr, "get", jid, "-o", "json")[1])
         res["service_job_wall"].append(j.get("wall_seconds"))
-        print(f"overhead: service submit + watch {res['service'][-1]:.2f} s (job wall {j.get('wall_seconds'):.2f} s), "
-              f"{len(out.splitlines())} progress lines", flush=True)
+        print(f"overhead: qdstard run {res['run'][-1]:.2f} s; service submit + watch {res['service'][-1]:.2f} s "
+              f"(job wall {j.get('wall_seconds'):.2f} s), {len(out.splitlines())} progress lines", flush=True)
     # Five watchers that never read their output: their pipes fill, their streams stall.
-    path = os.path.join(args.work, "ov-slow.json")
-    with open(path, "w") as f:
-        json.dump(dict(COLLISION, name="slow-watchers"), f)
-    rc, out, err, _ = cli(addr, "submit", path, "-o", "json")
-    jid = json.loads(out.splitlines()[0])["id"]
-    sleepers = [subprocess.Popen([args.qdstar, "--server", addr, "watch", jid, "-o", "json"], stdout=subprocess.PIPE,
-                                 stderr=subprocess.DEVNULL) for _ in range(5)]
-    t0 = time.time()
-    while True:
+    walls = []
+    for i in range(repeats):
+        path = os.path.join(args.work, f"ov-slow-{i}.json")
+        with open(path, "w") as f:
+            json.dump(dict(COLLISION, name=f"slow-watchers-{i}"), f)
+        rc, out, err, _ = cli(addr, "submit", path, "-o", "json")
+        jid = json.loads(out.splitlines()[0])["id"]
+        sleepers = [subprocess.Popen([args.qdstar, "--server", addr, "watch", jid, "-o", "json"], stdout=subprocess.PIPE,
+                                     stderr=subprocess.DEVNULL) for _ in range(5)]
+        # Waited for by one watcher that reads, as the baseline jobs are (polling with `get` would
+        # cost CPU of its own).
+        cli(addr, "watch", jid, "-o", "json", timeout=900)
         j = json.loads(cli(addr, "get", jid, "-o", "json")[1])
-        if j.get("state") in ("COMPLETED", "FAILED", "CANCELLED") or time.time() - t0 > 900:
-            break
-        time.sleep(0.5)
-    for p in sleepers:
-        p.kill()
-        p.wait()
-    res["slow_watchers"] = {"state": j.get("state"), "job_wall": j.get("wall_seconds")}
+        for p in sleepers:
+            p.kill()
+            p.wait()
+        walls.append(j.get("wall_seconds") if j.get("state") == "COMPLETED" else float("inf"))
+        print(f"slow watchers: job wall {walls[-1]:.2f} s ({j.get('state')})", flush=True)
+    res["slow_watchers"] = {"state": "COMPLETED" if all(w < float("inf") for w in walls) else "FAILED",
+                            "job_wall": statistics.median(walls), "walls": walls}
     stop_server(proc)
     r, s = statistics.median(res["run"]), statistics.median(res["service"])
     res["overhead"] = s / r - 1
@@ -235,7 +237,7 @@ def write_docs(load, over):
         L += [f"**Load**: {load['clients']} concurrent clients for {load['seconds']:.0f} s, each looping `submit` (a "
               "200-particle shock tube), `watch` to the end and `list`; 2 workers. "
               f"{load['jobs']} jobs, all COMPLETED; {load['errors']} failed calls; {load['stuck']} stuck streams. "
-              "Latency is the CLI's wall time per call, process start included (about 10 ms of it):", "",
+              "Latency is the CLI's wall time per call, process start included. `get`, run after the load ended, is the cost of one call on an idle machine; during the load the 2 cores are shared by 20 clients and 2 running jobs, which is most of the submit and list latency:", "",
               "| call | n | p50 [s] | p95 [s] | max [s] |", "|---|---|---|---|---|"]
         for k, v in load["latency"].items():
             L.append(f"| {k} | {v['n']} | {v['p50']:.3f} | {v['p95']:.3f} | {v['max'] or 0:.3f} |")
