@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """qdstard serve + the qdstar CLI end to end over loopback TCP (the real binaries):
-submit, deduplicate, watch, complete, export a snapshot (read back with h5py when installed),
+submit, deduplicate, watch, complete, export a snapshot (read back with h5py, and with yt given a bounding box, where installed),
 kill -9 mid-job and restart (the result equals an uninterrupted `qdstard run`, bit for bit),
 SIGTERM drain (the running job is requeued, then completes after a restart), cancel, a small
 Q_D* sweep and its curve, bad input (INVALID_ARGUMENT naming the field, database unchanged),
@@ -159,6 +159,21 @@ try:
                f"h5py reads the exported snapshot ({n} particles, t = {f['/Header'].attrs['Time']})")
 except ImportError:
     print("h5py not installed: export read-back skipped")
+try:
+    import warnings
+    warnings.filterwarnings("ignore")
+    import numpy as np
+    import yt
+    yt.set_log_level(40)
+    with h5py.File(snap, "r") as f:
+        x = f["/PartType0/Coordinates"][:]
+    ds = yt.load(snap, bounding_box=np.array([x.min(axis=0) - 1, x.max(axis=0) + 1]).T,
+                 unit_base={"length": (1.0, "m"), "mass": (1.0, "kg"), "velocity": (1.0, "m/s")})
+    ad = ds.all_data()
+    expect(ad["PartType0", "Density"].size == len(x) and abs(float(ds.current_time) - 0.2) < 1e-9,
+           f"yt loads the exported snapshot with a bounding box ({ad['PartType0', 'Density'].size} particles)")
+except (ImportError, NameError):
+    print("yt (python3-yt) or h5py not installed: yt read-back skipped")
 
 # --- watch a collision to the end -----------------------------------------------------------------
 col = scene_file("collision.json", COLLISION)
