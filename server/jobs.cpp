@@ -125,11 +125,15 @@ class JobObserver final : public sim::Observer {
     g.set_energy_relative_error(p.energy_relative_error);
     g.set_phase(p.phase);
     if (p.largest_remnant_mass_fraction >= 0) g.set_largest_remnant_mass_fraction(p.largest_remnant_mass_fraction);
-    if (early_dt_.size() < 20) early_dt_.push_back(p.dt);
-    else if (!early_dt_.empty()) {
-      std::vector<double> s = early_dt_;
-      std::nth_element(s.begin(), s.begin() + 10, s.end());
-      g.set_stalled(p.dt > 0 && p.dt < 1e-4 * s[10]);
+    // Stalled: dt 1e4 below the median of the first 20 steps (taken once).
+    if (early_dt_.size() < 20) {
+      early_dt_.push_back(p.dt);
+      if (early_dt_.size() == 20) {
+        std::nth_element(early_dt_.begin(), early_dt_.begin() + 10, early_dt_.end());
+        dt_median_ = early_dt_[10];
+      }
+    } else {
+      g.set_stalled(p.dt > 0 && p.dt < 1e-4 * dt_median_);
     }
     const auto now = Clock::now();
     if (now - last_pub_ > std::chrono::milliseconds(200)) {
@@ -200,6 +204,7 @@ class JobObserver final : public sim::Observer {
   storage::SnapshotWriter writer_;
   v1::Progress progress_;
   std::vector<double> early_dt_;
+  double dt_median_ = 0;  ///< median dt of the first 20 steps, s
   std::optional<std::string> error_;
   Clock::time_point last_cp_, last_store_, last_pub_{};
   int checkpoints_ = 0;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "storage/atomic_file.hpp"
+#include "storage/hdf5_util.hpp"
 
 namespace qdstar::storage {
 namespace {
@@ -24,70 +25,10 @@ namespace {
 constexpr const char* kFormat = "qdstar-checkpoint";
 constexpr std::int32_t kLayout = 1;
 
-// ---- HDF5 plumbing (as snapshot_writer.cpp) ------------------------------------------------------
+// ---- HDF5 plumbing: storage/hdf5_util.hpp ---------------------------------------------------------
 
-/// Text of the current HDF5 error stack (innermost first), for exception messages.
-std::string hdf5_error_text() {
-  std::string text;
-  auto walk = [](unsigned n, const H5E_error2_t* e, void* data) -> herr_t {
-    auto& out = *static_cast<std::string*>(data);
-    if (n >= 4) return 0;  // the first few frames carry the reason; the rest is call stack
-    if (!out.empty()) out += "; ";
-    out += e->desc != nullptr && e->desc[0] != '\0' ? e->desc : (e->func_name != nullptr ? e->func_name : "?");
-    return 0;
-  };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walk, &text);
-  H5Eclear2(H5E_DEFAULT);
-  return text.empty() ? "unknown HDF5 error" : text;
-}
-
-/// Turns HDF5's automatic error printing off for this scope (errors become exceptions instead).
-class QuietHdf5Errors {
- public:
-  QuietHdf5Errors() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
-  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
-
-[[noreturn]] void hdf5_fail(const std::string& what) { throw std::runtime_error(what + ": " + hdf5_error_text()); }
-
-void check(herr_t rc, const std::string& what) {
-  if (rc < 0) hdf5_fail(what);
-}
-
-/// Owning HDF5 identifier with its matching close function.
-class Handle {
- public:
-  using Close = herr_t (*)(hid_t);
-  Handle(hid_t id, Close closer, const std::string& what) : id_(id), close_(closer) {
-    if (id_ < 0) hdf5_fail(what);
-  }
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, -1)), close_(o.close_) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle& operator=(Handle&&) = delete;
-  hid_t get() const { return id_; }
-  /// Close now and report failure (a destructor cannot).
-  void close(const std::string& what) {
-    const hid_t id = std::exchange(id_, -1);
-    check(close_(id), what);
-  }
-
- private:
-  hid_t id_;
-  Close close_;
-};
+using hdf5::check;
+using hdf5::Handle;
 
 Handle string_type() {
   Handle t(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type");
@@ -297,10 +238,10 @@ std::vector<std::string> link_names(hid_t group, const std::string& what) {
   std::vector<std::string> out;
   for (hsize_t i = 0; i < info.nlinks; ++i) {
     const ssize_t len = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (len < 0) hdf5_fail("list " + what);
+    if (len < 0) hdf5::fail("list " + what);
     std::string name(static_cast<std::size_t>(len) + 1, '\0');
     if (H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT) < 0)
-      hdf5_fail("list " + what);
+      hdf5::fail("list " + what);
     name.resize(static_cast<std::size_t>(len));
     out.push_back(std::move(name));
   }
@@ -468,7 +409,7 @@ void write_checkpoint_hdf5(const std::filesystem::path& path, const sim::Checkpo
   std::string suffix = "-";  // built by appending: GCC 12 warns (-Wrestrict) on "-" + std::string&&
   suffix += std::to_string(counter.fetch_add(1));
   tmp += suffix;
-  QuietHdf5Errors quiet;
+  hdf5::QuietErrors quiet;
   try {
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create " + tmp.string());
     write_contents(file.get(), cp, prov);
@@ -492,7 +433,7 @@ sim::Checkpoint read_checkpoint_hdf5(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw std::runtime_error(where + (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   }
-  QuietHdf5Errors quiet;
+  hdf5::QuietErrors quiet;
   try {
     if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error("not an HDF5 file");
     Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "open");

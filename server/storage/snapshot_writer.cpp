@@ -17,74 +17,15 @@
 #include <utility>
 
 #include "storage/atomic_file.hpp"
+#include "storage/hdf5_util.hpp"
 
 namespace qdstar::storage {
 namespace {
 
-// ---- HDF5 plumbing -------------------------------------------------------------------------------
+// ---- HDF5 plumbing: storage/hdf5_util.hpp ---------------------------------------------------------
 
-/// Text of the current HDF5 error stack (innermost first), for exception messages.
-std::string hdf5_error_text() {
-  std::string text;
-  auto walk = [](unsigned n, const H5E_error2_t* e, void* data) -> herr_t {
-    auto& out = *static_cast<std::string*>(data);
-    if (n >= 4) return 0;  // the first few frames carry the reason; the rest is call stack
-    if (!out.empty()) out += "; ";
-    out += e->desc != nullptr && e->desc[0] != '\0' ? e->desc : (e->func_name != nullptr ? e->func_name : "?");
-    return 0;
-  };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walk, &text);
-  H5Eclear2(H5E_DEFAULT);
-  return text.empty() ? "unknown HDF5 error" : text;
-}
-
-/// Turns HDF5's automatic error printing off for this scope (errors become exceptions instead).
-class QuietHdf5Errors {
- public:
-  QuietHdf5Errors() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
-  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
-
-[[noreturn]] void hdf5_fail(const std::string& what) {
-  throw std::runtime_error("HDF5: " + what + ": " + hdf5_error_text());
-}
-
-void check(herr_t rc, const std::string& what) {
-  if (rc < 0) hdf5_fail(what);
-}
-
-/// Owning HDF5 identifier with its matching close function.
-class Handle {
- public:
-  using Close = herr_t (*)(hid_t);
-  Handle(hid_t id, Close closer, const std::string& what) : id_(id), close_(closer) {
-    if (id_ < 0) hdf5_fail(what);
-  }
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  hid_t get() const { return id_; }
-  /// Close now and report failure (a destructor cannot).
-  void close(const std::string& what) {
-    const hid_t id = std::exchange(id_, -1);
-    check(close_(id), what);
-  }
-
- private:
-  hid_t id_;
-  Close close_;
-};
+using hdf5::check;
+using hdf5::Handle;
 
 Handle scalar_space() { return {H5Screate(H5S_SCALAR), H5Sclose, "create scalar dataspace"}; }
 
@@ -280,7 +221,7 @@ void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot&
   }
 
   const auto tmp = temporary_path_for(path);
-  QuietHdf5Errors quiet;
+  hdf5::QuietErrors quiet;
   try {
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
                 "create " + tmp.string());
