@@ -141,6 +141,9 @@ Bound bound_remnant(const Particles<3>& p, const std::vector<std::uint32_t>& can
       next[k] = binding_energy(p.vel(cand[k]), v_cm, fs.phi[k]) < 0;
       any = any || next[k];
     }
+    // The seed (the potential minimum, or the heaviest point mass) stays in its remnant: alone in S
+    // it feels no potential of S (its own term is excluded) and would otherwise drop out of it.
+    if (any) next[kmin] = 1;
     if (!any) {  // nothing bound: the particle at the potential minimum alone
       std::fill(b.member.begin(), b.member.end(), 0);
       b.member[kmin] = 1;

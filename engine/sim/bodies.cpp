@@ -4,9 +4,11 @@
 //  collision   target at rest at the origin, impactor at first contact (centres R_t + R_p apart,
 //              impact parameter b = (R_t + R_p) sin(angle)), both shifted to the centre-of-mass frame
 //    phase 1   hydro + self-gravity until the shock has decayed: t >= 2 t_c (t_c = 2R_t/c) and the peak
-//              pressure below 1% of its maximum or below 10x the target's central pressure; at most 6 t_c
-//    phase 2   gravity only: fragments become point masses (the largest remnant one clump, other
-//              self-bound friends-of-friends groups one clump each, the rest single particles) that
+//              pressure below 1% of its maximum or below 10x the target's central pressure, or the
+//              outcome set (M_lr/M_t, escaping mass fraction and kinetic energy steady to 1% over one
+//              t_c, so that a remnant that only rings does not hold the phase open); at most 6 t_c
+//    phase 2   gravity only: fragments become point masses (the largest remnant one clump, the bound
+//              core of each other friends-of-friends group one clump, the rest single particles) that
 //              merge on contact; unbound, receding debris beyond 2 R_lr is dropped from the dynamics
 //              (ballistic); steps of 0.05 sqrt(r/|a|); stops when M_lr changes by < 0.5% of M_t over
 //              half a dynamical time 1/sqrt(G rho0), after at least one, at most ten
@@ -22,6 +24,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "analysis/evrard_reference.hpp"
 #include "analysis/qdstar_search.hpp"
 #include "analysis/remnant.hpp"
 #include "analysis/scaling.hpp"
@@ -213,32 +216,12 @@ analysis::RemnantStats clump_stats(const Clumps& c, const analysis::RemnantOptio
   return analysis::remnant_stats(q, o);
 }
 
-/// Self-bound test of a group of particles (direct sum below 3000 members, else assumed bound).
-bool self_bound(const Particles<3>& p, const std::vector<std::size_t>& mem, double G) {
-  if (mem.size() < 2) return true;
-  if (mem.size() > 3000) return true;
-  double M = 0, vc[3] = {0, 0, 0};
-  for (auto i : mem) { M += p.m[i]; for (int k = 0; k < 3; ++k) vc[k] += p.m[i] * p.v[k][i]; }
-  for (auto& v : vc) v /= M;
-  double ke = 0, w = 0;
-  for (std::size_t a = 0; a < mem.size(); ++a) {
-    const auto i = mem[a];
-    double v2 = 0;
-    for (int k = 0; k < 3; ++k) v2 += (p.v[k][i] - vc[k]) * (p.v[k][i] - vc[k]);
-    ke += 0.5 * p.m[i] * v2;
-    for (std::size_t b = a + 1; b < mem.size(); ++b) {
-      const auto j = mem[b];
-      double r2 = 0;
-      for (int k = 0; k < 3; ++k) r2 += (p.x[k][i] - p.x[k][j]) * (p.x[k][i] - p.x[k][j]);
-      w -= G * p.m[i] * p.m[j] / std::sqrt(r2 + 0.25 * (p.h[i] + p.h[j]) * (p.h[i] + p.h[j]));
-    }
-  }
-  return ke + w < 0;
-}
-
-Clumps make_clumps(const Particles<3>& p, const analysis::RemnantStats& st, double G) {
-  // Largest remnant: id 0. Others: friends-of-friends among the rest; a group that is not self-bound
-  // is split into single particles.
+Clumps make_clumps(const Particles<3>& p, const analysis::RemnantStats& st, const analysis::RemnantOptions& ro) {
+  // Largest remnant: id 0. Others: friends-of-friends among the rest; of each group only its
+  // gravitationally bound core (the iterative binding test on the group's own particles) becomes one
+  // clump, and every other member stays a single particle. A whole group taken as bound, or a bound
+  // core with the group's unbound spray around it, would make a clump spanning the debris cloud that
+  // touches, and merges with, the largest remnant.
   const std::size_t n = p.size();
   std::vector<std::uint32_t> id(n, 0);
   Particles<3> rest;
@@ -250,17 +233,19 @@ Clumps make_clumps(const Particles<3>& p, const analysis::RemnantStats& st, doub
     }
   std::uint32_t next = 1;
   if (rest.size() > 0) {
-    const auto fr = analysis::find_fragments(rest, kLink);
+    const auto fr = analysis::find_fragments(rest, ro.link);
     std::vector<std::vector<std::size_t>> members(fr.mass.size());
     for (std::size_t r = 0; r < rest.size(); ++r) members[fr.id[r]].push_back(r);
     for (const auto& mem : members) {
-      if (mem.empty()) continue;
-      if (self_bound(rest, mem, G)) {
-        for (auto r : mem) id[rest_index[r]] = next;
-        ++next;
-      } else {
+      if (mem.size() < 2) {
         for (auto r : mem) id[rest_index[r]] = next++;
+        continue;
       }
+      Particles<3> g;
+      for (auto r : mem) g.push(rest.pos(r), rest.vel(r), rest.m[r], rest.rho[r], rest.u[r], rest.h[r], rest.mat[r]);
+      const auto core = analysis::remnant_stats(g, ro).in_largest;
+      const std::uint32_t core_id = next++;
+      for (std::size_t k = 0; k < mem.size(); ++k) id[rest_index[mem[k]]] = core[k] ? core_id : next++;
     }
   }
   const auto cl = analysis::clumps(p, id);
@@ -351,14 +336,43 @@ struct CollisionRun {
   double settle_wall = 0, hydro_wall = 0, gravity_wall = 0, analysis_wall = 0;
 };
 
-void add_sample(Result& r, double t, const char* phase, const analysis::RemnantStats& st, double Mt, double vap) {
+/// ke: kinetic energy in the centre-of-mass frame over the energy scale of the run.
+void add_sample(Result& r, double t, const char* phase, const analysis::RemnantStats& st, double Mt, double vap,
+                double ke) {
   r.history.push_back({{"t", t},
+                       {"kinetic_energy_fraction", ke},
                        {"phase", phase[0] == 'h' ? 1.0 : 2.0},
                        {"largest_remnant_mass_fraction", st.largest_mass / Mt},
                        {"second_remnant_mass_fraction", st.second_mass / Mt},
                        {"escaping_mass_fraction", st.escaping_mass / Mt},
                        {"fragments", static_cast<double>(st.fragments)},
                        {"vaporised_mass_fraction", vap}});
+}
+
+double clump_kinetic_energy(const Clumps& c) {
+  double e = 0;
+  for (std::size_t i = 0; i < c.p.size(); ++i)
+    e += 0.5 * c.p.m[i] * (c.p.v[0][i] * c.p.v[0][i] + c.p.v[1][i] * c.p.v[1][i] + c.p.v[2][i] * c.p.v[2][i]);
+  return e;
+}
+
+/// The hydro phase's outcome is set: over the hydro samples of the last `window` seconds (at least
+/// `min_samples` of them), M_lr/M_t and the escaping mass fraction each moved by less than `tol`, and
+/// the kinetic energy by less than `tol` of its mean. Pressure that merely rings in the remnant
+/// moves none of them.
+bool outcome_steady(const std::vector<std::map<std::string, double>>& h, double t, double window, double tol,
+                    std::size_t min_samples) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, ke_sum = 0;
+  std::size_t n = 0;
+  const char* keys[3] = {"largest_remnant_mass_fraction", "escaping_mass_fraction", "kinetic_energy_fraction"};
+  for (const auto& s : h) {
+    if (s.at("phase") != 1.0 || s.at("t") < t - window * (1 + 1e-9)) continue;
+    for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], s.at(keys[k])); hi[k] = std::max(hi[k], s.at(keys[k])); }
+    ke_sum += s.at(keys[2]);
+    ++n;
+  }
+  if (n < min_samples) return false;
+  return hi[0] - lo[0] < tol && hi[1] - lo[1] < tol && hi[2] - lo[2] < tol * ke_sum / static_cast<double>(n);
 }
 
 /// Checkpoint layout of a collision (changing it: bump the version).
@@ -483,12 +497,16 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
       if (t >= next_sample) {
         const double vap = vapour_fraction(pp, mats);
         vap_peak = std::max(vap_peak, vap);
-        add_sample(r, t, "hydro", stats_now(pp), Mt, vap);
+        add_sample(r, t, "hydro", stats_now(pp), Mt, vap, sim.kinetic_energy() / e_scale);
         next_sample += 0.25 * t_cross;
       }
       if (t >= t_end * (1 - 1e-12)) { hydro_end = "t_end reached"; break; }
       if (t >= t_min && pmax < 0.01 * p_peak) { hydro_end = "peak pressure below 1% of its maximum"; break; }
       if (t >= t_min && pmax < 10 * p_static) { hydro_end = "peak pressure below 10x the central pressure"; break; }
+      if (t >= t_min && outcome_steady(r.history, t, t_cross, 0.01, 4)) {
+        hydro_end = "outcome set: M_lr/M_t, escaping mass and kinetic energy steady to 1% over one crossing time";
+        break;
+      }
       if (t >= t_max) { hydro_end = "6 crossing times (pressure had not decayed)"; break; }
       const double dt = sim.step(std::min(t_end, t_max) - t, 1e-9 * t_cross);
       c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end) ? t_end : t_max,
@@ -518,7 +536,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
   const Particles<3>& pe = sim.particles();
   const double vap_end = vapour_fraction(pe, mats);
   auto st = resumed_in_phase2 ? analysis::RemnantStats{} : stats_now(pe);
-  if (!resumed_in_phase2) add_sample(r, t_hydro, "hydro", st, Mt, vap_end);
+  if (!resumed_in_phase2) add_sample(r, t_hydro, "hydro", st, Mt, vap_end, sim.kinetic_energy() / e_scale);
 
   // Phase 2: gravity only.
   const auto tg0 = Clock::now();
@@ -551,7 +569,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
       out.gravity_wall = S("gravity_seconds");
       st = clump_stats(cl, ro);
     } else {
-      cl = make_clumps(pe, st, c.grav.G);
+      cl = make_clumps(pe, st, ro);
       clumps0 = cl.p.size();
       mlr.emplace_back(t, st.largest_mass);
       merges += merge_touching(cl, c.grav.G);
@@ -590,7 +608,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
         const auto a0 = Clock::now();
         st = clump_stats(cl, ro);
         ta += since(a0);
-        add_sample(r, t, "gravity", st, Mt, vap_end);
+        add_sample(r, t, "gravity", st, Mt, vap_end, clump_kinetic_energy(cl) / e_scale);
         mlr.emplace_back(t, st.largest_mass);
         // Drop unbound, receding debris beyond 2 R_lr from the dynamics.
         std::size_t big = 0;
@@ -884,6 +902,33 @@ Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
   r.particles = static_cast<std::int64_t>(pts.size());
   c.obs.on_snapshot(make_snapshot(sim));
   double next = 0, emax = 0;
+  // The 1D reference (analysis/evrard_reference.hpp, 1000 shells) at t = 0.8, the time at which
+  // the literature compares profiles, and its energies.
+  constexpr double kProfileTime = 0.8;
+  const bool compare = t_end >= kProfileTime;
+  const auto ref = analysis::evrard_reference(1000, compare ? std::vector<double>{kProfileTime} : std::vector<double>{},
+                                              std::min(t_end, 3.0), 0.05);
+  bool compared = false;
+  auto compare_profiles = [&] {
+    // Mass-weighted L1 over all particles of log10 rho, v_r and log10 u against the reference at
+    // each particle's radius.
+    const auto& pr = ref.profiles.front();
+    const auto& q = sim.particles();
+    double l_rho = 0, l_v = 0, l_u = 0, mass = 0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const double rr = std::sqrt(q.x[0][i] * q.x[0][i] + q.x[1][i] * q.x[1][i] + q.x[2][i] * q.x[2][i]);
+      const double vr = rr > 0 ? (q.x[0][i] * q.v[0][i] + q.x[1][i] * q.v[1][i] + q.x[2][i] * q.v[2][i]) / rr : 0;
+      l_rho += q.m[i] * std::abs(std::log10(q.rho[i] / pr.at(pr.rho, rr)));
+      l_v += q.m[i] * std::abs(vr - pr.at(pr.v, rr));
+      l_u += q.m[i] * std::abs(std::log10(q.u[i] / pr.at(pr.u, rr)));
+      mass += q.m[i];
+    }
+    r.fields["profile_time"] = kProfileTime;
+    r.fields["profile_l1_log_rho"] = l_rho / mass;
+    r.fields["profile_l1_v_r"] = l_v / mass;
+    r.fields["profile_l1_log_u"] = l_u / mass;
+    compared = true;
+  };
   auto sample = [&] {
     r.history.push_back({{"t", sim.time()}, {"kinetic", sim.kinetic_energy()}, {"thermal", sim.internal_energy()},
                          {"potential", sim.potential_energy()}, {"total", sim.total_energy()}});
@@ -891,10 +936,13 @@ Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
   try {
     int out = 1;
     while (sim.time() < t_end * (1 - 1e-12)) {
-      if (sim.time() >= next) { sample(); next += 0.05; }
+      if (sim.time() >= next - 1e-12 * t_end) { sample(); next += 0.05; }
       const double t_out = t_end * out / c.sc.snapshots;
-      const double dt = sim.step(std::min(t_out, next) - sim.time(), 1e-9 * t_end);
+      double t_next = std::min(t_out, next);
+      if (compare && !compared) t_next = std::min(t_next, kProfileTime);
+      const double dt = sim.step(t_next - sim.time(), 1e-9 * t_end);
       emax = std::max(emax, sim.energy_relative_error());
+      if (compare && !compared && sim.time() >= kProfileTime * (1 - 1e-12)) compare_profiles();
       if (sim.time() >= t_out * (1 - 1e-12)) { c.obs.on_snapshot(make_snapshot(sim)); ++out; }
       c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_end, sim.energy_relative_error(), since(t0)});
       if (c.obs.should_stop()) throw NumericalFailure("cancelled");
@@ -908,9 +956,21 @@ Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
   record_end(r, sim);
   r.fields["energy_relative_error_max"] = emax;
   r.fields["initial_total_energy"] = r.history.empty() ? 0 : r.history.front()["total"];
+  // The reference's energy extremes, beside the run's (history: kinetic, thermal, potential).
+  double k_ref = 0, th_ref = 0, w_ref = 0, k_run = 0, th_run = 0, w_run = 0;
+  for (const auto& e : ref.energy) { k_ref = std::max(k_ref, e.kinetic); th_ref = std::max(th_ref, e.thermal); w_ref = std::min(w_ref, e.potential); }
+  for (const auto& h : r.history) { k_run = std::max(k_run, h.at("kinetic")); th_run = std::max(th_run, h.at("thermal")); w_run = std::min(w_run, h.at("potential")); }
+  r.metrics["reference_kinetic_max"] = k_ref;
+  r.metrics["reference_thermal_max"] = th_ref;
+  r.metrics["reference_potential_min"] = w_ref;
+  r.metrics["kinetic_max"] = k_run;
+  r.metrics["thermal_max"] = th_run;
+  r.metrics["potential_min"] = w_run;
   r.physics.push_back("self-gravity: on (G = 1, tree, theta " + fmt(c.grav.theta) + ", kernel softening)");
   r.physics.push_back("Evrard cloud: " + std::to_string(pts.size()) +
                       " equal-mass particles, HCP lattice stretched to rho = 1/(2 pi r), u = 0.05, gamma = 5/3");
+  r.physics.push_back(std::string("reference: 1D Lagrangian solution with 1000 shells (energy error ") +
+                      fmt(ref.energy_relative_error, 2) + (compared ? "); profiles compared at t = 0.8" : ")"));
   r.wall_seconds = since(t0);
   return r;
 }

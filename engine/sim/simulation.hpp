@@ -214,8 +214,12 @@ class Simulation {
       const std::size_t bad = solver_.scheme == scene::Scheme::kGSPH
                                   ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, eta_, extras_.h_max)
                                   : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, eta_, extras_.h_max);
-      if (bad < p_.size()) fail(bad, "smoothing length (Newton iteration for h did not converge), h", p_.h[bad]);
-      if (fits(drift)) break;
+      // An h that grew past its neighbour search (its iteration then finds too few neighbours and
+      // does not converge) gets a new search before the run is failed.
+      if (fits(drift)) {
+        if (bad < p_.size()) fail(bad, "smoothing length (Newton iteration for h did not converge), h", p_.h[bad]);
+        break;
+      }
       if (attempt == 6) {
         std::ostringstream os;
         os << "smoothing lengths did not settle inside the neighbour search after " << attempt

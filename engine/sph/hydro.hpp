@@ -73,6 +73,10 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
         residual = std::abs(f) / target;
         if (residual < 1e-10) break;
         double hn = h - f / df;
+        // rho_sum h^d grows with h, so the root lies below h where f > 0 and above where f < 0; a
+        // Newton step the other way (df < 0 where the sum falls steeply) is replaced by a bracket step.
+        if (f > 0 && hn > h) hn = 0.8 * h;
+        if (f < 0 && hn < h) hn = 1.25 * h;
         if (!(hn > 0.5 * h)) hn = 0.5 * h;  // also catches NaN
         if (hn > 1.5 * h) hn = 1.5 * h;
         // A particle that has left its neighbours (ejecta, vapour) stops at h_max with the density of

@@ -46,8 +46,7 @@ def gravity(build):
     return {"scaling": rows, "criteria": table}
 
 
-def qdstar(build, specs):
-    exe = os.path.join(build, "server/qdstard")
+def qdstar(exe, specs):
     rows = []
     for R, N, v, ang in specs:
         scene = {"name": f"qdstar_R{R}_N{N}_v{v}_a{ang}", "dimension": 3,
@@ -123,6 +122,7 @@ def write(res):
               "| R (km) | N target | v (km/s) | angle | Q_D* (J/kg) | ± | log-fit Q_D* | Q*_RD | LS12 c*=1.9 | LS12 c*=5 | BA99 | runs | wall (s) | settle / hydro / gravity / analysis (s) |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         ba = {3000: (3.5e7, -0.38, 0.3, 1.36), 5000: (9.0e7, -0.36, 0.5, 1.36)}
+        res["qdstar"].sort(key=lambda r: (r["radius"], r["speed"], -r["angle"], r["particles"]))
         for r in res["qdstar"]:
             m = r["metrics"]
             b = ba.get(r["speed"])
@@ -178,6 +178,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--only", default="gravity,qdstar,memory")
     ap.add_argument("--qdstar", default="10000:1000:3000:45,10000:2000:3000:45,10000:4000:3000:45")
+    ap.add_argument("--exe", default=None, help="qdstard to run the searches with (default: BUILD/server/qdstard)")
     ap.add_argument("--memory-particles", type=int, default=1000000)
     ap.add_argument("--add-summary", action="append", default=[],
                     help="summary.json of a qdstar scene run separately (e.g. the 2e4-particle search), added as a row")
@@ -188,7 +189,11 @@ def main():
     if "gravity" in only: res["gravity"] = gravity(a.build)
     if "qdstar" in only:
         specs = [tuple(float(x) if i == 0 else int(x) for i, x in enumerate(s.split(":"))) for s in a.qdstar.split(",")]
-        res["qdstar"] = qdstar(a.build, specs)
+        new = qdstar(a.exe or os.path.join(a.build, "server/qdstard"), specs)
+        # Rows of other geometries stay; a row of the same geometry is replaced.
+        key = lambda r: (r["radius"], r["particles"], r["speed"], r["angle"])
+        keys = {key(r) for r in new}
+        res["qdstar"] = [r for r in res.get("qdstar", []) if key(r) not in keys] + new
     if "memory" in only: res["memory"] = memory(a.build, a.memory_particles)
     for path in a.add_summary:
         s = json.load(open(path))

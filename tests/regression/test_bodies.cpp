@@ -72,27 +72,43 @@ TEST(Bodies, EquilibriumSphereStaysAtRest) {
   EXPECT_NEAR(r.metrics.at("central_pressure_model"), 1.02e7, 0.02e7);
 }
 
-// Disabled in CI: over 3 minutes at 600 particles (the central time step); run with
-// --gtest_also_run_disabled_tests. Measured at 2000 particles: energy error 3.7e-4 to t = 0.6.
-TEST(Bodies, DISABLED_EvrardCollapseConservesEnergy) {
-  // 600 particles to t = 1.2 (through the bounce at t ~ 0.8-1.1); E(0) near -0.6167 (physics.md).
+// Evrard (1988) collapse through the bounce (t = 1.2; thermal energy peaks at t = 1.07 in the 1D
+// reference) with standard SPH at 1000 particles, Courant and force factors 0.1 (0.3 loses 1.5% of
+// the energy at the bounce): about 11 s on 2 threads. GSPH runs into the pairing of cold particles at
+// the centre, whose h and time step then shrink without bound (docs/physics.md, Evrard).
+// Measured: max energy error 5.3e-3; profiles at t = 0.8 against the 1D reference (1000 shells):
+// mass-weighted L1 of log10 rho 0.176, of v_r 0.350, of log10 u 0.348; kinetic energy peak 0.216
+// against the reference's 0.444 (at 1000 particles the collapse lags: docs/benchmarks.md).
+TEST(Bodies, EvrardCollapseConservesEnergyThroughTheBounce) {
   sc::Scene s;
   s.dimension = 3;
-  s.solver.order = 1;
+  s.solver.scheme = sc::Scheme::kSPH;
+  s.solver.cfl = 0.1;
+  s.solver.force_factor = 0.1;
   s.t_end = 1.2;
   s.t_end_given = true;
-  s.problem = sc::Evrard{600};
+  s.problem = sc::Evrard{1000};
   sm::Observer obs;
   const auto r = sm::run(s, obs);
   ASSERT_TRUE(r.ok) << r.error;
-  std::printf("Evrard: E0 %.4f, max energy error %.2e over %lld steps\n", r.fields.at("initial_total_energy"),
-              r.fields.at("energy_relative_error_max"), static_cast<long long>(r.steps));
-  EXPECT_NEAR(r.fields.at("initial_total_energy"), -0.6167, 0.02);  // discreteness of 600 particles
-  EXPECT_LT(r.fields.at("energy_relative_error_max"), 0.01);
-  // The collapse converts potential into thermal energy: thermal energy peaks well above 0.05.
-  double th = 0;
-  for (const auto& h : r.history) th = std::max(th, h.at("thermal"));
-  EXPECT_GT(th, 0.3);
+  std::printf("Evrard: E0 %.4f, max energy error %.2e over %lld steps; L1 log rho %.3f, v_r %.3f, log u %.3f; "
+              "K max %.3f (reference %.3f), U max %.3f (%.3f), W min %.3f (%.3f)\n",
+              r.fields.at("initial_total_energy"), r.fields.at("energy_relative_error_max"),
+              static_cast<long long>(r.steps), r.fields.at("profile_l1_log_rho"), r.fields.at("profile_l1_v_r"),
+              r.fields.at("profile_l1_log_u"), r.metrics.at("kinetic_max"), r.metrics.at("reference_kinetic_max"),
+              r.metrics.at("thermal_max"), r.metrics.at("reference_thermal_max"), r.metrics.at("potential_min"),
+              r.metrics.at("reference_potential_min"));
+  EXPECT_NEAR(r.fields.at("initial_total_energy"), -0.6167, 0.02);  // discreteness of 1000 particles
+  EXPECT_LT(r.fields.at("energy_relative_error_max"), 0.01);         // the bound
+  // The bounce happened: thermal energy well above its initial 0.05 (reference peak 1.75).
+  EXPECT_GT(r.metrics.at("thermal_max"), 1.0);
+  // The reference itself (1000 shells, sampled every 0.05) and the profile comparison, within about
+  // 1.4x of the measured L1 (a run without pressure or with gravity off lands far outside).
+  EXPECT_NEAR(r.metrics.at("reference_kinetic_max"), 0.444, 0.005);
+  EXPECT_NEAR(r.fields.at("profile_time"), 0.8, 1e-12);
+  EXPECT_LT(r.fields.at("profile_l1_log_rho"), 0.25);
+  EXPECT_LT(r.fields.at("profile_l1_v_r"), 0.5);
+  EXPECT_LT(r.fields.at("profile_l1_log_u"), 0.5);
 }
 
 TEST(Bodies, CacheSettlesEachBodyOnce) {

@@ -287,3 +287,33 @@ TEST(Clumps, CentreOfMassVelocityAndRadius) {
 
 }  // namespace
 }  // namespace qdstar::analysis
+
+namespace qdstar::analysis {
+namespace {
+
+// The point masses of a gravity-only phase: one heavy clump with light satellites, three bound (half
+// the escape speed) and two escaping (twice it). Seeded at the heaviest, the remnant is the heavy
+// clump with its bound satellites: the clump itself, which feels no potential from a set holding
+// only itself, must not drop out of its own remnant.
+TEST(Remnant, HeavyClumpStaysInItsRemnant) {
+  Particles<3> p;
+  const double M = 1.0;
+  p.push({0, 0, 0}, {0, 0, 0}, M, 1.0, 0.0, 1.0, 0);
+  const double rs[5] = {10, 14, 18, 12, 16};
+  const double f[5] = {0.5, 0.5, 0.5, 2.0, 2.0};
+  for (int k = 0; k < 5; ++k) {
+    const double ang = 1.3 * k, v = f[k] * std::sqrt(2.0 * M / rs[k]);
+    p.push({rs[k] * std::cos(ang), rs[k] * std::sin(ang), 0.3 * k}, {-v * std::sin(ang), v * std::cos(ang), 0}, 1e-3,
+           1.0, 0.0, 0.5, 0);
+  }
+  RemnantOptions o = unit_g();
+  o.seed_heaviest = true;
+  const RemnantStats s = remnant_stats(p, o);
+  EXPECT_TRUE(s.converged);
+  EXPECT_EQ(s.in_largest[0], 1);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(s.in_largest[1 + k], f[k] < 1 ? 1 : 0) << "satellite " << k;
+  EXPECT_NEAR(s.largest_mass, M + 3e-3, 1e-12);
+}
+
+}  // namespace
+}  // namespace qdstar::analysis
