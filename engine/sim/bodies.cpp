@@ -376,7 +376,7 @@ bool outcome_steady(const std::vector<std::map<std::string, double>>& h, double 
 }
 
 /// Checkpoint layout of a collision (changing it: bump the version).
-constexpr const char* kCollisionDriver = "collision/1";
+constexpr const char* kCollisionDriver = "collision/2";  // 2: history samples carry kinetic_energy_fraction
 
 CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Checkpoint* resume = nullptr) {
   CollisionRun out;
@@ -425,10 +425,21 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
   const double t_dyn = 1 / std::sqrt(c.grav.G * mt.till.rho0);
   const double t_min = 2 * t_cross, t_max = 6 * t_cross;
   const double t_end = c.sc.t_end_given ? c.sc.t_end : std::numeric_limits<double>::infinity();
+  // Self-gravity in the hydro phase only where it matters: the target's surface gravity changes a
+  // velocity by g t_max = 6 v_esc/c of the escape speed over the longest hydro phase (t_max = 6 t_c).
+  // Below kHydroGravity (R < ~17 km for basalt), and for impacts faster than 10 v_esc (not a merger
+  // or a graze that gravity holds together), the phase runs without it (physics.self_gravity = ON
+  // keeps it). The binding analysis and the gravity-only phase always use gravity.
+  constexpr double kHydroGravity = 0.03;
+  const double v_esc = std::sqrt(2 * c.grav.G * Mt / tb->radius), g_effect = 6 * v_esc / cs;
+  ex.gravity = c.gravity && (g_effect >= kHydroGravity || col.speed < 10 * v_esc ||
+                             c.sc.physics.self_gravity == scene::Physics::Gravity::kOn);
   r.physics.push_back(std::string("self-gravity: ") + (c.gravity ? "on" : "off (physics.self_gravity = OFF)") +
                       " (tree, theta " + fmt(c.grav.theta) + ", relative criterion " + fmt(c.grav.alpha) +
-                      ", kernel softening); escape speed of the target " +
-                      fmt(std::sqrt(2 * c.grav.G * Mt / tb->radius)) + " m/s");
+                      ", kernel softening); escape speed of the target " + fmt(v_esc) + " m/s; in the hydro phase " +
+                      (ex.gravity ? "on" : "off") + " (gravity changes velocities by " + fmt(100 * g_effect, 2) +
+                      "% of the escape speed over 6 crossing times, off below " + fmt(100 * kHydroGravity, 2) +
+                      "% if the impact is faster than 10 escape speeds)");
   r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
                       " m), impactor " + std::to_string(np) + " particles (R = " + fmt(ib->radius, 4) +
                       " m), equal particle mass " + fmt(m_part) + " kg; settled " +

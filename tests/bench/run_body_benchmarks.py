@@ -4,6 +4,8 @@
 
     /usr/bin/python3 tests/bench/run_body_benchmarks.py [--build build] [--only gravity,qdstar,memory]
         [--qdstar "R:N:speed:angle,..."]   # Q_D* searches to run (default: the table below)
+        [--only evrard --evrard 1000,4000,16000]   # Evrard collapse against its 1D reference
+        [--threads N] [--rows-out F] [--rows-in F]  # Q_D* streams run side by side, merged later
 
 Every run is its own process; wall seconds and peak RSS (wait4) are per process.
 """
@@ -46,29 +48,61 @@ def gravity(build):
     return {"scaling": rows, "criteria": table}
 
 
-def qdstar(exe, specs):
+def run_scene(exe, scene, threads=0):
+    """`qdstard run` on one scene in a temporary folder: (summary, wall, rc, peak RSS MiB); a run without
+    a summary gives {"ok": False, "error": the end of its stderr}."""
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "scene.json")
+        json.dump(scene, open(path, "w"))
+        _, err, wall, rc, rss = run_rss([exe, "run", path, "--out", os.path.join(d, "out"), "--threads", str(threads)])
+        try:
+            s = json.load(open(os.path.join(d, "out", "summary.json")))
+        except Exception:
+            s = {"ok": False, "error": err[-500:]}
+    return s, wall, rc, rss
+
+
+def qdstar(exe, specs, threads=0, rows_out=None):
     rows = []
     for R, N, v, ang in specs:
         scene = {"name": f"qdstar_R{R}_N{N}_v{v}_a{ang}", "dimension": 3,
                  "qdstar": {"target": {"radius": R, "material": "basalt", "particles": N}, "speed": v,
                             "angle_degrees": ang}}
-        with tempfile.TemporaryDirectory() as d:
-            path = os.path.join(d, "scene.json")
-            json.dump(scene, open(path, "w"))
-            _, err, wall, rc, rss = run_rss([exe, "run", path, "--out", os.path.join(d, "out")])
-            try:
-                s = json.load(open(os.path.join(d, "out", "summary.json")))
-            except Exception:
-                s = {"ok": False, "error": err[-500:]}
+        s, wall, rc, rss = run_scene(exe, scene, threads)
         rec = {"radius": R, "particles": N, "speed": v, "angle": ang, "wall": wall, "rss_mib": rss, "rc": rc,
                "ok": s.get("ok"), "error": s.get("error"), "qdstar": s.get("qdstar"),
                "resolution_limited": s.get("resolution_limited"),
                "qdstar_uncertainty": s.get("qdstar_uncertainty"), "q_rd_star": s.get("q_rd_star"),
                "qdstar_log_fit": s.get("qdstar_log_fit"), "metrics": s.get("metrics", {}), "runs": s.get("runs", []),
                "physics": s.get("physics", [])}
+        rec["threads"] = threads
         rows.append(rec)
+        if rows_out:  # after every search, so that a stream stopped early keeps what it finished
+            json.dump(rows, open(rows_out, "w"), indent=1)
         print("qdstar", {k: rec[k] for k in ("radius", "particles", "speed", "angle", "wall", "ok", "qdstar")},
               file=sys.stderr, flush=True)
+    return rows
+
+
+def evrard(exe, counts, threads=0):
+    """Evrard collapse through the bounce (standard SPH, Courant and force factors 0.1) against the 1D
+    reference the run computes itself (analysis/evrard_reference: energies and the t = 0.8 profile)."""
+    rows = []
+    for n in counts:
+        scene = {"name": f"evrard_{n}", "dimension": 3, "t_end": 1.2, "evrard": {"particles": n},
+                 "solver": {"scheme": "SPH", "cfl": 0.1, "force_factor": 0.1}}
+        s, wall, _, _ = run_scene(exe, scene, threads)
+        m = s.get("metrics", {})
+        rec = {"particles": s.get("particles"), "wall": wall, "ok": s.get("ok"), "error": s.get("error"),
+               "steps": s.get("steps")}
+        for k in ("energy_relative_error_max", "initial_total_energy", "profile_l1_log_rho", "profile_l1_v_r",
+                  "profile_l1_log_u"):
+            rec[k] = s.get(k)
+        for k in ("kinetic_max", "thermal_max", "potential_min", "reference_kinetic_max", "reference_thermal_max",
+                  "reference_potential_min"):
+            rec[k] = m.get(k)
+        rows.append(rec)
+        print("evrard", rec, file=sys.stderr, flush=True)
     return rows
 
 
@@ -79,14 +113,7 @@ def memory(build, n):
              "collision": {"target": {"radius": 1e5, "material": "basalt", "particles": n, "settle": False},
                            "impactor": {"radius": 1e4, "material": "basalt", "settle": False},
                            "speed": 3000, "angle_degrees": 45}}
-    with tempfile.TemporaryDirectory() as d:
-        path = os.path.join(d, "scene.json")
-        json.dump(scene, open(path, "w"))
-        _, err, wall, rc, rss = run_rss([exe, "run", path, "--out", os.path.join(d, "out")])
-        try:
-            s = json.load(open(os.path.join(d, "out", "summary.json")))
-        except Exception:
-            s = {"ok": False, "error": err[-300:]}
+    s, wall, _, rss = run_scene(exe, scene)
     return {"particles": s.get("particles"), "wall": wall, "rss_mib": rss, "ok": s.get("ok"), "steps": s.get("steps"),
             "error": s.get("error")}
 
@@ -119,8 +146,8 @@ def write(res):
               "`qdstard run` on a `qdstar` scene; Q_D* from the linear fit with its 1-sigma uncertainty; LS12 = "
               "Leinhardt & Stewart (2012) for the same geometry (c* = 1.9 / 5); BA99 = Benz & Asphaug (1999) "
               "basalt fit (with strength).", "",
-              "| R (km) | N target | v (km/s) | angle | Q_D* (J/kg) | ± | log-fit Q_D* | Q*_RD | LS12 c*=1.9 | LS12 c*=5 | BA99 | runs | wall (s) | settle / hydro / gravity / analysis (s) |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| R (km) | N target | v (km/s) | angle | Q_D* (J/kg) | ± | log-fit Q_D* | Q*_RD | LS12 c*=1.9 | LS12 c*=5 | Q_D* / LS12 (1.9, 5) | BA99 | runs | threads | wall (s) | settle / hydro / gravity / analysis (s) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         ba = {3000: (3.5e7, -0.38, 0.3, 1.36), 5000: (9.0e7, -0.36, 0.5, 1.36)}
         res["qdstar"].sort(key=lambda r: (r["radius"], r["speed"], -r["angle"], r["particles"]))
         for r in res["qdstar"]:
@@ -130,30 +157,33 @@ def write(res):
             split = " / ".join(fmt(m.get(k), 3) for k in ("settle_seconds", "hydro_seconds", "gravity_seconds", "analysis_seconds"))
             limited = r.get("resolution_limited") or "resolution-limited" in str(r["error"])
             status = " (resolution-limited)" if limited else ("" if r["ok"] else " (failed)")
+            ratio = lambda k: (r["qdstar"] / m[k]) if r.get("qdstar") and m.get(k) else None
             L.append(f"| {r['radius']/1e3:g} | {r['particles']:,} | {r['speed']/1e3:g} | {r['angle']} | {fmt(r['qdstar'])}{status} | "
                      f"{fmt(r['qdstar_uncertainty'], 2)} | {fmt(r['qdstar_log_fit'])} | {fmt(r['q_rd_star'])} | "
-                     f"{fmt(m.get('ls12_qdstar_c1.9'))} | {fmt(m.get('ls12_qdstar_c5'))} | {fmt(ba99)} | {len(r['runs'])} | "
-                     f"{r['wall']:.0f} | {split} |")
-        L += ["", "Reading the table (strengthless targets, so BA99, which had strength and damage, is an upper "
-              "reference and LS12's c* = 1.9 the closer one):",
-              "- Q_D* falls with resolution where the search completes: 2.11e4 -> 1.61e4 J/kg (10 km, 3 km/s, 45 deg, "
-              "1,000 -> 2,000 particles) and 4.86e5 -> 3.57e5 (100 km), as Genda et al. (2015) find for strengthless "
-              "bodies. At 2,000 particles both sizes lie 2.8x and 4.1x above LS12 c* = 1.9 and 1.9x / 2.1x above c* = 5; "
-              "the 10 km value is within a factor of 3 of LS12 (c* = 1.9), the 100 km one is not yet.",
-              "- At these resolutions an impactor of a few particles is the whole curve: one particle carries 4,500 "
-              "(1,000 particles) or 2,250 J/kg (2,000) at 3 km/s, so the head-on and 5 km/s searches stop as "
-              "resolution-limited after 2-4 runs (the Q_D* shown is the estimate from those runs).",
-              "- The 4,000-particle search is non-monotonic (Q = 1.46e4 and 6.86e4 J/kg left 0.895 and 0.996, against "
-              "0.362 at 1.24e4): not understood yet; suspect the gravity-only phase's merging of debris into a bound "
-              "aggregate, or the hand-off analysis. The previous run of the same search (before the refinement fix) "
-              "read 9.6e3 from its first points.",
-              "- Not run yet: head-on and 5 km/s at 100 km, the third resolution of every geometry, and the 2e4-particle "
-              "search (measured to take about 55 min, against the 30-minute target: see the notes of issue 3).",
+                     f"{fmt(m.get('ls12_qdstar_c1.9'))} | {fmt(m.get('ls12_qdstar_c5'))} | "
+                     f"{fmt(ratio('ls12_qdstar_c1.9'), 2)}, {fmt(ratio('ls12_qdstar_c5'), 2)} | {fmt(ba99)} | {len(r['runs'])} | "
+                     f"{r.get('threads') or 2} | {r['wall']:.0f} | {split} |")
+        L += ["", "Q_D* / LS12: the ratio to each law (the issue asks for the highest resolution within a factor of 3). "
+              "threads: OpenMP threads of the run (rows with 1 ran as two streams side by side on the 2 cores, so "
+              "their wall times are not speed measurements). The discussion follows the generated block.",
               "", "Runs of each search (Q in J/kg, M_lr/M_t):", ""]
         for r in res["qdstar"]:
             runs = ", ".join(f"{fmt(x.get('q'))}: {fmt(x.get('largest_remnant_mass_fraction'), 3)}" for x in r["runs"])
             L.append(f"- R = {r['radius']/1e3:g} km, N = {r['particles']:,}, {r['speed']/1e3:g} km/s, {r['angle']} deg"
                      f"{'' if r['ok'] else ' (failed: ' + str(r['error']) + ')'}: {runs}")
+    if "evrard" in res:
+        L += ["", "## Evrard collapse against the 1D reference", "",
+              "Standard SPH, Courant and force factors 0.1, to t = 1.2 (through the bounce). Reference: the 1D "
+              "Lagrangian solution with 1000 shells that the run computes (`analysis/evrard_reference`; its "
+              "extremes agree to 0.1% with independent 1D solutions matched to HydroCode1D). L1: mass-weighted "
+              "over the particles at t = 0.8, against the reference at each particle's radius.", "",
+              "| N | max energy error | E_kin max (ref) | E_th max (ref) | E_pot min (ref) | L1 log10 rho | L1 v_r | L1 log10 u | steps | wall (s) |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in res["evrard"]:
+            L.append(f"| {r['particles']} | {fmt(r['energy_relative_error_max'], 2)} | {fmt(r['kinetic_max'])} "
+                     f"({fmt(r['reference_kinetic_max'])}) | {fmt(r['thermal_max'])} ({fmt(r['reference_thermal_max'])}) | "
+                     f"{fmt(r['potential_min'])} ({fmt(r['reference_potential_min'])}) | {fmt(r['profile_l1_log_rho'])} | "
+                     f"{fmt(r['profile_l1_v_r'])} | {fmt(r['profile_l1_log_u'])} | {r['steps']} | {r['wall']:.0f} |")
     if "memory" in res:
         m = res["memory"]
         L += ["", "## Memory of a collision (hydro + gravity)", "",
@@ -179,6 +209,10 @@ def main():
     ap.add_argument("--only", default="gravity,qdstar,memory")
     ap.add_argument("--qdstar", default="10000:1000:3000:45,10000:2000:3000:45,10000:4000:3000:45")
     ap.add_argument("--exe", default=None, help="qdstard to run the searches with (default: BUILD/server/qdstard)")
+    ap.add_argument("--evrard", default="1000,4000,16000", help="particle counts of the Evrard runs (--only evrard)")
+    ap.add_argument("--threads", type=int, default=0, help="OpenMP threads per search (0 = all cores)")
+    ap.add_argument("--rows-out", default=None, help="write the new Q_D* rows to this file and stop (no docs)")
+    ap.add_argument("--rows-in", action="append", default=[], help="Q_D* rows (from --rows-out) to merge into the docs")
     ap.add_argument("--memory-particles", type=int, default=1000000)
     ap.add_argument("--add-summary", action="append", default=[],
                     help="summary.json of a qdstar scene run separately (e.g. the 2e4-particle search), added as a row")
@@ -186,15 +220,24 @@ def main():
     prev = os.path.join(ROOT, "docs/benchmarks_bodies.json")
     res = json.load(open(prev)) if os.path.exists(prev) else {}
     only = a.only.split(",")
+    key = lambda r: (r["radius"], r["particles"], r["speed"], r["angle"])
     if "gravity" in only: res["gravity"] = gravity(a.build)
     if "qdstar" in only:
         specs = [tuple(float(x) if i == 0 else int(x) for i, x in enumerate(s.split(":"))) for s in a.qdstar.split(",")]
-        new = qdstar(a.exe or os.path.join(a.build, "server/qdstard"), specs)
+        new = qdstar(a.exe or os.path.join(a.build, "server/qdstard"), specs, a.threads, a.rows_out)
+        if a.rows_out:  # rows only (several streams run at once); merged later with --rows-in
+            return
         # Rows of other geometries stay; a row of the same geometry is replaced.
-        key = lambda r: (r["radius"], r["particles"], r["speed"], r["angle"])
         keys = {key(r) for r in new}
         res["qdstar"] = [r for r in res.get("qdstar", []) if key(r) not in keys] + new
     if "memory" in only: res["memory"] = memory(a.build, a.memory_particles)
+    if "evrard" in only:
+        res["evrard"] = evrard(a.exe or os.path.join(a.build, "server/qdstard"),
+                               [int(x) for x in a.evrard.split(",")], a.threads)
+    for path in a.rows_in:
+        rows = json.load(open(path))
+        keys = {key(r) for r in rows}
+        res["qdstar"] = [r for r in res.get("qdstar", []) if key(r) not in keys] + rows
     for path in a.add_summary:
         s = json.load(open(path))
         q = s["scene"]["qdstar"]

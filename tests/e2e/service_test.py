@@ -230,9 +230,26 @@ state = con.execute("select state from jobs where id = ?", (dj["id"],)).fetchone
 con.close()
 expect(state == "QUEUED", f"the drained job is back in the queue: {state}")
 expect(integrity(data) == "ok", "integrity_check after the drain")
+# The drained job's checkpoint, made stale (the layout of another version, as after an upgrade): the
+# job starts again from t = 0 instead of failing.
+con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
+cp_rel = con.execute("select checkpoint from jobs where id = ?", (dj["id"],)).fetchone()[0]
+con.close()
+expect(bool(cp_rel), "the drained job has a checkpoint")
+stale = False
+try:
+    import h5py
+    with h5py.File(os.path.join(data, cp_rel), "r+") as f:
+        f.attrs["driver"] = "collision/0"
+    stale = True
+except ImportError:
+    print("skip: h5py not installed, the stale-checkpoint restart is not checked")
 srv = Server(data, "--checkpoint-seconds", "1").start()
 j = wait_state(srv.addr, dj["id"], ("COMPLETED", "FAILED"), 600)
 expect(j.get("state") == "COMPLETED", f"the drained job completes after the restart: {j.get('state')} {j.get('error')}")
+if stale:
+    expect(any("checkpoint not usable" in e.get("message", "") for e in j.get("events", [])),
+           "a stale checkpoint restarts its job from t = 0 with an event saying so")
 
 # --- cancel --------------------------------------------------------------------------------------
 col4 = scene_file("collision4.json", dict(COLLISION, name="cancel"))
