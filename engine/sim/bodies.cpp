@@ -3,7 +3,7 @@
 //              five sound-crossing times (2R/c, c = sqrt(A/rho0)), cached by its parameters
 //  collision   target at rest at the origin, impactor at first contact (centres R_t + R_p apart,
 //              impact parameter b = (R_t + R_p) sin(angle)), both shifted to the centre-of-mass frame
-//    phase 1   hydro + self-gravity until the shock has decayed: t >= 2 t_c (t_c = 2R_t/c) and the peak
+//    phase 1   hydro (+ self-gravity where it matters) until the shock has decayed: t >= 2 t_c (t_c = 2R_t/c), the peak
 //              pressure below 1% of its maximum or below 10x the target's central pressure, or the
 //              outcome set (M_lr/M_t, escaping mass fraction and kinetic energy steady to 1% over one
 //              t_c, so that a remnant that only rings does not hold the phase open); at most 6 t_c
