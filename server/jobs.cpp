@@ -755,14 +755,14 @@ void JobManager::run_job(const storage::JobRecord& job) {
         trials_done += storage::is_final_state(c.state) ? 1 : 0;
     }
     obs.emplace(*this, job, dir, stop, first_snapshot, trials_done);
-    result = sim::run(sc, *obs, *bodies_, resume ? &*resume : nullptr);
     // A checkpoint the engine cannot use (another driver, or the layout of an older version after an
     // upgrade) costs the job its progress, not its result: it starts again from t = 0.
-    if (resume && !result.ok && result.error.rfind("checkpoint", 0) == 0) {
-      store_->add_event(job.id, "message", "checkpoint not usable (" + result.error + "), starting from t = 0");
-      obs.emplace(*this, job, dir, stop, first_snapshot, trials_done);
-      result = sim::run(sc, *obs, *bodies_, nullptr);
-    }
+    if (resume)
+      if (const std::string why = sim::resume_refusal(sc, *resume); !why.empty()) {
+        store_->add_event(job.id, "message", "checkpoint not usable (" + why + "), starting from t = 0");
+        resume.reset();
+      }
+    result = sim::run(sc, *obs, *bodies_, resume ? &*resume : nullptr);
     ran = true;
   } catch (const InvalidInput& e) {
     error = std::string("invalid scene: ") + e.what();

@@ -118,12 +118,13 @@ EvrardReference evrard_reference(int shells, const std::vector<double>& profile_
   std::size_t next_profile = 0;
   std::vector<double> r1(shells + 1), v1(shells + 1), u1(shells), p1(shells), pq(shells);
   for (;;) {
+    const EvrardEnergy e = s.energy(t);
     if (t >= next_sample * (1 - 1e-12)) {
-      out.energy.push_back(s.energy(t));
+      out.energy.push_back(e);
       next_sample += sample_dt;
     }
     while (next_profile < times.size() && t >= times[next_profile] * (1 - 1e-12)) out.profiles.push_back(s.profile(t)), ++next_profile;
-    out.energy_relative_error = std::max(out.energy_relative_error, std::abs(s.energy(t).total() - e0) / std::abs(e0));
+    out.energy_relative_error = std::max(out.energy_relative_error, std::abs(e.total() - e0) / std::abs(e0));
     if (t >= t_stop * (1 - 1e-12)) break;
     double dt = std::min({s.time_step(), t_stop - t, next_sample - t});
     if (next_profile < times.size()) dt = std::min(dt, times[next_profile] - t);

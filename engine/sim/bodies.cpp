@@ -36,6 +36,9 @@
 #include "sim/snapshot.hpp"
 
 namespace qdstar::sim {
+
+const char* const kCollisionDriver = "collision/2";  // 2: history samples carry kinetic_energy_fraction
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -375,8 +378,6 @@ bool outcome_steady(const std::vector<std::map<std::string, double>>& h, double 
   return hi[0] - lo[0] < tol && hi[1] - lo[1] < tol && hi[2] - lo[2] < tol * ke_sum / static_cast<double>(n);
 }
 
-/// Checkpoint layout of a collision (changing it: bump the version).
-constexpr const char* kCollisionDriver = "collision/2";  // 2: history samples carry kinetic_energy_fraction
 
 CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Checkpoint* resume = nullptr) {
   CollisionRun out;

@@ -95,6 +95,9 @@ std::map<std::string, double> trial_record(const Result& collision);
 void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r);
 
 /// Body scenes (Collision, QdstarSearch, Sphere, Evrard): called by run().
+/// Checkpoint layout of a collision (changing it: bump the version).
+extern const char* const kCollisionDriver;
+
 Result run_body_scene(const scene::Scene& sc, Observer& obs, BodyCache& cache, const Checkpoint* resume = nullptr);
 
 }  // namespace qdstar::sim

@@ -265,6 +265,17 @@ Result run(const scene::Scene& scene, Observer& observer) {
   return run(scene, observer, cache);
 }
 
+std::string resume_refusal(const scene::Scene& scene, const Checkpoint& cp) {
+  std::string want;
+  if (std::holds_alternative<scene::Collision>(scene.problem)) want = kCollisionDriver;
+  else if (std::holds_alternative<scene::QdstarSearch>(scene.problem) || std::holds_alternative<scene::Sphere>(scene.problem) ||
+           std::holds_alternative<scene::Evrard>(scene.problem))
+    return "only collisions resume from a checkpoint (this scene restarts from t = 0)";
+  else want = scene.dimension == 1 ? hydro_driver<1>() : scene.dimension == 2 ? hydro_driver<2>() : hydro_driver<3>();
+  if (cp.driver == want) return "";
+  return "checkpoint of another kind (" + cp.driver + ") for a " + want + " run";
+}
+
 Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache, const Checkpoint* resume) {
   scene::validate(scene);
 #ifdef _OPENMP

@@ -71,6 +71,12 @@ struct Result {
 };
 
 class BodyCache;
+struct Checkpoint;
+
+/// Empty if `cp` can resume `scene` (its driver and layout version are the ones this build writes for
+/// such a scene); else why not. A caller holding a stale checkpoint (another version, after an
+/// upgrade) starts the scene from t = 0 instead of failing it.
+std::string resume_refusal(const scene::Scene& scene, const Checkpoint& cp);
 
 /// Validate and run. Never throws for numerical trouble: Result.ok = false with the reason.
 /// Throws qdstar::InvalidInput for bad scenes.

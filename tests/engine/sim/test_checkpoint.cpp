@@ -133,3 +133,14 @@ TEST(Checkpoint, AnotherKindIsRefused) {
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.find("another kind"), std::string::npos) << r.error;
 }
+
+TEST(Checkpoint, ResumeRefusalNamesTheMismatch) {
+  sm::Checkpoint cp;
+  cp.driver = sm::kCollisionDriver;
+  EXPECT_EQ(sm::resume_refusal(small_collision(), cp), "");
+  cp.driver = "collision/1";  // the layout before the history gained kinetic energy
+  EXPECT_NE(sm::resume_refusal(small_collision(), cp).find("another kind (collision/1)"), std::string::npos);
+  EXPECT_NE(sm::resume_refusal(sod(), cp).find("another kind"), std::string::npos);
+  cp.driver = "hydro/1/1";
+  EXPECT_EQ(sm::resume_refusal(sod(), cp), "") << "sod() is 1D";
+}
