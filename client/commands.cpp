@@ -343,7 +343,9 @@ int cmd_curve(Connection& c, Format f, const CurveArgs& a) {
   v1::QdstarCurve curve;
   c.check(c.stub().QueryCurve(&ctx, req, &curve));
   if (f == Format::kJson) {
-    print_line(message_json(curve));
+    v1::QdstarCurve shown = curve;
+    shown.clear_references();  // samples for the plot, not stored data
+    print_line(message_json(shown));
   } else {
     char head[160];
     std::snprintf(head, sizeof head, "Q_D* of %s targets at %.4g m/s, %.3g deg%s: %d point(s)\n", a.material.c_str(),

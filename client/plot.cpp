@@ -43,14 +43,6 @@ std::string xml_escape(const std::string& s) {
   return out;
 }
 
-double sphere_mass(double radius, double rho) { return 4.0 / 3.0 * kPi * rho * radius * radius * radius; }
-
-/// LS12 universal law: M_lr/M_tot for Q_R and Q'*_RD.
-double ls12_lr_fraction(double q_r, double q_star) {
-  const double x = q_r / q_star;
-  return x < 1.8 ? 1.0 - 0.5 * x : 0.1 * std::pow(x / 1.8, -1.5);
-}
-
 /// "10" with the exponent raised: 10<tspan>k</tspan>.
 std::string decade_label(int k) { return "10<tspan dy=\"-7\" font-size=\"10\">" + std::to_string(k) + "</tspan>"; }
 
@@ -73,69 +65,17 @@ struct Series {
 
 }  // namespace
 
-double ba99_qdstar(double radius_m, double rho, const Ba99Params& p) {
-  if (!(radius_m > 0) || !(rho > 0)) return kNaN;
-  const double r_cm = radius_m * 100.0;
-  const double rho_cgs = rho * 1e-3;                                                 // g/cm^3
-  return (p.q0 * std::pow(r_cm, p.a) + p.B * rho_cgs * std::pow(r_cm, p.b)) * 1e-4;  // erg/g -> J/kg
-}
-
-double ls12_qrd_star(double m_t, double m_p, double r_t, double r_p, double angle_rad, const Ls12Params& p) {
-  const double m_tot = m_t + m_p;
-  const double r_c1 = std::cbrt(3.0 * m_tot / (4.0 * kPi * kLs12Rho1));
-  const double equal_mass = p.c_star * 0.8 * kPi * kLs12Rho1 * kG * r_c1 * r_c1;
-  const double g = m_p / m_t;
-  const double mass_ratio = std::pow((g + 1.0) * (g + 1.0) / (4.0 * g), 2.0 / (3.0 * p.mubar) - 1.0);
-  // Oblique impacts: only the interacting part alpha of the impactor couples (LS12 eqs. 11-15).
-  const double l = (r_t + r_p) * (1.0 - std::sin(angle_rad));
-  double angle = 1.0;
-  if (l < 2.0 * r_p) {
-    const double alpha = (3.0 * r_p * l * l - l * l * l) / (4.0 * r_p * r_p * r_p);
-    const double mu = m_p * m_t / m_tot;
-    const double mu_alpha = alpha * m_p * m_t / (alpha * m_p + m_t);
-    angle = std::pow(mu / mu_alpha, 2.0 - 1.5 * p.mubar);
-  }
-  return equal_mass * mass_ratio * angle;
-}
-
-double ls12_qdstar(double radius_m, double rho, double speed, double angle_degrees, const Ls12Params& p) {
-  if (!(radius_m > 0) || !(rho > 0) || !(speed > 0) || !(angle_degrees >= 0 && angle_degrees < 90)) return kNaN;
-  const double angle = angle_degrees * kPi / 180.0;
-  const double m_t = sphere_mass(radius_m, rho);
-  // excess(s) = M_lr/M_t - 1/2 for m_p = M_t e^s: > 0 for small impactors.
-  const auto excess = [&](double s) {
-    const double g = std::exp(s);
-    const double m_p = g * m_t;
-    const double q_r = 0.5 * (m_p * m_t / (m_p + m_t)) * speed * speed / (m_p + m_t);
-    const double q_star = ls12_qrd_star(m_t, m_p, radius_m, radius_m * std::cbrt(g), angle, p);
-    return ls12_lr_fraction(q_r, q_star) * (1.0 + g) - 0.5;
-  };
-  // The first sign change on a grid in ln g over [ln 1e-12, 0], then bisection (as the engine).
-  constexpr int kGrid = 240;
-  const double s_lo = std::log(1e-12);
-  double a = s_lo, fa = excess(a);
-  for (int k = 1; k <= kGrid; ++k) {
-    double b = s_lo * (1.0 - static_cast<double>(k) / kGrid);
-    const double fb = excess(b);
-    if (fa > 0 && fb <= 0) {
-      for (int it = 0; it < 200 && b - a > 1e-14; ++it) {
-        const double mid = 0.5 * (a + b);
-        (excess(mid) > 0 ? a : b) = mid;
-      }
-      return 0.5 * std::exp(0.5 * (a + b)) * speed * speed;  // Q = m_p v^2 / (2 M_t)
-    }
-    a = b;
-    fa = fb;
-  }
-  return kNaN;
-}
-
-double material_density(const std::string& material) {
-  if (material == "basalt" || material.empty()) return 2700.0;
-  if (material == "granite") return 2680.0;
-  if (material == "iron") return 7800.0;
-  if (material == "ice") return 917.0;
-  return kNaN;
+double reference_qdstar(const v1::ReferenceLaw& law, double radius_m) {
+  const int n = std::min(law.target_radius_size(), law.qdstar_size());
+  if (n < 2 || !(radius_m > 0)) return kNaN;
+  const auto& r = law.target_radius();
+  if (!(radius_m >= r[0] * (1 - 1e-9)) || !(radius_m <= r[n - 1] * (1 + 1e-9))) return kNaN;
+  const auto it = std::upper_bound(r.begin(), r.begin() + n, radius_m);
+  const int k = std::clamp(static_cast<int>(it - r.begin()), 1, n - 1);
+  const double r0 = r[k - 1], r1 = r[k], q0 = law.qdstar(k - 1), q1 = law.qdstar(k);
+  if (!(r0 > 0) || !(r1 > r0) || !(q0 > 0) || !(q1 > 0)) return kNaN;
+  const double w = std::log(radius_m / r0) / std::log(r1 / r0);  // linear in log-log
+  return std::exp((1 - w) * std::log(q0) + w * std::log(q1));
 }
 
 double fit_qdstar(const v1::BenzAsphaugFit& f, double radius_m) {
@@ -170,10 +110,12 @@ PlotAxes plot_axes(const v1::QdstarCurve& curve) {
   }
   axes.x_min = static_cast<int>(std::floor(std::log10(r_lo)));
   axes.x_max = static_cast<int>(std::ceil(std::log10(r_hi)));
-  for (int i = 0; i <= 100; ++i) {
-    const double r_m = 1e3 * std::pow(10.0, axes.x_min + (axes.x_max - axes.x_min) * i / 100.0);
-    include(ba99_qdstar(r_m, kBa99BasaltDensity, kBa99Basalt3kms));
-    include(ba99_qdstar(r_m, kBa99BasaltDensity, kBa99Basalt5kms));
+  for (const auto& law : curve.references()) {
+    if (law.style() != "ba99") continue;
+    for (int i = 0; i < std::min(law.target_radius_size(), law.qdstar_size()); ++i) {
+      const double r_km = law.target_radius(i) / 1e3;
+      if (r_km >= std::pow(10.0, axes.x_min) && r_km <= std::pow(10.0, axes.x_max)) include(law.qdstar(i));
+    }
   }
   axes.y_min = static_cast<int>(std::floor(std::log10(q_lo)));
   axes.y_max = static_cast<int>(std::ceil(std::log10(q_hi)));
@@ -272,22 +214,17 @@ std::string curve_svg(const v1::QdstarCurve& curve, const v1::QueryCurveRequest&
          " clip-path=\"url(#frame)\"/>\n";
     legend.push_back(series);
   };
-  const double rho = std::isfinite(material_density(material)) ? material_density(material)
-                     : curve.fit().rho0() > 0                  ? curve.fit().rho0()
-                                                               : kBa99BasaltDensity;
-  char ls_label[160];
-  path([&](double r_m) { return ba99_qdstar(r_m, kBa99BasaltDensity, kBa99Basalt3kms); },
-       {"BA99 basalt, 3 km/s", "stroke=\"#1f77b4\" stroke-width=\"1.6\" stroke-dasharray=\"8 4\""});
-  path([&](double r_m) { return ba99_qdstar(r_m, kBa99BasaltDensity, kBa99Basalt5kms); },
-       {"BA99 basalt, 5 km/s", "stroke=\"#6baed6\" stroke-width=\"1.6\" stroke-dasharray=\"2 3 8 3\""});
-  std::snprintf(ls_label, sizeof ls_label, "LS12 c*=1.9 (strengthless), %.4g m/s, %.3g&#176;", query.speed(),
-                query.angle_degrees());
-  path([&](double r_m) { return ls12_qdstar(r_m, rho, query.speed(), query.angle_degrees(), kLs12Strengthless); },
-       {ls_label, "stroke=\"#2ca02c\" stroke-width=\"1.6\" stroke-dasharray=\"6 3\""});
-  std::snprintf(ls_label, sizeof ls_label, "LS12 c*=5 (small bodies), %.4g m/s, %.3g&#176;", query.speed(),
-                query.angle_degrees());
-  path([&](double r_m) { return ls12_qdstar(r_m, rho, query.speed(), query.angle_degrees(), kLs12SmallBodies); },
-       {ls_label, "stroke=\"#2ca02c\" stroke-width=\"1.6\" stroke-dasharray=\"1.5 3\""});
+  // The server's reference laws: BA99 dashed blue, LS12 dashed green (c* = 1.9 long dashes, 5 dots).
+  int n_ba99 = 0, n_ls12 = 0;
+  for (const auto& law : curve.references()) {
+    const bool ba99 = law.style() == "ba99";
+    const int k = ba99 ? n_ba99++ : n_ls12++;
+    const std::string style = ba99 ? (k == 0 ? "stroke=\"#1f77b4\" stroke-width=\"1.6\" stroke-dasharray=\"8 4\""
+                                             : "stroke=\"#6baed6\" stroke-width=\"1.6\" stroke-dasharray=\"2 3 8 3\"")
+                                   : (k == 0 ? "stroke=\"#2ca02c\" stroke-width=\"1.6\" stroke-dasharray=\"6 3\""
+                                             : "stroke=\"#2ca02c\" stroke-width=\"1.6\" stroke-dasharray=\"1.5 3\"");
+    path([&](double r_m) { return reference_qdstar(law, r_m); }, {xml_escape(law.label()), style});
+  }
   if (!curve.fit().terms().empty()) {
     path([&](double r_m) { return fit_qdstar(curve.fit(), r_m); },
          {"fit (" + xml_escape(curve.fit().terms()) + ")", "stroke=\"#d62728\" stroke-width=\"2\""});

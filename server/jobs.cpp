@@ -9,14 +9,17 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/scaling.hpp"
 #include "convert.hpp"
 #include "core/error.hpp"
+#include "eos/eos.hpp"
 #include "records.hpp"
 #include "sim/run.hpp"
 #include "storage/checkpoint_io.hpp"
@@ -683,6 +686,39 @@ v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
     f->set_b_coefficient(std::exp(a0) / rho0);
     f->set_rms_log_residual(std::sqrt(ssr / n));
     f->set_b_uncertainty(lx.size() > 2 ? std::sqrt(ssr / (n - 2) / sxx) : std::numeric_limits<double>::quiet_NaN());
+  }
+  // Reference laws, sampled for the client's plot: BA99 basalt (rho 2700 kg/m^3) and LS12 for the
+  // query's material (its reference density), speed and angle, an impactor of the same density.
+  eos::Material mat;
+  const double rho = eos::named_material(req.material(), mat) ? mat.till.rho0 : rho0;
+  double r_top = 1e6;
+  for (const auto& p : pts) r_top = std::max(r_top, p.target_radius);
+  const int samples = static_cast<int>(std::ceil(20 * std::log10(r_top / 1e-2)));
+  const auto law = [&](const std::string& label, const std::string& style, const auto& q_of_radius) {
+    auto* r = out.add_references();
+    r->set_label(label);
+    r->set_style(style);
+    for (int i = 0; i <= samples; ++i) {
+      const double radius = 1e-2 * std::pow(r_top / 1e-2, static_cast<double>(i) / samples);
+      double q = std::numeric_limits<double>::quiet_NaN();
+      try { q = q_of_radius(radius); } catch (const InvalidInput&) {}  // LS12: no impactor up to M_t halves it
+      r->add_target_radius(radius);
+      r->add_qdstar(q);
+    }
+  };
+  law("BA99 basalt, 3 km/s", "ba99", [](double r) { return analysis::ba99_qdstar(r, 2700, analysis::kBa99Basalt3kms); });
+  law("BA99 basalt, 5 km/s", "ba99", [](double r) { return analysis::ba99_qdstar(r, 2700, analysis::kBa99Basalt5kms); });
+  if (rho > 0) {
+    const double angle = req.angle_degrees() * std::numbers::pi / 180;
+    char label[160];
+    for (const auto& [p, what] : {std::pair{analysis::kLs12Strengthless, "strengthless"},
+                                  std::pair{analysis::kLs12SmallBodies, "small bodies"}}) {
+      std::snprintf(label, sizeof label, "LS12 c*=%.2g (%s), %.4g m/s, %.3g\u00b0", p.c_star, what, req.speed(),
+                    req.angle_degrees());
+      law(label, "ls12", [&, p = p](double r) {
+        return analysis::ls12_qdstar_target(r, rho, req.speed(), angle, p.c_star, p.mubar);
+      });
+    }
   }
   return out;
 }

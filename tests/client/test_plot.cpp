@@ -1,6 +1,7 @@
-// Tests for client/plot.cpp: the reference laws at 10 and 100 km against the formulas (computed here
-// independently) and physics.md's evaluated numbers, and the SVG (well-formed, decade ticks, a point
-// where it belongs).
+// Tests for client/plot.cpp: the server's sampled reference laws interpolated in log-log, the fit, and
+// the SVG (well-formed, decade ticks, the laws under their labels, a point where it belongs). The laws
+// themselves are tested in tests/engine/analysis/test_scaling.cpp and, as the server samples them, in
+// tests/server/test_validation.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,82 +15,34 @@
 namespace qdstar::client {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-/// BA99 in cgs, written out: Q0 (R/1cm)^a + B rho (R/1cm)^b erg/g, then 1 erg/g = 1e-4 J/kg.
-double ba99_cgs(double radius_m, double q0, double a, double B, double b) {
-  const double r_cm = radius_m * 100.0;
-  return (q0 * std::pow(r_cm, a) + B * 2.7 * std::pow(r_cm, b)) * 1e-4;
-}
-
-TEST(ClientReference, Ba99At10And100Km) {
-  for (const double r : {1e4, 1e5}) {
-    EXPECT_NEAR(ba99_qdstar(r, 2700, kBa99Basalt3kms), ba99_cgs(r, 3.5e7, -0.38, 0.3, 1.36),
-                1e-9 * ba99_cgs(r, 3.5e7, -0.38, 0.3, 1.36));
-    EXPECT_NEAR(ba99_qdstar(r, 2700, kBa99Basalt5kms), ba99_cgs(r, 9.0e7, -0.36, 0.5, 1.36),
-                1e-9 * ba99_cgs(r, 9.0e7, -0.36, 0.5, 1.36));
+/// A reference law sampled as the server does (20 per decade from 1 cm), here Q = 3 (R/1 m)^1.5 J/kg
+/// with NaN below 1 m.
+v1::ReferenceLaw power_law(const std::string& label, const std::string& style) {
+  v1::ReferenceLaw law;
+  law.set_label(label);
+  law.set_style(style);
+  for (int i = 0; i <= 160; ++i) {
+    const double r = 1e-2 * std::pow(10.0, i / 20.0);
+    law.add_target_radius(r);
+    law.add_qdstar(r < 1 ? std::nan("") : 3 * std::pow(r, 1.5));
   }
-  // physics.md section 5, evaluated: 1 km 555 / 994, 10 km 1.17e4 / 1.96e4, 100 km 2.68e5 / 4.47e5 J/kg.
-  const auto near = [](double value, double expected, double digits) { EXPECT_NEAR(value, expected, 0.5 * digits); };
-  near(ba99_qdstar(1e3, 2700, kBa99Basalt3kms), 555, 1);
-  near(ba99_qdstar(1e3, 2700, kBa99Basalt5kms), 994, 1);
-  near(ba99_qdstar(1e4, 2700, kBa99Basalt3kms), 1.17e4, 100);
-  near(ba99_qdstar(1e4, 2700, kBa99Basalt5kms), 1.96e4, 100);
-  near(ba99_qdstar(1e5, 2700, kBa99Basalt3kms), 2.68e5, 1e3);
-  near(ba99_qdstar(1e5, 2700, kBa99Basalt5kms), 4.47e5, 1e3);
+  return law;
 }
 
-TEST(ClientReference, Ls12WorkedExample) {
-  // physics.md: 100 km basalt target, head-on, mass ratio 0.01: Q*_RD = 2.2e5 (c* = 5), 9.8e4 (c* = 1.9).
-  const double r = 1e5, m_t = 4.0 / 3.0 * kPi * 2700 * r * r * r, m_p = 0.01 * m_t;
-  const double r_p = r * std::cbrt(0.01);
-  EXPECT_NEAR(ls12_qrd_star(m_t, m_p, r, r_p, 0, kLs12SmallBodies), 2.2e5, 0.05e5);
-  EXPECT_NEAR(ls12_qrd_star(m_t, m_p, r, r_p, 0, kLs12Strengthless), 9.8e4, 0.05e4);
+TEST(ClientReference, InterpolatesTheServersSamplesInLogLog) {
+  const v1::ReferenceLaw law = power_law("law", "ls12");
+  // At a sample, and between samples (a power law is a straight line in log-log: exact to round-off).
+  EXPECT_NEAR(reference_qdstar(law, 100), 3e3, 1e-9);
+  EXPECT_NEAR(reference_qdstar(law, 1234.5), 3 * std::pow(1234.5, 1.5), 1e-9 * 3 * std::pow(1234.5, 1.5));
+  EXPECT_NEAR(reference_qdstar(law, 1e6), 3e9, 1e-3);  // the last sample
+  // Outside the samples, and next to a NaN sample: NaN (no pen stroke there).
+  EXPECT_TRUE(std::isnan(reference_qdstar(law, 2e6)));
+  EXPECT_TRUE(std::isnan(reference_qdstar(law, 1e-3)));
+  EXPECT_TRUE(std::isnan(reference_qdstar(law, 0.5)));
+  EXPECT_TRUE(std::isnan(reference_qdstar(v1::ReferenceLaw(), 10)));
 }
 
-/// LS12, written out from physics.md: M_lr/M_t for an impactor of mass ratio g (same density) at v, angle.
-double ls12_lr_over_target(double radius, double rho, double g, double v, double angle_deg, double c_star,
-                           double mubar) {
-  const double G = 6.67430e-11, rho1 = 1000.0;
-  const double m_t = 4.0 / 3.0 * kPi * rho * radius * radius * radius, m_p = g * m_t, m_tot = m_t + m_p;
-  const double r_p = radius * std::cbrt(g);
-  const double r_c1 = std::cbrt(m_tot / (4.0 / 3.0 * kPi * rho1));
-  double q_star = c_star * 4.0 / 5.0 * kPi * rho1 * G * r_c1 * r_c1;
-  q_star *= std::pow((g + 1) * (g + 1) / (4 * g), 2.0 / (3.0 * mubar) - 1.0);
-  const double b = std::sin(angle_deg * kPi / 180.0);
-  const double l = (radius + r_p) * (1 - b);
-  if (l < 2 * r_p) {
-    const double alpha = (3 * r_p * l * l - l * l * l) / (4 * r_p * r_p * r_p);
-    const double mu = m_p * m_t / m_tot, mu_alpha = alpha * m_p * m_t / (alpha * m_p + m_t);
-    q_star *= std::pow(mu / mu_alpha, 2.0 - 1.5 * mubar);
-  }
-  const double q_r = 0.5 * (m_p * m_t / m_tot) * v * v / m_tot;
-  const double x = q_r / q_star;
-  const double lr_tot = x < 1.8 ? 1 - x / 2 : 0.1 * std::pow(x / 1.8, -1.5);
-  return lr_tot * m_tot / m_t;
-}
-
-TEST(ClientReference, Ls12TargetCentricQdstarAt10And100Km) {
-  for (const double r : {1e4, 1e5}) {
-    for (const double angle : {0.0, 45.0}) {
-      for (const auto p : {kLs12Strengthless, kLs12SmallBodies}) {
-        const double v = 3000;
-        const double q = ls12_qdstar(r, 2700, v, angle, p);
-        ASSERT_TRUE(std::isfinite(q)) << r << " " << angle;
-        const double g = 2 * q / (v * v);  // Q = m_p v^2 / (2 M_t)
-        EXPECT_NEAR(ls12_lr_over_target(r, 2700, g, v, angle, p.c_star, p.mubar), 0.5, 1e-9);
-        EXPECT_GT(ls12_lr_over_target(r, 2700, 0.99 * g, v, angle, p.c_star, p.mubar), 0.5);
-      }
-    }
-  }
-  // A larger target is harder to disrupt; an oblique impact is weaker than head-on.
-  EXPECT_GT(ls12_qdstar(1e5, 2700, 3000, 45, kLs12SmallBodies), ls12_qdstar(1e4, 2700, 3000, 45, kLs12SmallBodies));
-  EXPECT_GT(ls12_qdstar(1e5, 2700, 3000, 45, kLs12SmallBodies), ls12_qdstar(1e5, 2700, 3000, 0, kLs12SmallBodies));
-  // Too slow to disrupt a 1000 km body with anything up to its own mass.
-  EXPECT_TRUE(std::isnan(ls12_qdstar(1e6, 2700, 100, 0, kLs12SmallBodies)));
-}
-
-TEST(ClientReference, FitAndMaterials) {
+TEST(ClientReference, Fit) {
   v1::BenzAsphaugFit fit;
   EXPECT_TRUE(std::isnan(fit_qdstar(fit, 1e4)));
   fit.set_terms("gravity");
@@ -101,8 +54,6 @@ TEST(ClientReference, FitAndMaterials) {
   fit.set_terms("strength+gravity");
   fit.set_a(-0.4);
   EXPECT_NEAR(fit_qdstar(fit, 1e4), 1e9 * std::pow(1e6, -0.4) + 3e-5 * 2700 * std::pow(1e6, 1.36), 1e-6);
-  EXPECT_EQ(material_density("ice"), 917);
-  EXPECT_TRUE(std::isnan(material_density("cheese")));
 }
 
 /// Tags balance: every <x ...> has its </x>, <x .../> closes itself.
@@ -146,6 +97,9 @@ v1::QdstarCurve sample_curve() {
   c.mutable_fit()->set_b_coefficient(3e-5);
   c.mutable_fit()->set_rho0(2700);
   c.mutable_fit()->set_b(1.3);
+  // BA99-like ranges for the axes: 3 (R/1 m)^1.5 J/kg reaches 3e9 J/kg at 1000 km.
+  *c.add_references() = power_law("BA99 basalt, 3 km/s", "ba99");
+  *c.add_references() = power_law("LS12 c*=1.9 <&>", "ls12");
   return c;
 }
 
@@ -173,14 +127,15 @@ TEST(ClientSvg, WellFormedWithDecadeTicks) {
               std::string::npos)
         << k;
   }
-  // Q_D* axis covers BA99 (about 1e2 J/kg at its minimum, 1e7 J/kg at 1000 km) and the points.
-  EXPECT_LE(ax.y_min, 2);
-  EXPECT_GE(ax.y_max, 7);
+  // The Q_D* axis covers the "ba99" law inside the radius axis (3 J/kg at 1 m to 3e9 at 1000 km) and
+  // the points; the "ls12" law (the same numbers here) does not widen it.
+  EXPECT_EQ(ax.y_min, 0);
+  EXPECT_EQ(ax.y_max, 10);
+  // The server's laws are drawn under their labels (escaped), each as one path, with the fit.
   EXPECT_NE(svg.find("BA99 basalt, 3 km/s"), std::string::npos);
-  EXPECT_NE(svg.find("BA99 basalt, 5 km/s"), std::string::npos);
-  EXPECT_NE(svg.find("LS12 c*=1.9"), std::string::npos);
-  EXPECT_NE(svg.find("LS12 c*=5"), std::string::npos);
+  EXPECT_NE(svg.find("LS12 c*=1.9 &lt;&amp;&gt;"), std::string::npos);
   EXPECT_NE(svg.find("fit (gravity)"), std::string::npos);
+  EXPECT_EQ(count(svg, "<path class=\"curve\""), 3);
 }
 
 TEST(ClientSvg, PointWhereItBelongs) {
@@ -204,13 +159,14 @@ TEST(ClientSvg, PointWhereItBelongs) {
   EXPECT_NE(svg.find(expected), std::string::npos) << expected;
 }
 
-TEST(ClientSvg, EmptyCurveStillShowsTheReferences) {
+TEST(ClientSvg, EmptyCurveIsWellFormed) {
   const std::string svg = curve_svg(v1::QdstarCurve(), v1::QueryCurveRequest());
   std::string why;
   EXPECT_TRUE(balanced(svg, why)) << why;
   EXPECT_EQ(svg.find("<circle cx"), svg.npos);
-  EXPECT_NE(svg.find("BA99 basalt, 3 km/s"), std::string::npos);
+  EXPECT_EQ(svg.find("<path class=\"curve\""), svg.npos);
   EXPECT_EQ(svg.find("fit ("), std::string::npos);
+  EXPECT_EQ(svg.find("nan"), std::string::npos);
 }
 
 }  // namespace

@@ -295,6 +295,9 @@ curve = json.loads(out) if rc == 0 and out.strip() else {}
 pts = curve.get("points", [])
 expect(len(pts) == 1 and pts[0].get("qdstar", 0) > 0, f"curve has the sweep's Q_D* point ({time.time() - t0:.0f} s): {pts}")
 expect(os.path.exists(os.path.join(WORK, "curve.svg")), "curve --plot writes the SVG")
+svg = open(os.path.join(WORK, "curve.svg")).read() if os.path.exists(os.path.join(WORK, "curve.svg")) else ""
+expect(all(s in svg for s in ("BA99 basalt, 3 km/s", "LS12 c*=1.9", "LS12 c*=5")) and "references" not in out,
+       "the plot draws the server's reference laws; the JSON leaves their samples out")
 
 rc, took = srv.term()
 expect(rc == 0, f"final SIGTERM: rc={rc} in {took:.1f} s")

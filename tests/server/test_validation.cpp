@@ -19,6 +19,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -26,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "analysis/scaling.hpp"
 #include "convert.hpp"
 #include "core/error.hpp"
 #include "records.hpp"
@@ -789,6 +791,42 @@ TEST_F(Validation, HugeSceneName) {
     RecordProperty("huge_scene_name", "accepted");
   }
   EXPECT_EQ(m_->store().integrity_check(), "ok");
+}
+
+TEST_F(Validation, CurveCarriesTheReferenceLaws) {
+  // QueryCurve samples BA99 and LS12 for the plot (the client computes no physics): 20 per decade from
+  // 1 cm to 1000 km, BA99 at physics.md's evaluated values, LS12 as the engine's law for the query.
+  v1::QueryCurveRequest r;
+  r.set_material("basalt");
+  r.set_speed(3000);
+  r.set_angle_degrees(45);
+  const v1::QdstarCurve c = m_->curve(r);
+  ASSERT_EQ(c.references_size(), 4);
+  EXPECT_EQ(c.references(0).label(), "BA99 basalt, 3 km/s");
+  EXPECT_EQ(c.references(1).label(), "BA99 basalt, 5 km/s");
+  EXPECT_EQ(c.references(2).style(), "ls12");
+  EXPECT_NE(c.references(2).label().find("c*=1.9"), std::string::npos) << c.references(2).label();
+  EXPECT_NE(c.references(3).label().find("c*=5"), std::string::npos) << c.references(3).label();
+  const auto at = [](const v1::ReferenceLaw& law, double radius) {
+    for (int i = 0; i < law.target_radius_size(); ++i)
+      if (std::abs(std::log10(law.target_radius(i) / radius)) < 1e-9) return law.qdstar(i);
+    ADD_FAILURE() << law.label() << ": no sample at " << radius << " m";
+    return std::nan("");
+  };
+  for (const auto& law : c.references()) {
+    ASSERT_EQ(law.target_radius_size(), 161) << law.label();
+    ASSERT_EQ(law.qdstar_size(), 161) << law.label();
+    EXPECT_NEAR(law.target_radius(0), 1e-2, 1e-15);
+    EXPECT_NEAR(law.target_radius(160), 1e6, 1e-6);
+  }
+  EXPECT_NEAR(at(c.references(0), 1e4), 1.17e4, 50);
+  EXPECT_NEAR(at(c.references(1), 1e5), 4.47e5, 500);
+  const double angle = 45 * std::numbers::pi / 180;
+  EXPECT_DOUBLE_EQ(at(c.references(2), 1e5), analysis::ls12_qdstar_target(1e5, 2700, 3000, angle, 1.9, 0.36));
+  EXPECT_DOUBLE_EQ(at(c.references(3), 1e4), analysis::ls12_qdstar_target(1e4, 2700, 3000, angle, 5, 0.37));
+  // A 1000 km body at 100 m/s: no impactor up to its own mass halves it, NaN rather than a made-up value.
+  r.set_speed(100);
+  EXPECT_TRUE(std::isnan(at(m_->curve(r).references(2), 1e6)));
 }
 
 TEST_F(Validation, QueueLimitAndDrainAreReported) {
