@@ -1,6 +1,7 @@
 // qdstar engine: drivers of body scenes (physics.md section 5; docs/physics.md "Bodies and collisions").
 //  settle      a lattice body remapped to the hydrostatic profile, relaxed with velocity damping for
-//              five sound-crossing times (2R/c, c = sqrt(A/rho0)), cached by its parameters
+//              five sound-crossing times (2R/c, c = sqrt(A/rho0)), the first half under raised gravity
+//              (settle_schedule), cached by its parameters
 //  collision   target at rest at the origin, impactor at first contact (centres R_t + R_p apart,
 //              impact parameter b = (R_t + R_p) sin(angle)), both shifted to the centre-of-mass frame
 //    phase 1   hydro (+ self-gravity where it matters) until the shock has decayed: t >= 2 t_c (t_c = 2R_t/c), the peak
@@ -36,6 +37,11 @@
 #include "sim/snapshot.hpp"
 
 namespace qdstar::sim {
+
+std::vector<SettleStage> settle_schedule(double central_pressure, double bulk_modulus) {
+  const double k = std::clamp(0.01 * bulk_modulus / std::max(central_pressure, 1e-300), 1.0, 20.0);
+  return {{k, 1.5}, {std::max(1.0, k / 4), 0.5}, {std::max(1.0, k / 10), 0.5}, {1, 2.5}};
+}
 
 const char* const kCollisionDriver = "collision/2";  // 2: history samples carry kinetic_energy_fraction
 
@@ -131,7 +137,7 @@ std::string body_key(const Ctx& c, const std::string& material, double R, long n
   const auto& s = c.sc.solver;
   os << material << "|R=" << R << "|n=" << n << "|m=" << m_part << "|eta=" << c.eta << "|scheme="
      << static_cast<int>(s.scheme) << "|order=" << s.order << "|interp=" << static_cast<int>(s.interpolation)
-     << "|G=" << c.grav.G << "|grav=" << c.gravity;
+     << "|G=" << c.grav.G << "|grav=" << c.gravity << "|settle=2";
   return os.str();
 }
 
@@ -152,20 +158,25 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
   if (n >= 50 && settle) {
     eos::MaterialTable mats;
     mats.add(mat);
-    Extras ex = extras_of(c);
-    const double cs = sound_speed(mat.till);
-    ex.damping_time = R / cs;
-    Simulation<3> sim(std::move(p), Domain<3>{}, std::move(mats), c.sc.solver, c.eta, ex);
-    sim.initialise();
-    const double t_settle = 5 * 2 * R / cs;
-    while (sim.time() < t_settle * (1 - 1e-12)) {
-      const double dt = sim.step(t_settle - sim.time(), 1e-9 * t_settle);
-      c.obs.on_progress(Progress{sim.steps(), sim.time(), dt, t_settle, 0.0, since(t0), "settle"});
-      if (c.obs.should_stop()) throw NumericalFailure("cancelled while settling a body");
+    const double cs = sound_speed(mat.till), t_cross = 2 * R / cs;
+    for (const SettleStage& st : settle_schedule(body->central_pressure, mat.till.A)) {
+      // Each stage its own simulation (gravity is fixed at construction); velocities carry over.
+      Extras ex = extras_of(c);
+      ex.damping_time = R / cs;
+      ex.grav.G *= st.gravity_factor;
+      Simulation<3> sim(std::move(p), Domain<3>{}, mats, c.sc.solver, c.eta, ex);
+      sim.initialise();
+      const double t_stage = st.crossing_times * t_cross, t_before = body->settle_time;
+      while (sim.time() < t_stage * (1 - 1e-12)) {
+        const double dt = sim.step(t_stage - sim.time(), 1e-9 * t_stage);
+        c.obs.on_progress(Progress{body->settle_steps + sim.steps(), t_before + sim.time(), dt, 5 * t_cross, 0.0,
+                                   since(t0), "settle"});
+        if (c.obs.should_stop()) throw NumericalFailure("cancelled while settling a body");
+      }
+      p = sim.particles();
+      body->settle_time += sim.time();
+      body->settle_steps += sim.steps();
     }
-    p = sim.particles();
-    body->settle_time = sim.time();
-    body->settle_steps = sim.steps();
   }
   for (int k = 0; k < 3; ++k) { std::fill(p.v[k].begin(), p.v[k].end(), 0.0); std::fill(p.a[k].begin(), p.a[k].end(), 0.0); }
   body->particles = std::move(p);
@@ -444,7 +455,7 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
   r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
                       " m), impactor " + std::to_string(np) + " particles (R = " + fmt(ib->radius, 4) +
                       " m), equal particle mass " + fmt(m_part) + " kg; settled " +
-                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping"
+                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping, the first 2.5 under raised gravity"
                                            : col.target.settle ? "no (too few particles)" : "no (settle = false)"));
   r.physics.push_back("set-up: first contact, centres " + fmt(dist) + " m apart, impact parameter " + fmt(bimp) +
                       " m, centre-of-mass frame");

@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "analysis/qdstar_search.hpp"
 #include "core/particles.hpp"
@@ -53,6 +54,20 @@ inline SettledBody body_from_checkpoint(const Checkpoint& cp) {
   b.settle_steps = static_cast<std::int64_t>(checkpoint_scalar(cp, "settle_steps"));
   return b;
 }
+
+/// One stage of settling: gravity scaled by `gravity_factor` for `crossing_times` sound-crossing
+/// times 2R/c, with velocity damping.
+struct SettleStage {
+  double gravity_factor = 1;
+  double crossing_times = 0;
+};
+/// The settling schedule of a body whose hydrostatic central pressure is `central_pressure` (Pa) in a
+/// material of bulk modulus `bulk_modulus` (Tillotson A, Pa): five crossing times in all. The first
+/// 2.5 run under gravity raised by k = min(20, 0.01 A / P_c) (at least 1; the boosted central
+/// compression stays below 1%), stepped down k, k/4, k/10, to compact the tension-free surface layer,
+/// whose particles (SPH density below rho0, P = 0) otherwise creep inward under the true gravity for
+/// tens of crossing times; the last 2.5 under the true gravity (docs/physics.md, "Bodies").
+std::vector<SettleStage> settle_schedule(double central_pressure, double bulk_modulus);
 
 /// Settled bodies by their parameters (material, radius, particle mass or count, solver, gravity).
 /// Thread-safe; the server may subclass it to keep bodies on disk.

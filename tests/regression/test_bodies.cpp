@@ -62,9 +62,9 @@ TEST(Bodies, EquilibriumSphereStaysAtRest) {
               r.fields.at("rms_speed_over_escape"), r.fields.at("radius_change"), r.fields.at("outer_radius_change"),
               r.fields.at("lifted_particles"), r.energy_relative_error);
   EXPECT_NEAR(r.fields.at("escape_speed"), 123, 3);  // physics.md: 123 m/s at 100 km
-  // The target is 1%; measured 1.26% at 1500 particles (the tension-free surface layer keeps
-  // creeping after five damped crossing times): this bound guards the measured state, not the target.
-  EXPECT_LT(r.fields.at("rms_speed_over_escape"), 0.015);
+  // The target, 1%. Measured 0.82% at 1500 particles (0.49% at 4000); 1.26% before the settling
+  // compacted the tension-free surface layer under raised gravity (sim::settle_schedule).
+  EXPECT_LT(r.fields.at("rms_speed_over_escape"), 0.01);
   EXPECT_LT(std::abs(r.fields.at("radius_change")), 0.01);
   EXPECT_LT(std::abs(r.fields.at("outer_radius_change")), 0.02);  // the outermost particle alone (reported)
   EXPECT_EQ(r.fields.at("lifted_particles"), 0);
