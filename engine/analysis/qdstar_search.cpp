@@ -138,6 +138,29 @@ Estimate fit(const std::vector<Trial>& runs) {
   return e;
 }
 
+Estimate bracket_estimate(const std::vector<Trial>& runs) {
+  Estimate e = fit(runs);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  e.qdstar = e.qdstar_uncertainty = e.q_rd_star = e.q_rd_star_uncertainty = e.qdstar_log_fit = nan;
+  const Trial* lo = nullptr;  // f >= 1/2, largest Q
+  for (const Trial& t : runs)
+    if (usable(t) && t.lr_fraction >= 0.5 && (!lo || t.q > lo->q)) lo = &t;
+  const Trial* hi = nullptr;  // f < 1/2, smallest Q above lo
+  for (const Trial& t : runs)
+    if (usable(t) && t.lr_fraction < 0.5 && lo && t.q > lo->q && (!hi || t.q < hi->q)) hi = &t;
+  if (!lo || !hi) return e;
+  const auto cross = [](double x0, double f0, double x1, double f1) {  // f = 1/2 on the line, inside [x0, x1]
+    return f0 >= 0.5 && f1 < 0.5 && x1 > x0 ? x0 + (f0 - 0.5) / (f0 - f1) * (x1 - x0)
+                                            : std::numeric_limits<double>::quiet_NaN();
+  };
+  e.qdstar = cross(lo->q, lo->lr_fraction, hi->q, hi->lr_fraction);
+  e.qdstar_uncertainty = 0.5 * (hi->q - lo->q);
+  e.qdstar_log_fit = std::exp(cross(std::log(lo->q), lo->lr_fraction, std::log(hi->q), hi->lr_fraction));
+  e.q_rd_star = cross(lo->q_r, lo->lr_fraction_total, hi->q_r, hi->lr_fraction_total);
+  if (std::isfinite(e.q_rd_star)) e.q_rd_star_uncertainty = 0.5 * (hi->q_r - lo->q_r);
+  return e;
+}
+
 Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
   validate(spec);
   Decision d;

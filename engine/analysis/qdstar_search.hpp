@@ -59,6 +59,12 @@ inline constexpr double kWindowHi = 0.9;
 
 /// The fit of the window runs (ok, finite, 0.1 < lr_fraction < 0.9); the Q*_RD fit uses the same runs.
 Estimate fit(const std::vector<Trial>& runs);
+/// For a resolution-limited search whose window holds too few runs for a line: Q_D* where f = 1/2 on
+/// the straight line through the innermost bracketing ok runs (the largest Q with f >= 1/2 and the
+/// smallest larger Q with f < 1/2), whatever their f; the uncertainty is half the bracket (Q_D* lies
+/// inside it where f falls with Q). Q*_RD likewise from lr_fraction_total against q_r of the same two
+/// runs. NaN where the runs do not bracket 1/2. Window counts as fit().
+Estimate bracket_estimate(const std::vector<Trial>& runs);
 
 /// The next step of the search. Done once the window holds >= 2 runs on each side of f = 1/2 and the
 /// fitted slope is negative. Otherwise: no ok run yet -> q_guess (then q_guess 1.25^k after k failures);

@@ -769,13 +769,22 @@ std::map<std::string, double> trial_record(const Result& r) {
           {"wall_seconds", r.wall_seconds}, {"energy_relative_error", r.energy_relative_error}};
 }
 
-void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r) {
-  const auto& e = d.estimate;
+void search_fields(const SearchPlan& plan, const analysis::Decision& d, const std::vector<analysis::Trial>& runs,
+                   Result& r) {
   r.physics.push_back("Q_D* search: " + d.reason);
   // A resolution-limited search (no whole-particle impactor left where the next run should be)
-  // completes with the estimate of its runs, marked as such; any other stop without an estimate fails.
-  const bool limited = d.kind == analysis::Decision::Kind::kFailed &&
-                       d.reason.find("resolution-limited") != std::string::npos && std::isfinite(e.qdstar) && e.qdstar > 0;
+  // completes with the estimate of its runs, marked as such: the window fit, or where the window holds
+  // too few runs for a line, the interpolation between the two runs that bracket 1/2 (the uncertainty
+  // then half the bracket). Any other stop without an estimate fails.
+  const bool resolution = d.kind == analysis::Decision::Kind::kFailed && d.reason.find("resolution-limited") != std::string::npos;
+  analysis::Estimate e = d.estimate;
+  if (resolution && !(std::isfinite(e.qdstar) && e.qdstar > 0)) {
+    e = analysis::bracket_estimate(runs);
+    if (std::isfinite(e.qdstar))
+      r.physics.push_back("Q_D* search: too few window runs for a line; Q_D* interpolated between the two runs "
+                          "that bracket M_lr/M_t = 1/2, uncertainty half the bracket");
+  }
+  const bool limited = resolution && std::isfinite(e.qdstar) && e.qdstar > 0;
   r.ok = d.kind == analysis::Decision::Kind::kDone || limited;
   if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
   r.fields["resolution_limited"] = limited ? 1 : 0;
@@ -787,7 +796,7 @@ void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::siz
   r.fields["target_mass"] = plan.spec.target_mass;
   r.metrics["ls12_qdstar_c1.9"] = plan.ls12_c19;
   r.metrics["ls12_qdstar_c5"] = plan.ls12_c5;
-  r.metrics["runs"] = static_cast<double>(runs);
+  r.metrics["runs"] = static_cast<double>(runs.size());
 }
 
 namespace {
@@ -821,7 +830,7 @@ Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
       for (const auto& s : cr.r.physics) if (s.rfind("hydro phase", 0) == 0) r.physics.push_back("run " + std::to_string(trials.size()) + " " + s);
     if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled"; return r; }
   }
-  search_fields(plan, d, trials.size(), r);
+  search_fields(plan, d, trials, r);
   r.metrics["settle_seconds"] = settle;
   r.metrics["hydro_seconds"] = hydro;
   r.metrics["gravity_seconds"] = grav;

@@ -164,7 +164,7 @@ def write(res):
                      f"{fmt(ratio('ls12_qdstar_c1.9'), 2)}, {fmt(ratio('ls12_qdstar_c5'), 2)} | {fmt(ba99)} | {len(r['runs'])} | "
                      f"{r.get('threads') or 2} | {r['wall']:.0f} | {split} |")
         L += ["", "Q_D* / LS12: the ratio to each law (the issue asks for the highest resolution within a factor of 3). "
-              "threads: OpenMP threads of the run (rows with 1 ran as two streams side by side on the 2 cores, so "
+              "threads: OpenMP threads of the run (rows with 1 ran as two or three streams side by side on the 2 cores, so "
               "their wall times are not speed measurements). The discussion follows the generated block.",
               "", "Runs of each search (Q in J/kg, M_lr/M_t):", ""]
         for r in res["qdstar"]:

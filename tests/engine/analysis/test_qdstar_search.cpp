@@ -330,3 +330,23 @@ TEST(QdstarSearch, ResolutionLimitedStopsWithTheReason) {
   EXPECT_NE(d.reason.find("resolution-limited"), std::string::npos) << d.reason;
   EXPECT_NEAR(d.estimate.qdstar, 5722, 5);  // the line through 4500 and 6750
 }
+
+// The benchmark's 10 km head-on search at 5 km/s with 4,000 particles (quantum 3,125 J/kg): 1 particle
+// left 0.825, 2 left 0.0995 (just outside the window), 3 and 4 left 0.0005. One window run: no line, so
+// the resolution-limited stop reports the interpolation between the bracketing runs 1 and 2.
+TEST(QdstarFit, BracketEstimateBetweenTheInnermostRuns) {
+  using namespace qdstar::analysis;
+  const std::vector<Trial> runs = {{12500, 12480, 0.0005, 0.0005, true}, {3125, 3124, 0.825, 0.8248, true},
+                                   {9375, 9370, 0.0005, 0.0005, true}, {6250, 6245, 0.0995, 0.0994, true},
+                                   {4700, 4690, 0.2, 0.2, false}};  // a failed run is not used
+  EXPECT_TRUE(std::isnan(fit(runs).qdstar));
+  const Estimate e = bracket_estimate(runs);
+  EXPECT_NEAR(e.qdstar, 3125 + (0.825 - 0.5) / (0.825 - 0.0995) * 3125, 1e-9);  // 4525.0
+  EXPECT_DOUBLE_EQ(e.qdstar_uncertainty, 0.5 * (6250 - 3125));
+  EXPECT_NEAR(e.q_rd_star, 3124 + (0.8248 - 0.5) / (0.8248 - 0.0994) * (6245 - 3124), 1e-9);
+  EXPECT_EQ(e.points_above, 1);
+  EXPECT_EQ(e.points_below, 0);
+  // Runs on one side only: no bracket, NaN (the search then fails, as before).
+  EXPECT_TRUE(std::isnan(bracket_estimate({{12500, 12480, 0.154, 0.154, true}}).qdstar));
+  EXPECT_TRUE(std::isnan(bracket_estimate({{3125, 3124, 0.8, 0.8, true}, {6250, 6245, 0.6, 0.6, true}}).qdstar));
+}
