@@ -117,6 +117,7 @@ PlotAxes plot_axes(const v1::QdstarCurve& curve) {
       if (r_km >= std::pow(10.0, axes.x_min) && r_km <= std::pow(10.0, axes.x_max)) include(law.qdstar(i));
     }
   }
+  if (!(q_hi > 0)) return axes;  // nothing to show: the default decades (1e1 .. 1e8 J/kg)
   axes.y_min = static_cast<int>(std::floor(std::log10(q_lo)));
   axes.y_max = static_cast<int>(std::ceil(std::log10(q_hi)));
   if (axes.y_max - axes.y_min < 2) axes.y_max = axes.y_min + 2;

@@ -160,6 +160,10 @@ TEST(ClientSvg, PointWhereItBelongs) {
 }
 
 TEST(ClientSvg, EmptyCurveIsWellFormed) {
+  // No points, no laws: the default Q_D* decades 1e1 .. 1e8 J/kg (not a range from an empty set).
+  const PlotAxes ax = plot_axes(v1::QdstarCurve());
+  EXPECT_EQ(ax.y_min, 1);
+  EXPECT_EQ(ax.y_max, 8);
   const std::string svg = curve_svg(v1::QdstarCurve(), v1::QueryCurveRequest());
   std::string why;
   EXPECT_TRUE(balanced(svg, why)) << why;
