@@ -919,7 +919,7 @@ void JobManager::advance_search(const std::string& id) {
       notify_workers();
       return;
     }
-    sim::search_fields(plan, d, trials, r);
+    sim::search_fields(plan, d, trials.size(), r);
     nlohmann::json scene_json = nlohmann::json::parse(job->scene_json, nullptr, false);
     auto s = storage::make_summary(r, "", scene_json, QDSTAR_VERSION);
     s["job_id"] = id;

@@ -201,9 +201,17 @@ Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
       return k > 0 && (!inside || (x > lo_q && x < hi_q));
     };
     if (inside && !ok_n(n)) n = unused_multiple(q, spec.q_quantum, -dir, used);
-    if (inside && !ok_n(n))
+    if (inside && !ok_n(n)) {
+      std::string note = "the estimate uses the runs so far";
+      if (!(std::isfinite(d.estimate.qdstar) && d.estimate.qdstar > 0)) {
+        d.estimate = bracket_estimate(runs);
+        if (std::isfinite(d.estimate.qdstar))
+          note += ": too few window runs for a line, Q_D* interpolated between the two runs that bracket "
+                  "M_lr/M_t = 1/2, uncertainty half the bracket";
+      }
       return failed(d, "resolution-limited: no unused whole-particle impactor with " + std::to_string(lo_q) +
-                           " < Q < " + std::to_string(hi_q) + " J/kg (" + why + "); the estimate uses the runs so far");
+                           " < Q < " + std::to_string(hi_q) + " J/kg (" + why + "); " + note);
+    }
     if (n == 0)
       return failed(d, "no unused multiple of q_quantum left " + std::string(dir < 0 ? "below" : "above") +
                            " Q = " + std::to_string(q) + " J/kg (" + why + ")");

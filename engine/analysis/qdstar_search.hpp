@@ -59,7 +59,7 @@ inline constexpr double kWindowHi = 0.9;
 
 /// The fit of the window runs (ok, finite, 0.1 < lr_fraction < 0.9); the Q*_RD fit uses the same runs.
 Estimate fit(const std::vector<Trial>& runs);
-/// For a resolution-limited search whose window holds too few runs for a line: Q_D* where f = 1/2 on
+/// For a resolution-limited stop whose window holds too few runs for a line (next_step then returns it): Q_D* where f = 1/2 on
 /// the straight line through the innermost bracketing ok runs (the largest Q with f >= 1/2 and the
 /// smallest larger Q with f < 1/2), whatever their f; the uncertainty is half the bracket (Q_D* lies
 /// inside it where f falls with Q). Q*_RD likewise from lr_fraction_total against q_r of the same two

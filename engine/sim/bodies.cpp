@@ -159,7 +159,10 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
     eos::MaterialTable mats;
     mats.add(mat);
     const double cs = sound_speed(mat.till), t_cross = 2 * R / cs;
-    for (const SettleStage& st : settle_schedule(body->central_pressure, mat.till.A)) {
+    const auto stages = settle_schedule(body->central_pressure, mat.till.A);
+    double t_total = 0;
+    for (const SettleStage& st : stages) t_total += st.crossing_times * t_cross;
+    for (const SettleStage& st : stages) {
       // Each stage its own simulation (gravity is fixed at construction); velocities carry over.
       Extras ex = extras_of(c);
       ex.damping_time = R / cs;
@@ -169,7 +172,7 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
       const double t_stage = st.crossing_times * t_cross, t_before = body->settle_time;
       while (sim.time() < t_stage * (1 - 1e-12)) {
         const double dt = sim.step(t_stage - sim.time(), 1e-9 * t_stage);
-        c.obs.on_progress(Progress{body->settle_steps + sim.steps(), t_before + sim.time(), dt, 5 * t_cross, 0.0,
+        c.obs.on_progress(Progress{body->settle_steps + sim.steps(), t_before + sim.time(), dt, t_total, 0.0,
                                    since(t0), "settle"});
         if (c.obs.should_stop()) throw NumericalFailure("cancelled while settling a body");
       }
@@ -452,10 +455,14 @@ CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Chec
                       (ex.gravity ? "on" : "off") + " (gravity changes velocities by " + fmt(100 * g_effect, 2) +
                       "% of the escape speed over 6 crossing times, off below " + fmt(100 * kHydroGravity, 2) +
                       "% if the impact is faster than 10 escape speeds)");
+  const double boost = settle_schedule(tb->central_pressure, material_of(col.target.material).till.A)[0].gravity_factor;
   r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
                       " m), impactor " + std::to_string(np) + " particles (R = " + fmt(ib->radius, 4) +
                       " m), equal particle mass " + fmt(m_part) + " kg; settled " +
-                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping, the first 2.5 under raised gravity"
+                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping, " +
+                                                 (boost > 1 ? "the first 2.5 under gravity raised " + fmt(boost, 3) +
+                                                                  "-fold and stepped down (settle_schedule)"
+                                                            : std::string("all under the true gravity"))
                                            : col.target.settle ? "no (too few particles)" : "no (settle = false)"));
   r.physics.push_back("set-up: first contact, centres " + fmt(dist) + " m apart, impact parameter " + fmt(bimp) +
                       " m, centre-of-mass frame");
@@ -769,22 +776,14 @@ std::map<std::string, double> trial_record(const Result& r) {
           {"wall_seconds", r.wall_seconds}, {"energy_relative_error", r.energy_relative_error}};
 }
 
-void search_fields(const SearchPlan& plan, const analysis::Decision& d, const std::vector<analysis::Trial>& runs,
-                   Result& r) {
+void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r) {
+  const auto& e = d.estimate;
   r.physics.push_back("Q_D* search: " + d.reason);
   // A resolution-limited search (no whole-particle impactor left where the next run should be)
-  // completes with the estimate of its runs, marked as such: the window fit, or where the window holds
-  // too few runs for a line, the interpolation between the two runs that bracket 1/2 (the uncertainty
-  // then half the bracket). Any other stop without an estimate fails.
-  const bool resolution = d.kind == analysis::Decision::Kind::kFailed && d.reason.find("resolution-limited") != std::string::npos;
-  analysis::Estimate e = d.estimate;
-  if (resolution && !(std::isfinite(e.qdstar) && e.qdstar > 0)) {
-    e = analysis::bracket_estimate(runs);
-    if (std::isfinite(e.qdstar))
-      r.physics.push_back("Q_D* search: too few window runs for a line; Q_D* interpolated between the two runs "
-                          "that bracket M_lr/M_t = 1/2, uncertainty half the bracket");
-  }
-  const bool limited = resolution && std::isfinite(e.qdstar) && e.qdstar > 0;
+  // completes with the estimate of its runs (analysis::next_step: the window fit, else the bracket),
+  // marked as such; any other stop without an estimate fails.
+  const bool limited = d.kind == analysis::Decision::Kind::kFailed &&
+                       d.reason.find("resolution-limited") != std::string::npos && std::isfinite(e.qdstar) && e.qdstar > 0;
   r.ok = d.kind == analysis::Decision::Kind::kDone || limited;
   if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
   r.fields["resolution_limited"] = limited ? 1 : 0;
@@ -796,7 +795,7 @@ void search_fields(const SearchPlan& plan, const analysis::Decision& d, const st
   r.fields["target_mass"] = plan.spec.target_mass;
   r.metrics["ls12_qdstar_c1.9"] = plan.ls12_c19;
   r.metrics["ls12_qdstar_c5"] = plan.ls12_c5;
-  r.metrics["runs"] = static_cast<double>(runs.size());
+  r.metrics["runs"] = static_cast<double>(runs);
 }
 
 namespace {
@@ -830,7 +829,7 @@ Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
       for (const auto& s : cr.r.physics) if (s.rfind("hydro phase", 0) == 0) r.physics.push_back("run " + std::to_string(trials.size()) + " " + s);
     if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled"; return r; }
   }
-  search_fields(plan, d, trials, r);
+  search_fields(plan, d, trials.size(), r);
   r.metrics["settle_seconds"] = settle;
   r.metrics["hydro_seconds"] = hydro;
   r.metrics["gravity_seconds"] = grav;

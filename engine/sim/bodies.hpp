@@ -106,10 +106,8 @@ scene::Scene search_trial(const scene::Scene& qdstar_scene, double q);
 analysis::Trial trial_of(const std::map<std::string, double>& fields, bool ok);
 /// One entry of Result::runs for a finished trial.
 std::map<std::string, double> trial_record(const Result& collision);
-/// The search's result fields (qdstar, its uncertainty, q_rd_star, ...) from the final decision and the
-/// runs it was made on.
-void search_fields(const SearchPlan& plan, const analysis::Decision& d, const std::vector<analysis::Trial>& runs,
-                   Result& r);
+/// The search's result fields (qdstar, its uncertainty, q_rd_star, ...) from the final decision.
+void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r);
 
 /// Body scenes (Collision, QdstarSearch, Sphere, Evrard): called by run().
 /// Checkpoint layout of a collision (changing it: bump the version).

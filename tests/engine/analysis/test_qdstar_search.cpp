@@ -346,6 +346,17 @@ TEST(QdstarFit, BracketEstimateBetweenTheInnermostRuns) {
   EXPECT_NEAR(e.q_rd_star, 3124 + (0.8248 - 0.5) / (0.8248 - 0.0994) * (6245 - 3124), 1e-9);
   EXPECT_EQ(e.points_above, 1);
   EXPECT_EQ(e.points_below, 0);
+  // The search's stop reports it: no whole-particle impactor between 1 and 2 quanta is left.
+  SearchSpec spec;
+  spec.target_mass = 1.13e16;
+  spec.speed = 5000;
+  spec.q_guess = 12500;
+  spec.q_quantum = 3125;
+  const Decision d = next_step(spec, runs);
+  ASSERT_EQ(d.kind, Decision::Kind::kFailed);
+  EXPECT_NE(d.reason.find("resolution-limited"), std::string::npos) << d.reason;
+  EXPECT_NE(d.reason.find("bracket"), std::string::npos) << d.reason;
+  EXPECT_DOUBLE_EQ(d.estimate.qdstar, e.qdstar);
   // Runs on one side only: no bracket, NaN (the search then fails, as before).
   EXPECT_TRUE(std::isnan(bracket_estimate({{12500, 12480, 0.154, 0.154, true}}).qdstar));
   EXPECT_TRUE(std::isnan(bracket_estimate({{3125, 3124, 0.8, 0.8, true}, {6250, 6245, 0.6, 0.6, true}}).qdstar));
