@@ -5,7 +5,8 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
-add_executable(qdstard main.cpp convert.cpp progress.cpp runner.cpp records.cpp jobs.cpp service.cpp)
+add_executable(qdstard main.cpp convert.cpp progress.cpp runner.cpp records.cpp jobs.cpp validation.cpp sweeps.cpp curve.cpp
+                       scheduler.cpp observer.cpp hub.cpp service.cpp)
 target_compile_definitions(qdstard PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstard PRIVATE qdstar::warnings qdstar::options qdstar::engine qdstar::proto qdstar::storage
                                       CLI11::CLI11 gRPC::grpc++ gRPC::grpc++_reflection nlohmann_json::nlohmann_json)

@@ -40,6 +40,9 @@ struct ServeConfig {
   double drain_seconds = 30;          ///< SIGTERM: longest wait for running jobs to checkpoint, s
 };
 
+/// A new random id: `prefix` and 16 hex digits ("job-0123456789abcdef").
+std::string new_id(const char* prefix);
+
 /// An error for the caller's status (code + message naming the field).
 struct ApiError {
   grpc::StatusCode code;

@@ -7,51 +7,13 @@
 #include <set>
 #include <string>
 
+#include "analysis/line_fit.hpp"
 #include "core/error.hpp"
 
 namespace qdstar::analysis {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-/// Least-squares line y = a + b x with what the delta method needs.
-struct Line {
-  double a = kNaN, b = kNaN;  ///< intercept, slope
-  double xbar = kNaN;         ///< mean x
-  double sxx = 0;             ///< sum (x - xbar)^2
-  double s2 = kNaN;           ///< residual variance SSR/(n-2) (NaN for n = 2)
-  std::size_t n = 0;
-  bool valid = false;         ///< n >= 2 and distinct x
-};
-
-Line least_squares(const std::vector<double>& x, const std::vector<double>& y) {
-  Line L;
-  L.n = x.size();
-  if (L.n < 2) return L;
-  const double n = static_cast<double>(L.n);
-  double xs = 0, ys = 0;
-  for (std::size_t i = 0; i < L.n; ++i) { xs += x[i]; ys += y[i]; }
-  L.xbar = xs / n;
-  const double ybar = ys / n;
-  double sxy = 0;
-  for (std::size_t i = 0; i < L.n; ++i) {
-    L.sxx += (x[i] - L.xbar) * (x[i] - L.xbar);
-    sxy += (x[i] - L.xbar) * (y[i] - ybar);
-  }
-  if (!(L.sxx > 0)) return L;
-  L.b = sxy / L.sxx;
-  L.a = ybar - L.b * L.xbar;
-  if (L.n > 2) {
-    double ssr = 0;
-    for (std::size_t i = 0; i < L.n; ++i) {
-      const double r = y[i] - (L.a + L.b * x[i]);
-      ssr += r * r;
-    }
-    L.s2 = ssr / (n - 2.0);
-  }
-  L.valid = true;
-  return L;
-}
 
 /// x where the line reaches 1/2, and its delta-method 1-sigma uncertainty.
 struct Crossing {

@@ -258,6 +258,30 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
   return r;
 }
 
+/// solver.threads for this run only. OpenMP's thread count (nthreads-var) belongs to the calling
+/// thread's data environment, not to the process: a server worker that runs a job sets its own, and
+/// it is put back when the run returns, so runs on other threads (or the next run here) see theirs.
+class ThreadCount {
+ public:
+  explicit ThreadCount(int n) {
+#ifdef _OPENMP
+    if (n > 0) { saved_ = omp_get_max_threads(); omp_set_num_threads(n); }
+#else
+    (void)n;
+#endif
+  }
+  ~ThreadCount() {
+#ifdef _OPENMP
+    if (saved_ > 0) omp_set_num_threads(saved_);
+#endif
+  }
+  ThreadCount(const ThreadCount&) = delete;
+  ThreadCount& operator=(const ThreadCount&) = delete;
+
+ private:
+  int saved_ = 0;
+};
+
 }  // namespace
 
 Result run(const scene::Scene& scene, Observer& observer) {
@@ -278,9 +302,7 @@ std::string resume_refusal(const scene::Scene& scene, const Checkpoint& cp) {
 
 Result run(const scene::Scene& scene, Observer& observer, BodyCache& cache, const Checkpoint* resume) {
   scene::validate(scene);
-#ifdef _OPENMP
-  if (scene.solver.threads > 0) omp_set_num_threads(scene.solver.threads);
-#endif
+  const ThreadCount threads(scene.solver.threads);
   if (std::holds_alternative<scene::Collision>(scene.problem) || std::holds_alternative<scene::QdstarSearch>(scene.problem) ||
       std::holds_alternative<scene::Sphere>(scene.problem) || std::holds_alternative<scene::Evrard>(scene.problem)) {
     if (scene.physics.self_gravity == scene::Physics::Gravity::kOff &&

@@ -13,11 +13,13 @@ qdstar_add_test(test_store SOURCES test_store.cpp
 qdstar_add_test(test_checkpoint_io SOURCES test_checkpoint_io.cpp
   LIBS qdstar::options qdstar::storage hdf5::hdf5 LABELS unit)
 
-# The bad-input table: JobManager (server/jobs.cpp) fed malformed requests directly, without workers.
+# The bad-input table: JobManager (server/jobs.cpp and the files it is split into) fed malformed requests directly, without workers.
 if(TARGET qdstard)
   find_package(gRPC CONFIG REQUIRED)
   find_package(nlohmann_json CONFIG REQUIRED)
   qdstar_add_test(test_validation SOURCES test_validation.cpp ${PROJECT_SOURCE_DIR}/server/jobs.cpp
+    ${PROJECT_SOURCE_DIR}/server/validation.cpp ${PROJECT_SOURCE_DIR}/server/sweeps.cpp ${PROJECT_SOURCE_DIR}/server/curve.cpp
+    ${PROJECT_SOURCE_DIR}/server/scheduler.cpp ${PROJECT_SOURCE_DIR}/server/observer.cpp ${PROJECT_SOURCE_DIR}/server/hub.cpp
     ${PROJECT_SOURCE_DIR}/server/records.cpp ${PROJECT_SOURCE_DIR}/server/convert.cpp
     LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage gRPC::grpc++ nlohmann_json::nlohmann_json
          SQLite::SQLite3 LABELS unit)

@@ -3,3 +3,4 @@ qdstar_add_test(test_remnant SOURCES test_remnant.cpp LIBS qdstar::analysis LABE
 qdstar_add_test(test_qdstar_search SOURCES test_qdstar_search.cpp LIBS qdstar::analysis LABELS unit)
 qdstar_add_test(test_scaling SOURCES test_scaling.cpp LIBS qdstar::analysis LABELS unit)
 qdstar_add_test(test_evrard_reference SOURCES test_evrard_reference.cpp LIBS qdstar::analysis LABELS unit)
+qdstar_add_test(test_qdstar_curve SOURCES test_qdstar_curve.cpp LIBS qdstar::analysis LABELS unit)

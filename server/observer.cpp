@@ -1,0 +1,105 @@
+// qdstar server: the observer of a job on a worker (observer.hpp).
+#include "observer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "records.hpp"
+#include "storage/checkpoint_io.hpp"
+
+#ifndef QDSTAR_VERSION
+#define QDSTAR_VERSION "unknown"
+#endif
+
+namespace qdstar::server {
+
+JobObserver::JobObserver(JobManager& m, const storage::JobRecord& job, std::filesystem::path dir,
+            std::function<bool()> stop, std::size_t first_snapshot, int trials_done)
+    : m_(m), job_(job), dir_(std::move(dir)), stop_(std::move(stop)), trials_done_(trials_done),
+      writer_(dir_, {"qdstar", QDSTAR_VERSION, job.scene_json}, first_snapshot) {
+  last_cp_ = last_store_ = Clock::now();
+}
+
+void JobObserver::on_progress(const sim::Progress& p) {
+  v1::Progress& g = progress_;
+  g.set_step(p.step);
+  g.set_time(p.t);
+  g.set_dt(p.dt);
+  g.set_t_end(p.t_end);
+  // Fraction done: t/t_end, except that body scenes map their phases onto consecutive ranges
+  // (settle 0-15%, hydro 15-75%, gravity-only 75-100%, each from where the phase began), so the
+  // fraction never goes back.
+  const std::string phase = p.phase;
+  if (phase != phase_) { phase_ = phase; phase_t0_ = phase == "gravity" ? p.t : 0.0; }
+  double f = p.t_end > phase_t0_ && std::isfinite(p.t_end) ? std::clamp((p.t - phase_t0_) / (p.t_end - phase_t0_), 0.0, 1.0) : 0.0;
+  if (phase == "settle") f = 0.15 * f;
+  else if (phase == "hydro") f = 0.15 + 0.6 * f;
+  else if (phase == "gravity") f = 0.75 + 0.25 * f;
+  f = std::max(f, g.fraction());
+  g.set_fraction(f);
+  g.set_wall_seconds(p.wall_seconds);
+  g.set_eta_seconds(f > 1e-6 ? p.wall_seconds * (1 - f) / f : -1);
+  g.set_energy_relative_error(p.energy_relative_error);
+  g.set_phase(p.phase);
+  if (p.largest_remnant_mass_fraction >= 0) g.set_largest_remnant_mass_fraction(p.largest_remnant_mass_fraction);
+  // Stalled: dt 1e4 below the median of the first 20 steps (taken once).
+  if (early_dt_.size() < 20) {
+    early_dt_.push_back(p.dt);
+    if (early_dt_.size() == 20) {
+      std::nth_element(early_dt_.begin(), early_dt_.begin() + 10, early_dt_.end());
+      dt_median_ = early_dt_[10];
+    }
+  } else {
+    g.set_stalled(p.dt > 0 && p.dt < 1e-4 * dt_median_);
+  }
+  const auto now = Clock::now();
+  if (now - last_pub_ > std::chrono::milliseconds(200)) {
+    m_.hub().publish(job_.id, &g);
+    if (!job_.parent_id.empty()) {
+      // The search shows its running trial: trials done plus this one's fraction, over the four
+      // window runs a search needs at least.
+      v1::Progress sp = g;
+      sp.set_phase("search: trial " + std::to_string(trials_done_ + 1));
+      sp.set_trials_done(trials_done_);
+      sp.set_fraction(std::min(0.95, (trials_done_ + f) / std::max(4.0, trials_done_ + 1.0)));
+      sp.set_eta_seconds(-1);
+      m_.hub().publish(job_.parent_id, &sp);
+    }
+    last_pub_ = now;
+  }
+  if (now - last_store_ > std::chrono::seconds(5)) {
+    try { m_.store().set_progress(job_.id, progress_to_json(g)); } catch (...) {}
+    last_store_ = now;
+  }
+}
+
+void JobObserver::on_snapshot(const sim::Snapshot& s) {
+  if (error_) return;
+  try {
+    const auto path = writer_.write(s);
+    m_.store().add_snapshot(job_.id, std::filesystem::relative(path, m_.config().data).string());
+  } catch (const std::exception& e) {
+    error_ = std::string("writing snapshot: ") + e.what();
+  }
+}
+
+bool JobObserver::want_checkpoint() {
+  return stop_() || Clock::now() - last_cp_ > std::chrono::duration<double>(m_.config().checkpoint_seconds);
+}
+
+void JobObserver::on_checkpoint(const sim::Checkpoint& cp) {
+  last_cp_ = Clock::now();
+  try {
+    // The snapshots written so far: a resumed run numbers its next snapshot after them.
+    sim::Checkpoint c = cp;
+    c.scalars["server.snapshots"] = static_cast<double>(writer_.files().size());
+    storage::write_checkpoint_hdf5(dir_ / "checkpoint.h5", c, {"qdstar", QDSTAR_VERSION, job_.scene_json});
+    m_.store().set_checkpoint(job_.id, std::filesystem::relative(dir_ / "checkpoint.h5", m_.config().data).string());
+    checkpoints_++;
+  } catch (const std::exception& e) {
+    // A failed checkpoint does not stop the run; the previous one (if any) stays valid.
+    try { m_.store().add_event(job_.id, "message", std::string("checkpoint failed: ") + e.what()); } catch (...) {}
+  }
+}
+
+}  // namespace qdstar::server

@@ -1,0 +1,329 @@
+// qdstar server: scheduling. The worker pool claims queued jobs and runs them (run_job); a Q_D*
+// search is a state machine over its trials (advance_search): after each trial ends, the engine's
+// next_step picks the next trial or the search finishes with its estimate.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "convert.hpp"
+#include "core/error.hpp"
+#include "jobs.hpp"
+#include "observer.hpp"
+#include "records.hpp"
+#include "sim/run.hpp"
+#include "storage/checkpoint_io.hpp"
+#include "storage/disk_body_cache.hpp"
+#include "storage/summary.hpp"
+
+#ifndef QDSTAR_VERSION
+#define QDSTAR_VERSION "unknown"
+#endif
+
+namespace qdstar::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A search's summary "runs" entry from a trial's stored summary.
+std::map<std::string, double> run_entry(const nlohmann::json& s, bool ok) {
+  auto get = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::numeric_limits<double>::quiet_NaN(); };
+  return {{"q", get("specific_impact_energy")}, {"q_r", get("reduced_specific_impact_energy")},
+          {"largest_remnant_mass_fraction", get("largest_remnant_mass_fraction")},
+          {"largest_remnant_mass_fraction_total", get("largest_remnant_mass_fraction_total")},
+          {"second_remnant_mass_fraction", get("second_remnant_mass_fraction")},
+          {"impactor_particles", get("impactor_particles")}, {"ok", ok ? 1.0 : 0.0},
+          {"wall_seconds", get("wall_seconds")}, {"energy_relative_error", get("energy_relative_error")}};
+}
+
+}  // namespace
+
+void JobManager::start() {
+  // Searches left unfinished by a previous process: their next trial may not be queued yet.
+  std::string token;
+  storage::JobFilter f;
+  f.kind = "qdstar";
+  f.states = {storage::kQueued, storage::kRunning};
+  for (;;) {
+    std::string next;
+    const auto jobs = store_->list_jobs(f, 1000, token, next);
+    for (const auto& j : jobs) advance_search(j.id);
+    if (next.empty()) break;
+    token = next;
+  }
+  for (int i = 0; i < cfg_.workers; ++i) workers_.emplace_back([this, i] { worker_loop(i); });
+}
+
+void JobManager::notify_workers() {
+  { std::lock_guard<std::mutex> lk(work_mu_); }
+  work_cv_.notify_all();
+}
+
+void JobManager::drain() {
+  draining_ = true;
+  stopping_ = true;
+  notify_workers();
+  hub_.wake_all();
+  const auto deadline = Clock::now() + std::chrono::duration<double>(cfg_.drain_seconds);
+  while (running_ > 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (running_ == 0) {
+    for (auto& t : workers_) if (t.joinable()) t.join();
+  } else {
+    std::fprintf(stderr, "qdstard: %d job(s) did not stop within %g s; they resume at the next start\n",
+                 running_.load(), cfg_.drain_seconds);
+    for (auto& t : workers_) if (t.joinable()) t.detach();
+  }
+  workers_.clear();
+}
+
+void JobManager::worker_loop(int) {
+  while (!stopping_) {
+    std::optional<storage::JobRecord> job;
+    try {
+      job = store_->claim_next();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "qdstard: claiming a job: %s\n", e.what());
+    }
+    if (!job) {
+      std::unique_lock<std::mutex> lk(work_mu_);
+      work_cv_.wait_for(lk, std::chrono::milliseconds(500));
+      continue;
+    }
+    ++running_;
+    run_job(*job);
+    --running_;
+  }
+}
+
+// ---- running a job --------------------------------------------------------------------------------
+
+void JobManager::run_job(const storage::JobRecord& job) {
+  const auto dir = job_dir(job.id);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  auto stop = [this, id = job.id] {
+    if (draining_) return true;
+    std::lock_guard<std::mutex> lk(cancel_mu_);
+    return cancel_.count(id) > 0;
+  };
+  auto cancelled = [this, id = job.id] {
+    std::lock_guard<std::mutex> lk(cancel_mu_);
+    return cancel_.count(id) > 0;
+  };
+  std::string error;
+  sim::Result result;
+  bool ran = false;
+  std::optional<sim::Checkpoint> resume;
+  if (!job.checkpoint.empty()) {
+    try {
+      resume = storage::read_checkpoint_hdf5(cfg_.data / job.checkpoint);
+    } catch (const std::exception& e) {
+      store_->add_event(job.id, "message", std::string("checkpoint unreadable, starting from t = 0: ") + e.what());
+    }
+  }
+  // Snapshots already written by earlier attempts stay; new ones continue the numbering.
+  std::size_t first_snapshot = 0;
+  if (resume)
+    if (const auto it = resume->scalars.find("server.snapshots"); it != resume->scalars.end())
+      first_snapshot = static_cast<std::size_t>(it->second);
+  if (job.cancel_requested) {  // cancelled while running, then drained or crashed
+    store_->finish_job(job.id, storage::kCancelled, "cancelled by request", "");
+    hub_.publish(job.id, nullptr, "cancelled");
+    if (!job.parent_id.empty()) advance_search(job.parent_id);
+    return;
+  }
+  if (job.attempts > 5) {
+    store_->finish_job(job.id, storage::kFailed, "gave up after 5 attempts (the server stopped during each)", "");
+    hub_.publish(job.id, nullptr, "failed: too many attempts");
+    if (!job.parent_id.empty()) advance_search(job.parent_id);
+    return;
+  }
+  hub_.publish(job.id, nullptr, resume ? "resumed from checkpoint" : "started");
+  std::optional<JobObserver> obs;
+  try {
+    const v1::Scene msg = parse_scene_json(job.scene_json);
+    scene::Scene sc = to_engine(msg);
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    sc.solver.threads = cfg_.threads_per_job > 0 ? cfg_.threads_per_job : std::max(1, hw / cfg_.workers);
+    int trials_done = 0;
+    if (!job.parent_id.empty()) {
+      storage::JobFilter f;
+      f.parent_id = job.parent_id;
+      std::string next;
+      for (const auto& c : store_->list_jobs(f, storage::Store::kMaxPageSize, "", next))
+        trials_done += storage::is_final_state(c.state) ? 1 : 0;
+    }
+    obs.emplace(*this, job, dir, stop, first_snapshot, trials_done);
+    // A checkpoint the engine cannot use (another driver, or the layout of an older version after an
+    // upgrade) costs the job its progress, not its result: it starts again from t = 0.
+    if (resume)
+      if (const std::string why = sim::resume_refusal(sc, *resume); !why.empty()) {
+        store_->add_event(job.id, "message", "checkpoint not usable (" + why + "), starting from t = 0");
+        resume.reset();
+      }
+    result = sim::run(sc, *obs, *bodies_, resume ? &*resume : nullptr);
+    ran = true;
+  } catch (const InvalidInput& e) {
+    error = std::string("invalid scene: ") + e.what();
+  } catch (const std::exception& e) {
+    error = std::string("internal error: ") + e.what();
+  }
+  if (auto* dc = dynamic_cast<storage::DiskBodyCache*>(bodies_.get())) {
+    const std::string e = dc->last_error();
+    std::lock_guard<std::mutex> lk(cancel_mu_);
+    if (!e.empty() && e != body_error_) {
+      body_error_ = e;
+      try { store_->add_event(job.id, "message", "body cache: " + e); } catch (...) {}
+    }
+  }
+  try {
+    if (draining_ && !cancelled() && !(ran && result.ok)) {
+      store_->requeue(job.id, "server draining: checkpointed and requeued");
+      hub_.publish(job.id, nullptr, "requeued (server draining)");
+      return;
+    }
+    std::string state = storage::kCompleted;
+    if (cancelled()) { state = storage::kCancelled; error = "cancelled by request"; }
+    else if (obs && obs->error()) { state = storage::kFailed; error = *obs->error(); }
+    else if (!ran) state = storage::kFailed;
+    else if (!result.ok) { state = storage::kFailed; error = result.error.empty() ? "run failed (no reason given)" : result.error; }
+    std::string summary;
+    if (ran) {
+      nlohmann::json scene_json = nlohmann::json::parse(job.scene_json, nullptr, false);
+      auto s = storage::make_summary(result, obs ? obs->last_snapshot() : "", scene_json, QDSTAR_VERSION);
+      s["job_id"] = job.id;
+      summary = s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+      storage::write_summary(dir / "summary.json", s);
+    }
+    if (obs) {
+      v1::Progress last = obs->progress();
+      if (state == storage::kCompleted) { last.set_fraction(1); last.set_eta_seconds(0); }
+      store_->set_progress(job.id, progress_to_json(last));
+    }
+    store_->finish_job(job.id, state, error, summary);
+  } catch (const storage::StoreError& e) {
+    std::fprintf(stderr, "qdstard: finishing %s: %s\n", job.id.c_str(), e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qdstard: finishing %s: %s\n", job.id.c_str(), e.what());
+    try { store_->finish_job(job.id, storage::kFailed, std::string("writing the result: ") + e.what(), ""); } catch (...) {}
+  }
+  { std::lock_guard<std::mutex> lk(cancel_mu_); cancel_.erase(job.id); }
+  hub_.publish(job.id, obs ? &obs->progress() : nullptr, "finished");
+  if (!job.parent_id.empty()) advance_search(job.parent_id);
+  if (!job.sweep_id.empty()) store_->refresh_sweep(job.sweep_id);
+}
+
+void JobManager::advance_search(const std::string& id) {
+  std::lock_guard<std::mutex> lk(search_mu_);
+  try {
+    const auto job = store_->get_job(id);
+    if (!job || storage::is_final_state(job->state)) return;
+    const v1::Scene msg = parse_scene_json(job->scene_json);
+    const scene::Scene sc = to_engine(msg);
+    const sim::SearchPlan plan = sim::search_plan(sc);
+    storage::JobFilter f;
+    f.parent_id = id;
+    std::string next;
+    const auto children = store_->list_jobs(f, 1000, "", next);
+    std::vector<analysis::Trial> trials;
+    sim::Result r;
+    r.physics.push_back(plan.first_line);
+    for (const auto& c : children) {
+      if (!storage::is_final_state(c.state)) return;  // a trial is still queued or running
+      if (c.state == storage::kCancelled) return;      // the search is being cancelled
+      const auto s = nlohmann::json::parse(c.summary_json.empty() ? "{}" : c.summary_json, nullptr, false);
+      const bool ok = c.state == storage::kCompleted;
+      std::map<std::string, double> fields;
+      if (s.is_object())
+        for (const char* k : {"specific_impact_energy", "reduced_specific_impact_energy", "largest_remnant_mass_fraction",
+                              "largest_remnant_mass_fraction_total"})
+          if (s.contains(k) && s[k].is_number()) fields[k] = s[k].get<double>();
+      trials.push_back(sim::trial_of(fields, ok));
+      r.runs.push_back(run_entry(s.is_object() ? s : nlohmann::json::object(), ok));
+      if (s.is_object()) {
+        if (s.contains("steps") && s["steps"].is_number()) r.steps += s["steps"].get<std::int64_t>();
+        if (s.contains("particles") && s["particles"].is_number()) r.particles = std::max(r.particles, s["particles"].get<std::int64_t>());
+        if (s.contains("energy_relative_error") && s["energy_relative_error"].is_number())
+          r.energy_relative_error = std::max(r.energy_relative_error, s["energy_relative_error"].get<double>());
+        if (s.contains("wall_seconds") && s["wall_seconds"].is_number()) r.wall_seconds += s["wall_seconds"].get<double>();
+      }
+      if (!ok) r.physics.push_back("run " + std::to_string(trials.size()) + " failed: " + c.error);
+    }
+    if (job->state == storage::kQueued) {
+      store_->mark_running(id);
+      if (!job->sweep_id.empty()) store_->refresh_sweep(job->sweep_id);
+    }
+    const analysis::Decision d = analysis::next_step(plan.spec, trials);
+    v1::Progress pg;
+    pg.set_phase("search");
+    pg.set_trials_done(static_cast<int>(trials.size()));
+    pg.set_fraction(std::min(0.95, static_cast<double>(trials.size()) / std::max(1, plan.spec.max_runs / 2)));
+    pg.set_eta_seconds(-1);
+    pg.set_wall_seconds(r.wall_seconds);
+    if (!r.runs.empty()) pg.set_largest_remnant_mass_fraction(r.runs.back()["largest_remnant_mass_fraction"]);
+    if (d.kind == analysis::Decision::Kind::kRun) {
+      const scene::Scene trial = sim::search_trial(sc, d.next_q);
+      // The trial as a proto scene: the search's scene with `collision` in place of `qdstar`.
+      v1::Scene tm = msg;
+      auto* col = tm.mutable_collision();
+      const auto& c = std::get<scene::Collision>(trial.problem);
+      *col->mutable_target() = msg.qdstar().target();
+      col->mutable_impactor()->set_material(c.impactor.material);
+      col->set_mass_ratio(c.mass_ratio);
+      col->set_speed(c.speed);
+      col->set_angle_degrees(c.angle_degrees);
+      storage::JobRecord rec = new_record(tm, "", job->priority, {});
+      rec.labels = job->labels;
+      rec.parent_id = id;
+      rec.sweep_id = job->sweep_id;
+      (void)store_->submit_job(rec, 0, false);
+      store_->set_progress(id, progress_to_json(pg));
+      hub_.publish(id, &pg, "trial " + std::to_string(trials.size() + 1) + " queued at Q = " + std::to_string(d.next_q) + " J/kg");
+      notify_workers();
+      return;
+    }
+    sim::search_fields(plan, d, trials.size(), r);
+    nlohmann::json scene_json = nlohmann::json::parse(job->scene_json, nullptr, false);
+    auto s = storage::make_summary(r, "", scene_json, QDSTAR_VERSION);
+    s["job_id"] = id;
+    std::optional<storage::QdstarPoint> point;
+    if (r.ok) {
+      const auto& q = msg.qdstar();
+      storage::QdstarPoint p;
+      p.job_id = id;
+      p.material = q.target().material().empty() ? "basalt" : q.target().material();
+      p.impactor_material = q.impactor_material().empty() ? p.material : q.impactor_material();
+      p.target_radius = q.target().radius();
+      p.speed = q.speed();
+      p.angle_degrees = q.angle_degrees();
+      p.particles = q.target().particles();
+      p.qdstar = d.estimate.qdstar;
+      p.qdstar_uncertainty = d.estimate.qdstar_uncertainty;
+      p.q_rd_star = d.estimate.q_rd_star;
+      p.q_rd_star_uncertainty = d.estimate.q_rd_star_uncertainty;
+      p.rho0 = plan.rho0;
+      p.status = d.reason.find("resolution-limited") != std::string::npos ? "resolution-limited" : "converged";
+      p.runs = static_cast<int>(trials.size());
+      point = p;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(job_dir(id), ec);
+    storage::write_summary(job_dir(id) / "summary.json", s);
+    pg.set_fraction(1);
+    pg.set_eta_seconds(0);
+    store_->set_progress(id, progress_to_json(pg));
+    store_->finish_job(id, r.ok ? storage::kCompleted : storage::kFailed, r.error,
+                       s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), point);
+    pg.set_fraction(1);
+    hub_.publish(id, &pg, r.ok ? "Q_D* = " + std::to_string(d.estimate.qdstar) + " J/kg" : r.error);
+    if (!job->sweep_id.empty()) store_->refresh_sweep(job->sweep_id);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qdstard: search %s: %s\n", id.c_str(), e.what());
+    try { store_->finish_job(id, storage::kFailed, std::string("search scheduling failed: ") + e.what(), ""); } catch (...) {}
+    hub_.publish(id, nullptr, e.what());
+  }
+}
+
+}  // namespace qdstar::server

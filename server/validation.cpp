@@ -1,0 +1,60 @@
+// qdstar server: checks of submitted jobs and sweeps (validation.hpp), and JobManager::check_scene.
+#include "validation.hpp"
+
+#include "convert.hpp"
+#include "core/error.hpp"
+#include "records.hpp"
+#include "scene/scene.hpp"
+
+namespace qdstar::server {
+
+namespace pb = google::protobuf;
+
+[[noreturn]] void invalid(const std::string& field, const std::string& why) {
+  throw ApiError{grpc::StatusCode::INVALID_ARGUMENT, field + ": " + why};
+}
+
+ApiError from_store(const storage::StoreError& e) {
+  using C = storage::StoreError::Code;
+  switch (e.code) {
+    case C::kNotFound: return {grpc::StatusCode::NOT_FOUND, e.what()};
+    case C::kAlreadyExists: return {grpc::StatusCode::ALREADY_EXISTS, e.what()};
+    case C::kResourceExhausted: return {grpc::StatusCode::RESOURCE_EXHAUSTED, e.what()};
+    case C::kFailedPrecondition: return {grpc::StatusCode::FAILED_PRECONDITION, e.what()};
+    default: return {grpc::StatusCode::INTERNAL, e.what()};
+  }
+}
+
+void check_key_priority_labels(const std::string& key, int priority,
+                               const pb::Map<std::string, std::string>& labels) {
+  if (key.size() > 128) invalid("idempotency_key", "at most 128 characters (got " + std::to_string(key.size()) + ")");
+  if (priority < -1000 || priority > 1000) invalid("priority", "must be in [-1000, 1000] (got " + std::to_string(priority) + ")");
+  if (labels.size() > 32) invalid("labels", "at most 32 labels (got " + std::to_string(labels.size()) + ")");
+  for (const auto& [k, v] : labels) {
+    if (k.empty() || k.size() > 64) invalid("labels", "keys must have 1 to 64 characters (got \"" + k.substr(0, 80) + "\")");
+    if (v.size() > 256) invalid("labels[" + k + "]", "values have at most 256 characters (got " + std::to_string(v.size()) + ")");
+  }
+}
+
+void JobManager::check_scene(const v1::Scene& scene, const std::string& field) const {
+  const std::string pre = field.empty() ? "" : field + ".";
+  if (scene.problem_case() == v1::Scene::PROBLEM_NOT_SET) invalid(field, "a scene needs exactly one problem (shock_tube, collision, qdstar, ...)");
+  if (scene.name().size() > 256) invalid(pre + "name", "at most 256 characters (got " + std::to_string(scene.name().size()) + ")");
+  try {
+    scene::validate(to_engine(scene));
+  } catch (const InvalidInput& e) {
+    invalid(field.empty() ? e.field() : field + "." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+  }
+  const auto n = scene_particles(scene);
+  if (n > cfg_.max_particles) {
+    const std::string kind = scene_kind(scene);
+    const std::string where = kind == "collision" || kind == "qdstar" ? kind + ".target.particles"
+                              : kind == "sphere"                      ? "sphere.body.particles"
+                                                                      : kind + ".particles";
+    throw ApiError{grpc::StatusCode::RESOURCE_EXHAUSTED,
+                   pre + where + ": the scene needs about " + std::to_string(n) + " particles; this server allows at most " +
+                       std::to_string(cfg_.max_particles) + " per job (--max-particles)"};
+  }
+}
+
+}  // namespace qdstar::server

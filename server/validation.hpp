@@ -1,0 +1,35 @@
+// qdstar server: what the job manager checks before anything is stored, and the errors it gives
+// (an ApiError names the field as the user wrote it and the allowed range).
+#pragma once
+#include <string>
+
+#include <google/protobuf/map.h>
+
+#include "jobs.hpp"
+#include "storage/store.hpp"
+
+namespace qdstar::server {
+
+/// INVALID_ARGUMENT naming `field`.
+[[noreturn]] void invalid(const std::string& field, const std::string& why);
+
+/// The status code of a store error.
+ApiError from_store(const storage::StoreError& e);
+
+/// Runs `f`, turning store errors into ApiError.
+template <class F>
+auto guarded(F&& f) {
+  try {
+    return f();
+  } catch (const storage::StoreError& e) {
+    throw from_store(e);
+  } catch (const std::invalid_argument& e) {
+    throw ApiError{grpc::StatusCode::INVALID_ARGUMENT, e.what()};
+  }
+}
+
+/// Idempotency key (<= 128 characters), priority in [-1000, 1000], at most 32 labels.
+void check_key_priority_labels(const std::string& key, int priority,
+                               const google::protobuf::Map<std::string, std::string>& labels);
+
+}  // namespace qdstar::server
