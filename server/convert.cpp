@@ -453,6 +453,34 @@ std::string canonical_json(const v1::Scene& scene) {
   return out;
 }
 
+scene::Scene stored_scene(const std::string& canonical, v1::Scene* msg) {
+  v1::Scene parsed;
+  const auto status = pb::util::JsonStringToMessage(canonical, &parsed);
+  if (!status.ok()) throw InvalidInput("scene", "stored scene unreadable: " + std::string(status.message()));
+  scene::Scene s = to_engine(parsed);
+  if (msg != nullptr) *msg = std::move(parsed);
+  return s;
+}
+
+v1::Body to_proto(const scene::Body& b) {
+  v1::Body m;
+  m.set_radius(b.radius);
+  m.set_material(b.material);
+  if (b.particles != scene::Body{}.particles) m.set_particles(b.particles);
+  if (b.settle != scene::Body{}.settle) m.set_settle(b.settle);
+  return m;
+}
+
+v1::Collision to_proto(const scene::Collision& c) {
+  v1::Collision m;
+  *m.mutable_target() = to_proto(c.target);
+  *m.mutable_impactor() = to_proto(c.impactor);
+  if (c.mass_ratio > 0) m.set_mass_ratio(c.mass_ratio);
+  m.set_speed(c.speed);
+  m.set_angle_degrees(c.angle_degrees);
+  return m;
+}
+
 scene::Scene load_scene(std::string_view json_text, v1::Scene* msg) {
   v1::Scene parsed = parse_scene_json(json_text);
   scene::Scene s = to_engine(parsed);

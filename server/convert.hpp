@@ -24,6 +24,16 @@ scene::Scene to_engine(const v1::Scene& msg);
 /// that were set. Equal scenes as written give equal strings.
 std::string canonical_json(const v1::Scene& msg);
 
+/// The engine scene of a stored scene (its canonical JSON, checked when it was submitted): read by
+/// protobuf's own JSON parser, without the checks of parse_scene_json. `msg` (optional) receives the
+/// message. Throws qdstar::InvalidInput when the text is not a scene (a damaged store).
+scene::Scene stored_scene(const std::string& canonical, v1::Scene* msg = nullptr);
+
+/// The inverse of to_engine for what the server builds itself (a Q_D* search's trial collisions):
+/// fields equal to the engine's defaults are left unset, so to_engine(to_proto(c)) == c.
+v1::Body to_proto(const scene::Body& b);
+v1::Collision to_proto(const scene::Collision& c);
+
 /// parse_scene_json + to_engine + scene::validate. `msg` (optional) receives the parsed message.
 scene::Scene load_scene(std::string_view json, v1::Scene* msg = nullptr);
 

@@ -143,8 +143,7 @@ void JobManager::run_job(const storage::JobRecord& job) {
   hub_.publish(job.id, nullptr, resume ? "resumed from checkpoint" : "started");
   std::optional<JobObserver> obs;
   try {
-    const v1::Scene msg = parse_scene_json(job.scene_json);
-    scene::Scene sc = to_engine(msg);
+    scene::Scene sc = stored_scene(job.scene_json);
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     sc.solver.threads = cfg_.threads_per_job > 0 ? cfg_.threads_per_job : std::max(1, hw / cfg_.workers);
     int trials_done = 0;
@@ -220,8 +219,9 @@ void JobManager::advance_search(const std::string& id) {
   try {
     const auto job = store_->get_job(id);
     if (!job || storage::is_final_state(job->state)) return;
-    const v1::Scene msg = parse_scene_json(job->scene_json);
-    const scene::Scene sc = to_engine(msg);
+    v1::Scene msg;
+    const scene::Scene sc = stored_scene(job->scene_json, &msg);
+    const auto& search = std::get<scene::QdstarSearch>(sc.problem);
     const sim::SearchPlan plan = sim::search_plan(sc);
     storage::JobFilter f;
     f.parent_id = id;
@@ -264,16 +264,11 @@ void JobManager::advance_search(const std::string& id) {
     pg.set_wall_seconds(r.wall_seconds);
     if (!r.runs.empty()) pg.set_largest_remnant_mass_fraction(r.runs.back()["largest_remnant_mass_fraction"]);
     if (d.kind == analysis::Decision::Kind::kRun) {
+      // The engine's trial scene, stored as the search's scene (its name, solver and physics as the
+      // user wrote them) with the trial's collision in place of `qdstar`.
       const scene::Scene trial = sim::search_trial(sc, d.next_q);
-      // The trial as a proto scene: the search's scene with `collision` in place of `qdstar`.
       v1::Scene tm = msg;
-      auto* col = tm.mutable_collision();
-      const auto& c = std::get<scene::Collision>(trial.problem);
-      *col->mutable_target() = msg.qdstar().target();
-      col->mutable_impactor()->set_material(c.impactor.material);
-      col->set_mass_ratio(c.mass_ratio);
-      col->set_speed(c.speed);
-      col->set_angle_degrees(c.angle_degrees);
+      *tm.mutable_collision() = to_proto(std::get<scene::Collision>(trial.problem));
       storage::JobRecord rec = new_record(tm, "", job->priority, {});
       rec.labels = job->labels;
       rec.parent_id = id;
@@ -290,15 +285,14 @@ void JobManager::advance_search(const std::string& id) {
     s["job_id"] = id;
     std::optional<storage::QdstarPoint> point;
     if (r.ok) {
-      const auto& q = msg.qdstar();
       storage::QdstarPoint p;
       p.job_id = id;
-      p.material = q.target().material().empty() ? "basalt" : q.target().material();
-      p.impactor_material = q.impactor_material().empty() ? p.material : q.impactor_material();
-      p.target_radius = q.target().radius();
-      p.speed = q.speed();
-      p.angle_degrees = q.angle_degrees();
-      p.particles = q.target().particles();
+      p.material = search.target.material;
+      p.impactor_material = search.impactor_material.empty() ? p.material : search.impactor_material;
+      p.target_radius = search.target.radius;
+      p.speed = search.speed;
+      p.angle_degrees = search.angle_degrees;
+      p.particles = search.target.particles;
       p.qdstar = d.estimate.qdstar;
       p.qdstar_uncertainty = d.estimate.qdstar_uncertainty;
       p.q_rd_star = d.estimate.q_rd_star;

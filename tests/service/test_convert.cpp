@@ -234,6 +234,50 @@ TEST(Convert, CanonicalJsonIsStable) {
   EXPECT_EQ(canonical_json(parse_scene_json(a)), a);
 }
 
+TEST(Convert, StoredSceneReadsTheCanonicalFormBack) {
+  v1::Scene msg;
+  const scene::Scene first = load_scene(kSod, &msg);
+  v1::Scene back;
+  const scene::Scene again = stored_scene(canonical_json(msg), &back);
+  EXPECT_EQ(canonical_json(back), canonical_json(msg));
+  const auto& a = std::get<scene::ShockTube>(first.problem);
+  const auto& b = std::get<scene::ShockTube>(again.problem);
+  EXPECT_EQ(a.particles, b.particles);
+  EXPECT_EQ(a.right.density, b.right.density);
+  EXPECT_EQ(again.solver.order, 2);
+  const InvalidInput e = expect_invalid([] { (void)stored_scene("{\"shock_tube\": 3}"); });
+  EXPECT_EQ(e.field(), "scene");
+}
+
+TEST(Convert, TrialCollisionRoundTripsThroughProto) {
+  // A Q_D* search's trial is built by the engine and stored through to_proto: to_engine must give
+  // back the same collision, field for field (the mass ratio to the last bit).
+  scene::Collision c;
+  c.target = {10000, "granite", 1000, false};
+  c.impactor.material = "iron";
+  c.mass_ratio = 0.0123456789012345678;
+  c.speed = 3000;
+  c.angle_degrees = 45;
+  v1::Scene m;
+  m.set_dimension(3);
+  *m.mutable_collision() = to_proto(c);
+  const scene::Scene s = stored_scene(canonical_json(m));
+  const auto& r = std::get<scene::Collision>(s.problem);
+  EXPECT_EQ(r.target.radius, c.target.radius);
+  EXPECT_EQ(r.target.material, c.target.material);
+  EXPECT_EQ(r.target.particles, c.target.particles);
+  EXPECT_EQ(r.target.settle, c.target.settle);
+  EXPECT_EQ(r.impactor.material, c.impactor.material);
+  EXPECT_EQ(r.impactor.radius, 0.0);
+  EXPECT_EQ(r.impactor.settle, true);
+  EXPECT_EQ(r.mass_ratio, c.mass_ratio);
+  EXPECT_EQ(r.speed, c.speed);
+  EXPECT_EQ(r.angle_degrees, c.angle_degrees);
+  // Engine defaults stay unset in the stored form.
+  EXPECT_FALSE(m.collision().impactor().has_settle());
+  EXPECT_FALSE(m.collision().impactor().has_particles());
+}
+
 TEST(Convert, DemoSodIsTheDocumentedExample) {
   const auto doc = read_file(QDSTAR_EXAMPLES_DIR "/sod.json");
   ASSERT_FALSE(doc.empty());
