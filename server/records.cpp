@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "convert.hpp"
+#include "core/error.hpp"
+
 namespace qdstar::server {
 namespace {
 
@@ -23,30 +26,10 @@ std::string scene_kind(const v1::Scene& scene) {
 }
 
 std::int64_t scene_particles(const v1::Scene& s) {
-  const int d = s.has_dimension() ? s.dimension() : 1;
-  auto grid = [&](bool has, int n, int def) {
-    const double per_axis = has ? n : def;
-    return static_cast<std::int64_t>(std::pow(std::max(per_axis, 0.0), d));
-  };
-  switch (s.problem_case()) {
-    case v1::Scene::kShockTube: {
-      const std::int64_t n = s.shock_tube().has_particles() ? s.shock_tube().particles() : 800;
-      return d == 1 ? n : static_cast<std::int64_t>(std::pow(static_cast<double>(n), d) / std::pow(2.0, d - 1));
-    }
-    case v1::Scene::kNoh: return grid(s.noh().has_particles(), s.noh().particles(), 100);
-    case v1::Scene::kSedov: return grid(s.sedov().has_particles(), s.sedov().particles(), 32);
-    case v1::Scene::kGresho: return grid(s.gresho().has_particles(), s.gresho().particles(), 64);
-    case v1::Scene::kCollision: {
-      const auto& c = s.collision();
-      const double nt = c.target().particles();
-      double ratio = c.mass_ratio();
-      if (ratio <= 0 && c.target().radius() > 0) ratio = std::pow(c.impactor().radius() / c.target().radius(), 3);
-      return static_cast<std::int64_t>(nt * (1 + std::min(std::max(ratio, 0.0), 10.0)));
-    }
-    case v1::Scene::kQdstar: return static_cast<std::int64_t>(1.5 * s.qdstar().target().particles());
-    case v1::Scene::kSphere: return s.sphere().body().particles();
-    case v1::Scene::kEvrard: return s.evrard().has_particles() ? s.evrard().particles() : 4000;
-    default: return 0;
+  try {
+    return scene::estimated_particles(to_engine(s));  // the engine's defaults, not a copy of them
+  } catch (const InvalidInput&) {
+    return 0;  // no problem set, or an enum number that does not exist: refused by validation
   }
 }
 

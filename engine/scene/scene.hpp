@@ -124,6 +124,11 @@ struct Scene {
   Problem problem;
 };
 
+/// About how many particles the scene's run holds (the server's --max-particles and memory figures):
+/// tubes n (1D) or n^d / 2^(d-1); lattices n^d; a collision the target's count times 1 + M_p/M_t
+/// (mass ratio capped at 10); a Q_D* search 1.5 x the target's; Evrard its count.
+long long estimated_particles(const Scene& s);
+
 /// Fill defaults that depend on the problem (e.g. t_end) and check every field; throws
 /// qdstar::InvalidInput naming the field and the allowed range.
 void validate(const Scene& s);

@@ -1,6 +1,8 @@
 // qdstar engine: scene validation. Every field is checked before a run starts; errors name the field
 // as written in the scene JSON and the allowed range.
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <sstream>
 #include <string>
 
@@ -161,6 +163,31 @@ void validate(const Scene& s) {
   }
   check_range("physics.theta", s.physics.theta, 0.0, 1.0, true);
   check_range("physics.alpha", s.physics.alpha, 0.0, 0.1);
+}
+
+long long estimated_particles(const Scene& s) {
+  const int d = s.dimension;
+  const auto grid = [&](int n) { return static_cast<long long>(std::pow(std::max(n, 0), d)); };
+  const auto count = [](double n) { return static_cast<long long>(n); };
+  return std::visit(
+      [&](const auto& p) -> long long {
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<P, ShockTube>)
+          return d == 1 ? p.particles : count(std::pow(static_cast<double>(p.particles), d) / std::pow(2.0, d - 1));
+        else if constexpr (std::is_same_v<P, Noh> || std::is_same_v<P, Sedov> || std::is_same_v<P, Gresho>)
+          return grid(p.particles);
+        else if constexpr (std::is_same_v<P, Collision>) {
+          double ratio = p.mass_ratio;
+          if (ratio <= 0 && p.target.radius > 0) ratio = std::pow(p.impactor.radius / p.target.radius, 3);
+          return count(p.target.particles * (1 + std::min(std::max(ratio, 0.0), 10.0)));
+        } else if constexpr (std::is_same_v<P, QdstarSearch>)
+          return count(1.5 * p.target.particles);
+        else if constexpr (std::is_same_v<P, Sphere>)
+          return p.body.particles;
+        else
+          return p.particles;
+      },
+      s.problem);
 }
 
 }  // namespace qdstar::scene
