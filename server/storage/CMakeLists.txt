@@ -6,7 +6,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
 
 add_library(qdstar_storage STATIC atomic_file.cpp snapshot_writer.cpp summary.cpp checkpoint_io.cpp
-  disk_body_cache.cpp sha256.cpp store.cpp)
+  disk_body_cache.cpp sha256.cpp sqlite.cpp migrations.cpp store_rows.cpp store.cpp)
 add_library(qdstar::storage ALIAS qdstar_storage)
 target_include_directories(qdstar_storage PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(qdstar_storage

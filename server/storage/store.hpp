@@ -3,6 +3,9 @@
 // checkpoint file, result), their events and the Q_D* points. No protobuf or gRPC here: records are
 // plain structs with JSON text for the nested parts; server/ maps them to proto messages.
 //
+// Layers: storage/sqlite.hpp (the C API wrapper), storage/migrations.hpp (the schema), store.cpp
+// (this repository).
+//
 // Thread-safe: one connection guarded by a mutex (every method is one transaction). A method
 // either commits all of its writes or none (a crash mid-call leaves the previous state).
 #pragma once
@@ -16,16 +19,13 @@
 #include <string>
 #include <vector>
 
-struct sqlite3;
+#include "storage/store_error.hpp"
 
 namespace qdstar::storage {
 
-/// Errors a caller maps to status codes.
-struct StoreError : std::runtime_error {
-  enum class Code { kNotFound, kAlreadyExists, kResourceExhausted, kFailedPrecondition, kInternal };
-  StoreError(Code c, const std::string& what) : std::runtime_error(what), code(c) {}
-  Code code;
-};
+namespace sqlite {
+class Connection;
+}
 
 /// Job and sweep states, stored as these names.
 inline constexpr const char* kQueued = "QUEUED";
@@ -192,7 +192,7 @@ class Store {
 
  private:
   std::mutex mu_;
-  sqlite3* db_ = nullptr;
+  std::unique_ptr<sqlite::Connection> db_;
   std::filesystem::path file_;
 };
 

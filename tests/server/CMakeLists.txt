@@ -10,6 +10,7 @@ find_package(Threads REQUIRED)
 
 qdstar_add_test(test_store SOURCES test_store.cpp
   LIBS qdstar::options qdstar::storage SQLite::SQLite3 Threads::Threads LABELS unit)
+qdstar_add_test(test_sqlite SOURCES test_sqlite.cpp LIBS qdstar::options qdstar::storage LABELS unit)
 qdstar_add_test(test_checkpoint_io SOURCES test_checkpoint_io.cpp
   LIBS qdstar::options qdstar::storage hdf5::hdf5 LABELS unit)
 
