@@ -1,5 +1,6 @@
 # qdstar: the command-line client of qdstard. Links the generated proto/gRPC code, CLI11,
-# nlohmann_json, HDF5 (render reads snapshot files) and zlib (PNG) -- never the engine or server code.
+# nlohmann_json, HDF5 (render reads snapshot files), zlib (PNG) and common/ (exit codes, terminal,
+# atomic files, HDF5 handles) -- never the engine or server code.
 find_package(gRPC CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
@@ -10,4 +11,5 @@ add_executable(qdstar main.cpp commands.cpp image.cpp output.cpp plot.cpp render
 set_target_properties(qdstar PROPERTIES OUTPUT_NAME qdstar)
 target_compile_definitions(qdstar PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstar PRIVATE qdstar::warnings qdstar::options qdstar::proto gRPC::grpc++ CLI11::CLI11
-                                     nlohmann_json::nlohmann_json hdf5::hdf5 ZLIB::ZLIB)
+                                     nlohmann_json::nlohmann_json qdstar::cli qdstar::term qdstar::files qdstar::hdf5
+                                     ZLIB::ZLIB)

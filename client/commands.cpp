@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "files/atomic_file.hpp"
 #include "output.hpp"
 #include "plot.hpp"
 #include "render.hpp"
@@ -46,37 +47,70 @@ Json sweep_json(const v1::Sweep& s) {
                  c.address());
 }
 
+/// A JSON Lines event: {"event": kind, then the fields of `body`}.
+Json event_json(const char* kind, const Json& body) {
+  Json e{{"event", kind}};
+  for (const auto& [k, v] : body.items()) e[k] = v;
+  return e;
+}
+
+/// How a watch shows its stream: bars on a terminal (-o table), plain lines in a log (-o table off a
+/// terminal, on stderr), or JSON Lines events on stdout (-o json).
+enum class WatchStyle { kBars, kLines, kJson };
+WatchStyle watch_style(Format f) {
+  if (f == Format::kJson) return WatchStyle::kJson;
+  return terminal_of(stderr).tty ? WatchStyle::kBars : WatchStyle::kLines;
+}
+
+/// In a log, a running job's progress line at most this often (state changes and messages at once).
+constexpr auto kLogProgressInterval = std::chrono::seconds(10);
+
 int watch_job(Connection& c, Format f, const std::string& id) {
   grpc::ClientContext ctx;  // no deadline: a watch lasts as long as the job
   v1::WatchJobRequest req;
   req.set_id(id);
   auto reader = c.stub().WatchJob(&ctx, req);
-  const Terminal term = terminal_of(stderr);
-  const bool bars = f == Format::kTable && term.tty;
+  const WatchStyle style = watch_style(f);
   std::optional<LiveBlock> block;
-  if (bars) block.emplace(stderr);
+  if (style == WatchStyle::kBars) block.emplace(stderr);
   v1::JobUpdate u;
   v1::Job last;
   bool any = false;
+  std::chrono::steady_clock::time_point last_logged{};
   while (reader->Read(&u)) {
+    const v1::State before = any ? last.state() : v1::STATE_UNSPECIFIED;
     any = true;
     last = u.job();
-    if (bars) {
+    if (style == WatchStyle::kBars) {
       for (const auto& m : u.messages()) block->print_above(id + ": " + m);
       const Terminal now = terminal_of(stderr);  // follows a resized window
       block->draw({bar_line(id, last.progress().fraction(), job_tail(last), now.columns, now.color)},
                   is_final(last.state()));
+    } else if (style == WatchStyle::kLines) {
+      if (last.state() != before) {
+        std::fprintf(stderr, "%s: %s\n", id.c_str(), v1::State_Name(last.state()).c_str());
+      }
+      for (const auto& m : u.messages()) std::fprintf(stderr, "%s: %s\n", id.c_str(), m.c_str());
+      const auto now = std::chrono::steady_clock::now();
+      if (last.state() == v1::RUNNING && last.has_progress() &&
+          (last_logged == std::chrono::steady_clock::time_point{} || now - last_logged >= kLogProgressInterval)) {
+        std::fprintf(stderr, "%s: %s\n", id.c_str(), progress_text(last.progress()).c_str());
+        last_logged = now;
+      }
+      std::fflush(stderr);
     } else {
+      // Each update of a job's stream is a change (the server sends one per change of state or
+      // progress, or with messages).
       Json j = job_json(last);
       if (!u.messages().empty()) j["messages"] = std::vector<std::string>(u.messages().begin(), u.messages().end());
-      print_line(j);
+      print_line(event_json("job", j));
     }
   }
   const grpc::Status status = reader->Finish();
   if (block) block->end();
   c.check(status);
   if (!any || !is_final(last.state())) ended_early(c, id, last.state());
-  if (bars) print_text(job_details(last));
+  if (style != WatchStyle::kJson) print_text(job_details(last));
   if (last.state() != v1::COMPLETED) {
     std::fprintf(stderr, "qdstar: %s %s%s%s\n", id.c_str(), v1::State_Name(last.state()).c_str(),
                  last.error().empty() ? "" : ": ", last.error().c_str());
@@ -89,30 +123,36 @@ int watch_sweep(Connection& c, Format f, const std::string& id) {
   v1::WatchSweepRequest req;
   req.set_id(id);
   auto reader = c.stub().WatchSweep(&ctx, req);
-  const Terminal term = terminal_of(stderr);
-  const bool bars = f == Format::kTable && term.tty;
+  const WatchStyle style = watch_style(f);
   std::optional<LiveBlock> block;
-  if (bars) block.emplace(stderr);
+  if (style == WatchStyle::kBars) block.emplace(stderr);
   v1::SweepUpdate u;
   v1::Sweep last;
+  SweepChanges changes;
   bool any = false;
   while (reader->Read(&u)) {
     any = true;
     last = u.sweep();
-    if (bars) {
+    if (style == WatchStyle::kBars) {
       block->draw(sweep_lines(u, terminal_of(stderr)), is_final(last.state()));
+      continue;
+    }
+    // Off a terminal only what changed: a search job's state or finished trials, the sweep's counts.
+    const auto changed = changes.diff(u);
+    if (style == WatchStyle::kLines) {
+      for (const auto& line : sweep_change_lines(u, changed)) std::fprintf(stderr, "%s\n", line.c_str());
+      std::fflush(stderr);
     } else {
-      Json j = sweep_json(last);
-      j["jobs"] = Json::array();
-      for (const auto& job : u.jobs()) j["jobs"].push_back(job_json(job));
-      print_line(j);
+      for (const auto& ch : changed) {
+        print_line(ch.job != nullptr ? event_json("job", job_json(*ch.job)) : event_json("sweep", sweep_json(last)));
+      }
     }
   }
   const grpc::Status status = reader->Finish();
   if (block) block->end();
   c.check(status);
   if (!any || !is_final(last.state())) ended_early(c, id, last.state());
-  if (bars) print_text(sweep_details(last));
+  if (style != WatchStyle::kJson) print_text(sweep_details(last));
   if (last.state() != v1::COMPLETED) {
     std::fprintf(stderr, "qdstar: %s %s\n", id.c_str(), v1::State_Name(last.state()).c_str());
   } else if (last.failed() > 0 || last.cancelled() > 0) {
@@ -191,14 +231,14 @@ int cmd_sweep(Connection& c, Format f, const SweepArgs& a) {
                        "invalid sweep " + (a.file == "-" ? std::string("<stdin>") : a.file));
   } else {
     std::string missing;
-    if (a.radii.empty()) missing += " --grid-radii";
+    if (a.radii.empty()) missing += " --radii";
     if (a.materials.empty()) missing += " --materials";
     if (a.speeds.empty()) missing += " --speeds";
     if (a.angles.empty()) missing += " --angles";
     if (a.particles.empty()) missing += " --particles";
     if (!missing.empty()) throw UsageError("sweep: give --file SWEEP.json or the grid (missing" + missing + ")");
     auto& g = *req.mutable_grid();
-    for (const double r : a.radii) g.add_target_radii(r);
+    for (const auto& r : a.radii) g.add_target_radii(parse_length(r, "--radii"));
     for (const auto& m : a.materials) g.add_materials(m);
     for (const double v : a.speeds) g.add_speeds(v);
     for (const double x : a.angles) g.add_angles_degrees(x);
@@ -227,10 +267,14 @@ int cmd_watch(Connection& c, Format f, const std::string& id) {
 }
 
 int cmd_list(Connection& c, Format f, const ListArgs& a) {
-  const int page_size = a.limit > 0 ? std::min(a.limit, 1000) : 0;
+  // No --limit: one page; --limit N: at most N, over as many pages as it takes; --limit 0 or --all:
+  // every page (--all --limit N: at most N).
+  const int limit = a.limit.value_or(0);
+  const bool follow = a.all || a.limit.has_value();
+  const int page_size = limit > 0 ? std::min(limit, 1000) : 0;
   std::string token;
   bool more = false;
-  const auto enough = [&](int n) { return a.limit > 0 && n >= a.limit; };
+  const auto enough = [&](int n) { return limit > 0 && n >= limit; };
   if (a.sweeps) {
     if (!a.kind.empty() || !a.sweep_id.empty() || !a.parent_id.empty() || !a.labels.empty()) {
       throw UsageError("list --sweeps takes only --state, --limit and --all");
@@ -250,7 +294,7 @@ int cmd_list(Connection& c, Format f, const ListArgs& a) {
       }
       token = resp.next_page_token();
       more = !token.empty();
-    } while (a.all && more && !enough(static_cast<int>(sweeps.size())));
+    } while (follow && more && !enough(static_cast<int>(sweeps.size())));
     if (f == Format::kJson) {
       for (const auto& s : sweeps) print_line(sweep_json(s));
     } else if (!sweeps.empty()) {
@@ -278,7 +322,7 @@ int cmd_list(Connection& c, Format f, const ListArgs& a) {
       }
       token = resp.next_page_token();
       more = !token.empty();
-    } while (a.all && more && !enough(static_cast<int>(jobs.size())));
+    } while (follow && more && !enough(static_cast<int>(jobs.size())));
     if (f == Format::kJson) {
       for (const auto& j : jobs) print_line(job_json(j));
     } else if (!jobs.empty()) {
@@ -286,7 +330,7 @@ int cmd_list(Connection& c, Format f, const ListArgs& a) {
     }
     if (jobs.empty()) std::fprintf(stderr, "qdstar: no jobs\n");
   }
-  if (more && !a.all && a.limit == 0) std::fprintf(stderr, "qdstar: more results: --all lists them all\n");
+  if (more && !follow) std::fprintf(stderr, "qdstar: more results: --all lists them all\n");
   return kExitOk;
 }
 
@@ -354,7 +398,7 @@ int cmd_curve(Connection& c, Format f, const CurveArgs& a) {
     print_text(head + curve_table(curve));
   }
   if (!a.plot.empty()) {
-    write_file_atomic(a.plot, curve_svg(curve, req));
+    files::write_file_atomic(a.plot, curve_svg(curve, req));
     std::fprintf(stderr, "qdstar: wrote %s\n", a.plot.c_str());
   }
   return kExitOk;
@@ -385,7 +429,7 @@ int cmd_export(Connection& c, Format f, const ExportArgs& a) {
       const std::string base = fs::path(name).filename().empty() ? "snapshot.hdf5" : fs::path(name).filename().string();
       path = a.out.empty() ? fs::path(base) : fs::path(a.out);
       if (fs::is_directory(path)) path /= base;
-      tmp.path = path.parent_path() / ("." + path.filename().string() + ".part" + std::to_string(::getpid()));
+      tmp.path = files::temporary_path_for(path);
       out.open(tmp.path, std::ios::binary | std::ios::trunc);
       if (!out) throw IoError("cannot write " + tmp.path.string());
     }
@@ -422,10 +466,8 @@ int cmd_export(Connection& c, Format f, const ExportArgs& a) {
   }
   out.close();
   if (!out) throw IoError("cannot write " + tmp.path.string());
-  std::error_code ec;
-  fs::rename(tmp.path, path, ec);
-  if (ec) throw IoError("cannot write " + path.string() + ": " + ec.message());
-  tmp.keep = true;
+  tmp.keep = true;                 // commit_file removes it on failure
+  files::commit_file(tmp.path, path);  // fsync, rename, fsync of the directory
   if (f == Format::kJson) {
     print_line(Json{{"job_id", a.id}, {"name", name}, {"path", path.string()}, {"bytes", written}});
   } else {

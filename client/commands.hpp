@@ -21,7 +21,8 @@ struct SubmitArgs {
 
 struct SweepArgs {
   std::string name, file;                     ///< file: a SubmitSweepRequest in JSON, instead of the grid options
-  std::vector<double> radii, speeds, angles;  ///< m, m/s, degrees
+  std::vector<std::string> radii;             ///< lengths: "10000" (m), "10km", "500m" (parse_length)
+  std::vector<double> speeds, angles;         ///< m/s, degrees
   std::vector<std::string> materials;
   std::vector<std::int64_t> particles;
   std::string impactor_material;
@@ -35,7 +36,9 @@ struct ListArgs {
   std::vector<std::string> states;
   std::string kind, sweep_id, parent_id;
   std::vector<std::string> labels;
-  int limit = 0;  ///< at most this many (0: one page of the server's default size, or all with --all)
+  /// At most this many, over as many pages as it takes; 0: no limit (every page, as --all); unset:
+  /// one page of the server's default size (or every page with --all).
+  std::optional<int> limit;
   bool all = false, sweeps = false;
 };
 

@@ -1,18 +1,19 @@
-// qdstar client: exit codes and the exceptions that carry them to main().
-//   0 ok, 1 local I/O or internal error, 2 usage error (bad arguments, unreadable or invalid input
-//   file), 3 server error (unreachable, or a gRPC status other than OK), 4 the job or sweep failed or
-//   was cancelled.
+// qdstar client: exit codes (the table shared with qdstard, common/cli/exit_codes.hpp: 0 ok, 1 local
+// I/O or internal error, 2 usage error, 3 server error, 4 the job or sweep failed or was cancelled)
+// and the exceptions that carry them to main().
 #pragma once
 #include <stdexcept>
 #include <string>
 
+#include "cli/exit_codes.hpp"
+
 namespace qdstar::client {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitIo = 1;
-inline constexpr int kExitUsage = 2;
-inline constexpr int kExitServer = 3;
-inline constexpr int kExitJobFailed = 4;
+using cli::kExitIo;
+using cli::kExitJobFailed;
+using cli::kExitOk;
+using cli::kExitServer;
+using cli::kExitUsage;
 
 /// Bad arguments or input files: exit code 2, message printed as "qdstar: MESSAGE".
 class UsageError : public std::runtime_error {

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "files/atomic_file.hpp"
 #include "output.hpp"
 
 namespace qdstar::client {
@@ -211,7 +212,7 @@ void write_image(const std::filesystem::path& path, const Image& image) {
   if (ext != ".png" && ext != ".ppm")
     throw UsageError("--out " + path.string() + ": expected a .png or .ppm file name");
   const std::vector<std::uint8_t> bytes = ext == ".png" ? encode_png(image) : encode_ppm(image);
-  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  files::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace qdstar::client

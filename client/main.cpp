@@ -1,11 +1,12 @@
 // qdstar: command-line client of the qdstard service (proto/qdstar/v1/service.proto).
 //
 //   qdstar submit SCENE.json [--key K] [--priority P] [--label k=v ...] [--watch]
-//   qdstar sweep (--grid-radii R,.. --materials M,.. --speeds V,.. --angles A,.. --particles N,..
+//   qdstar sweep (--radii R,.. --materials M,.. --speeds V,.. --angles A,.. --particles N,..
 //                 [--impactor-material M] [--max-runs N] | --file SWEEP.json)
 //                [--name N] [--key K] [--priority P] [--label k=v ...] [--watch]
 //   qdstar watch ID            progress of a job or sweep until it finishes
 //   qdstar list [--state S ...] [--kind K] [--sweep ID] [--parent ID] [--label k=v ...] [--limit N] [--all]
+//                (no --limit: one page; --limit N: at most N; --limit 0 or --all: every page)
 //   qdstar list --sweeps [--state S ...] [--limit N] [--all]
 //   qdstar get ID | cancel ID
 //   qdstar curve --material M --speed V --angle A [--particles N] [--tolerance T] [--plot FILE.svg]
@@ -14,7 +15,9 @@
 //   qdstar version
 // Global options (before or after the subcommand): --server ADDR (else $QDSTAR_SERVER, else
 // localhost:50051), --timeout SECONDS (per call, default 30; none for watch and export streams),
-// -o table|json (JSON: one object per line, JSON Lines for streams and lists).
+// -o table|json (JSON: one object per line, JSON Lines for streams and lists; watch streams emit
+// {"event": "job"|"sweep", ...} lines, off a terminal with -o table short plain lines on stderr).
+// Radii (sweep --radii) are in m, or with a unit suffix (10km); the curve's plot shows km.
 // Data on stdout; progress, messages and errors on stderr.
 // Exit codes: 0 ok, 1 local I/O or internal error, 2 usage error (bad arguments, unreadable or invalid
 // input file), 3 server error (unreachable, or a gRPC error such as INVALID_ARGUMENT or NOT_FOUND,
@@ -58,7 +61,8 @@ int print_version(Format f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"qdstar " QDSTAR_VERSION ": client of the qdstard Godunov SPH collision service"};
+  // The name is given so that usage lines print "qdstar", not the binary's full path.
+  CLI::App app{"qdstar " QDSTAR_VERSION ": client of the qdstard Godunov SPH collision service", "qdstar"};
   app.footer(kFooter);
   app.set_version_flag("--version", QDSTAR_VERSION);
   app.require_subcommand(1);
@@ -88,7 +92,8 @@ int main(int argc, char** argv) {
   c_sweep->add_option("--name", sweep.name, "Sweep name");
   auto* o_file = c_sweep->add_option("--file", sweep.file, "SubmitSweepRequest in JSON (- reads stdin)");
   const auto grid_option = [&](auto* opt) { opt->delimiter(',')->excludes(o_file); };
-  grid_option(c_sweep->add_option("--grid-radii", sweep.radii, "Target radii, m (comma-separated)"));
+  grid_option(c_sweep->add_option("--radii,--grid-radii", sweep.radii,
+                                  "Target radii, m, or with a unit: 10km (comma-separated; --grid-radii: the old name)"));
   grid_option(c_sweep->add_option("--materials", sweep.materials, "Target materials (basalt, granite, iron, ice)"));
   grid_option(c_sweep->add_option("--speeds", sweep.speeds, "Impact speeds, m/s"));
   grid_option(c_sweep->add_option("--angles", sweep.angles, "Impact angles from head-on, degrees"));
@@ -112,8 +117,10 @@ int main(int argc, char** argv) {
   c_list->add_option("--sweep", list.sweep_id, "Only the jobs of this sweep");
   c_list->add_option("--parent", list.parent_id, "Only the trials of this search job");
   c_list->add_option("--label", list.labels, "Only jobs with label KEY=VALUE (repeatable)")->allow_extra_args(false);
-  c_list->add_option("--limit", list.limit, "At most N (0: one page)")->check(CLI::NonNegativeNumber);
-  c_list->add_flag("--all", list.all, "Follow the pages to the end");
+  c_list->add_option("--limit", list.limit, "At most N, over as many pages as it takes (0: no limit, as --all; "
+                                           "default: one page)")
+      ->check(CLI::NonNegativeNumber);
+  c_list->add_flag("--all", list.all, "Follow the pages to the end (with --limit N: at most N)");
   c_list->add_flag("--sweeps", list.sweeps, "List sweeps instead of jobs");
 
   auto* c_get = app.add_subcommand("get", "Show a job or sweep");

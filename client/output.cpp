@@ -3,7 +3,6 @@
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -17,6 +16,7 @@
 #include <stdexcept>
 
 #include "common.hpp"
+#include "term/duration.hpp"
 
 namespace qdstar::client {
 namespace {
@@ -215,6 +215,30 @@ std::map<std::string, std::string> parse_labels(const std::vector<std::string>& 
   return out;
 }
 
+double parse_length(std::string_view text, const std::string& option) {
+  const auto bad = [&] {
+    return UsageError(option + ": '" + std::string(text) + "' is not a length (a number of m, or with m or km: 10km)");
+  };
+  const auto is_space = [](char c) { return c == ' ' || c == '\t'; };
+  while (!text.empty() && is_space(text.front())) text.remove_prefix(1);
+  while (!text.empty() && is_space(text.back())) text.remove_suffix(1);
+  double scale = 1;  // m
+  if (text.size() > 2 && text.ends_with("km")) {
+    scale = 1e3;
+    text.remove_suffix(2);
+  } else if (text.size() > 1 && text.ends_with("m")) {
+    text.remove_suffix(1);
+  }
+  while (!text.empty() && is_space(text.back())) text.remove_suffix(1);
+  double v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end) throw bad();
+  const double m = v * scale;
+  if (!(m > 0) || !std::isfinite(m)) throw UsageError(option + ": " + std::string(text) + " must be > 0");
+  return m;
+}
+
 v1::State parse_state(std::string_view name) {
   std::string upper(name);
   for (auto& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -223,24 +247,6 @@ v1::State parse_state(std::string_view name) {
     throw UsageError("unknown state '" + std::string(name) + "' (QUEUED, RUNNING, COMPLETED, FAILED, CANCELLED)");
   }
   return state;
-}
-
-void write_file_atomic(const std::filesystem::path& path, std::string_view data) {
-  const auto tmp = path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
-  std::error_code ec;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    if (!out.flush()) {
-      std::filesystem::remove(tmp, ec);
-      throw IoError("cannot write " + path.string());
-    }
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw IoError("cannot write " + path.string() + ": " + ec.message());
-  }
 }
 
 // ---- JSON output ------------------------------------------------------------------------------
@@ -276,20 +282,6 @@ std::string json_line(const Json& j) { return j.dump(-1, ' ', false, Json::error
 // ---- text -------------------------------------------------------------------------------------
 std::string format_number(double v, const char* fmt) { return std::isfinite(v) ? printf_string(fmt, v) : "-"; }
 
-std::string format_duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  const auto total = static_cast<long long>(std::llround(s));
-  char buf[48];
-  if (total < 60) {
-    std::snprintf(buf, sizeof buf, "%llds", total);
-  } else if (total < 3600) {
-    std::snprintf(buf, sizeof buf, "%lldm%02llds", total / 60, total % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%lldh%02lldm", total / 3600, (total % 3600) / 60);
-  }
-  return buf;
-}
-
 std::string format_time(const pb::Timestamp& t) {
   if (t.seconds() == 0 && t.nanos() == 0) return "-";
   const auto seconds = static_cast<std::time_t>(t.seconds());
@@ -306,7 +298,7 @@ std::string progress_text(const v1::Progress& p) {
   std::string s = printf_string("%.1f%%", 100.0 * f);
   if (!p.phase().empty()) s += " " + p.phase();
   if (p.stalled()) s += " STALLED";
-  s += " ETA " + (f < 1 && !(p.eta_seconds() > 0) ? std::string("?") : format_duration(p.eta_seconds()));
+  s += " ETA " + (f < 1 && !(p.eta_seconds() > 0) ? std::string("?") : term::format_duration(p.eta_seconds()));
   if (p.trials_done() > 0 || p.phase() == "search") s += " trials " + std::to_string(p.trials_done());
   if (p.has_largest_remnant_mass_fraction()) {
     s += " M_lr/M_t=" + printf_string("%.3f", p.largest_remnant_mass_fraction());
@@ -478,7 +470,7 @@ std::string sweep_details(const v1::Sweep& s) {
 }
 
 std::string curve_table(const v1::QdstarCurve& curve) {
-  const std::vector<Column> columns{{"RADIUS [m]", true},
+  const std::vector<Column> columns{{"RADIUS [km]", true},  // as the plot; the JSON keeps m
                                     {"Q_D* [J/kg]", true},
                                     {"+-1sigma", true},
                                     {"Q*_RD [J/kg]", true},
@@ -489,7 +481,7 @@ std::string curve_table(const v1::QdstarCurve& curve) {
                                     {"JOB"}};
   std::vector<std::vector<std::string>> rows;
   for (const auto& p : curve.points()) {
-    rows.push_back({format_number(p.target_radius()), format_number(p.qdstar()),
+    rows.push_back({format_number(p.target_radius() / 1e3), format_number(p.qdstar()),
                     format_number(p.qdstar_uncertainty(), "%.2g"), format_number(p.q_rd_star()),
                     format_number(p.q_rd_star_uncertainty(), "%.2g"), std::to_string(p.particles()), p.status(),
                     std::to_string(p.runs()), p.job_id()});

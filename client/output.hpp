@@ -31,11 +31,11 @@ std::string read_input_file(const std::string& path);
 void parse_json_message(std::string_view text, google::protobuf::Message& msg, const std::string& what);
 /// "k=v" strings -> map. Throws UsageError for an entry without '=' or with an empty key.
 std::map<std::string, std::string> parse_labels(const std::vector<std::string>& labels);
+/// A length in m: a number ("10000", "1e4": m) or a number with a unit suffix "m" or "km" ("10km",
+/// "500 m"). Throws UsageError naming `option` for anything else, or a length not > 0 and finite.
+double parse_length(std::string_view text, const std::string& option);
 /// "queued", "RUNNING", ... -> State. Throws UsageError for anything else.
 v1::State parse_state(std::string_view name);
-
-/// Write `data` to a hidden temporary file next to `path`, then rename it over `path`. Throws IoError.
-void write_file_atomic(const std::filesystem::path& path, std::string_view data);
 
 // ---- JSON output ------------------------------------------------------------------------------
 Json message_json(const google::protobuf::Message& msg);
@@ -47,8 +47,6 @@ std::string json_line(const Json& j);
 // ---- text -------------------------------------------------------------------------------------
 /// printf-style number; "-" when not finite.
 std::string format_number(double v, const char* fmt = "%.4g");
-/// "12s", "3m05s", "2h01m"; "?" when negative or not finite.
-std::string format_duration(double seconds);
 /// Local time "YYYY-MM-DD HH:MM:SS"; "-" when unset.
 std::string format_time(const google::protobuf::Timestamp& t);
 /// One line: "42.0% hydro ETA 3m05s M_lr/M_t=0.620 step 120 t=840/2e+03 s dt=1.20e-01 s dE=1.0e-04"

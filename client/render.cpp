@@ -1,7 +1,5 @@
-// qdstar client: snapshot images (HDF5 C API: HighFive is not packaged).
+// qdstar client: snapshot images (HDF5 C API, common/hdf5: HighFive is not packaged).
 #include "render.hpp"
-
-#include <hdf5.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,26 +8,10 @@
 #include <numbers>
 
 #include "common.hpp"
+#include "hdf5/handle.hpp"
 
 namespace qdstar::client {
 namespace {
-
-/// An HDF5 id closed on scope exit.
-class H5Id {
- public:
-  H5Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~H5Id() {
-    if (id_ >= 0) close_(id_);
-  }
-  H5Id(const H5Id&) = delete;
-  H5Id& operator=(const H5Id&) = delete;
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
 
 bool has_link(hid_t file, const char* path) { return H5Lexists(file, path, H5P_DEFAULT) > 0; }
 
@@ -40,8 +22,8 @@ std::vector<double> read_doubles(hid_t file, const std::string& file_name, const
     if (required) throw UsageError(file_name + ": no dataset " + name + " (not a qdstar/GADGET-2 snapshot?)");
     return {};
   }
-  const H5Id ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
-  const H5Id space(ds.ok() ? H5Dget_space(ds.get()) : -1, H5Sclose);
+  const hdf5::Handle ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  const hdf5::Handle space(ds.ok() ? H5Dget_space(ds.get()) : -1, H5Sclose);
   if (!space.ok()) throw UsageError(file_name + ": cannot open " + name);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   hsize_t dims[2] = {0, 0};
@@ -60,8 +42,8 @@ std::vector<double> read_doubles(hid_t file, const std::string& file_name, const
 template <typename T>
 T read_header(hid_t file, const char* name, hid_t type, T fallback) {
   if (!has_link(file, "/Header") || H5Aexists_by_name(file, "/Header", name, H5P_DEFAULT) <= 0) return fallback;
-  const H5Id attr(H5Aopen_by_name(file, "/Header", name, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  const H5Id space(attr.ok() ? H5Aget_space(attr.get()) : -1, H5Sclose);
+  const hdf5::Handle attr(H5Aopen_by_name(file, "/Header", name, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const hdf5::Handle space(attr.ok() ? H5Aget_space(attr.get()) : -1, H5Sclose);
   if (!space.ok() || H5Sget_simple_extent_npoints(space.get()) != 1) return fallback;
   T value = fallback;
   if (H5Aread(attr.get(), type, &value) < 0) return fallback;
@@ -93,9 +75,9 @@ std::array<double, 3> centre_of_mass(const Particles& p) {
 }  // namespace
 
 Particles read_snapshot(const std::string& path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // our own messages instead of HDF5's error stack
+  const hdf5::QuietErrors quiet;  // our own messages instead of HDF5's error stack, for this call only
   if (H5Fis_hdf5(path.c_str()) <= 0) throw UsageError("cannot read " + path + " as HDF5");
-  const H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  const hdf5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw UsageError("cannot open " + path);
   Particles p;
   const auto xyz = read_doubles(file.get(), path, "/PartType0/Coordinates", 3, true);

@@ -1,12 +1,7 @@
 // qdstar client: progress display on a terminal.
 #include "watch.hpp"
 
-#include <sys/ioctl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cmath>
-#include <cstdlib>
 
 #include "output.hpp"
 
@@ -15,51 +10,21 @@ namespace {
 
 bool finished(v1::State s) { return s == v1::COMPLETED || s == v1::FAILED || s == v1::CANCELLED; }
 
-/// "basalt R=1e+04 m v=3000 m/s 45deg" for a search scene ("" otherwise).
+std::string plural(int n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
+
+}  // namespace
+
 std::string point_text(const v1::Scene& scene) {
   if (!scene.has_qdstar()) return scene.name();
   const auto& q = scene.qdstar();
   std::string s = q.target().material().empty() ? "basalt" : q.target().material();
   if (!q.impactor_material().empty() && q.impactor_material() != s) s += "<-" + q.impactor_material();
   char numbers[96];
-  std::snprintf(numbers, sizeof numbers, " R=%.3g m v=%.4g m/s %.3gdeg", q.target().radius(), q.speed(),
+  std::snprintf(numbers, sizeof numbers, " R=%.4g km v=%.4g m/s %.3gdeg", q.target().radius() / 1e3, q.speed(),
                 q.angle_degrees());
   s += numbers;
   if (q.target().has_particles()) s += " N=" + std::to_string(q.target().particles());
   return s;
-}
-
-}  // namespace
-
-Terminal terminal_of(std::FILE* out) {
-  Terminal t;
-  t.tty = ::isatty(::fileno(out)) != 0;
-  const char* no_color = std::getenv("NO_COLOR");
-  t.color = t.tty && (no_color == nullptr || no_color[0] == '\0');
-  winsize ws{};
-  if (t.tty && ::ioctl(::fileno(out), TIOCGWINSZ, &ws) == 0) {
-    if (ws.ws_col > 20) t.columns = ws.ws_col;
-    if (ws.ws_row > 4) t.rows = ws.ws_row;
-  }
-  return t;
-}
-
-std::string bar_line(const std::string& head, double fraction, const std::string& tail, int columns, bool color) {
-  constexpr int kTailRoom = 70;  // typical tail length: the bar takes what the terminal has beyond it
-  const int visible = std::max(columns - 1, 20);
-  const int h = static_cast<int>(head.size()) + (head.empty() ? 0 : 1);
-  const int width = std::clamp(visible - h - 2 - kTailRoom, 10, 30);
-  const double f = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
-  const int filled = static_cast<int>(std::floor(f * width));
-  std::string bar(static_cast<std::size_t>(filled), '=');
-  if (filled < width) bar += '>';
-  bar.resize(static_cast<std::size_t>(width), ' ');
-  std::string rest = tail;
-  const auto room = static_cast<std::size_t>(std::max(0, visible - h - 2 - width));
-  if (rest.size() > room) rest.resize(room);
-  const char* on = color ? "\033[32m" : "";
-  const char* off = color ? "\033[0m" : "";
-  return (head.empty() ? "" : head + " ") + "[" + on + bar + off + "]" + rest;
 }
 
 std::string job_tail(const v1::Job& job) {
@@ -109,6 +74,63 @@ std::vector<std::string> sweep_lines(const v1::SweepUpdate& u, const Terminal& t
   if (s.cancelled() > 0) tail += ", " + std::to_string(s.cancelled()) + " cancelled";
   if (s.state() != v1::RUNNING) tail += " " + v1::State_Name(s.state());
   lines.push_back(bar_line(s.id(), s.fraction(), tail, term.columns, term.color));
+  return lines;
+}
+
+std::vector<SweepChange> SweepChanges::diff(const v1::SweepUpdate& u) {
+  std::vector<SweepChange> out;
+  for (const auto& j : u.jobs()) {
+    const std::pair<v1::State, int> now{j.state(), j.progress().trials_done()};
+    const auto it = jobs_.find(j.id());
+    if (it == jobs_.end()) {
+      out.push_back({&j, v1::STATE_UNSPECIFIED, 0});
+      jobs_.emplace(j.id(), now);
+    } else if (it->second != now) {
+      out.push_back({&j, it->second.first, it->second.second});
+      it->second = now;
+    }
+  }
+  const auto& s = u.sweep();
+  const std::array<int, 3> counts{s.completed(), s.failed(), s.cancelled()};
+  if (!seen_ || s.state() != state_ || counts != counts_) {
+    out.push_back({nullptr, seen_ ? state_ : v1::STATE_UNSPECIFIED, 0});
+    seen_ = true;
+    state_ = s.state();
+    counts_ = counts;
+  }
+  return out;
+}
+
+std::vector<std::string> sweep_change_lines(const v1::SweepUpdate& u, const std::vector<SweepChange>& changes) {
+  std::vector<std::string> lines;
+  for (const auto& c : changes) {
+    if (c.job == nullptr) {
+      const auto& s = u.sweep();
+      std::string line = s.id() + " " + v1::State_Name(s.state()) + ": " + std::to_string(s.completed()) + "/" +
+                         plural(s.points(), "point") + " done";
+      if (s.failed() > 0) line += ", " + std::to_string(s.failed()) + " failed";
+      if (s.cancelled() > 0) line += ", " + std::to_string(s.cancelled()) + " cancelled";
+      lines.push_back(line);
+      continue;
+    }
+    const v1::Job& j = *c.job;
+    const std::string head = j.id() + " " + point_text(j.scene()) + ": ";
+    const int trials = j.progress().trials_done();
+    const bool first = c.state_before == v1::STATE_UNSPECIFIED;
+    if (first && j.state() == v1::QUEUED) lines.push_back(head + "QUEUED");
+    for (int t = first ? trials + 1 : c.trials_before + 1; t <= trials; ++t) {
+      lines.push_back(head + "trial " + std::to_string(t) + " finished");
+    }
+    if (j.state() == v1::RUNNING && (c.state_before != v1::RUNNING || trials != c.trials_before)) {
+      lines.push_back(head + "trial " + std::to_string(trials + 1) + " started");
+    }
+    if (finished(j.state()) && j.state() != c.state_before) {
+      const std::string r = result_text(j);
+      const int n = std::max(trials, c.trials_before);
+      lines.push_back(head + v1::State_Name(j.state()) + (r.empty() ? "" : " " + r) +
+                      (n > 0 ? " after " + plural(n, "trial") : ""));
+    }
+  }
   return lines;
 }
 

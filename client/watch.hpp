@@ -1,29 +1,28 @@
 // qdstar client: live progress of a job or a sweep on a terminal (stderr), redrawn in place with ANSI
-// codes (no progress-bar library is packaged), coloured unless NO_COLOR is set. The same look as
-// `qdstard run` (server/progress.cpp): "[=====>    ]" bars, ETA as "3m05s". Off a terminal the client
-// prints JSON lines instead (commands.cpp).
+// codes, coloured unless NO_COLOR is set. The bar, the terminal checks and the durations are
+// common/term's, shared with `qdstard run` (server/progress.cpp). Off a terminal the client prints
+// plain event lines, or JSON Lines events with -o json, instead (commands.cpp).
 #pragma once
 #include <chrono>
+#include <array>
 #include <cstdio>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "qdstar/v1/service.pb.h"
+#include "term/terminal.hpp"
 
 namespace qdstar::client {
 
-struct Terminal {
-  bool tty = false;
-  bool color = false;  ///< a terminal and NO_COLOR unset or empty
-  int columns = 80;
-  int rows = 24;
-};
-Terminal terminal_of(std::FILE* out);
+using term::bar_line;
+using term::Terminal;
+using term::terminal_of;
 
-/// "HEAD [=====>    ] TAIL", at most columns - 1 visible characters (the tail is cut, never wrapped).
-/// The bar is 10 to 30 characters wide, fixed for a given terminal width (no jitter as the tail
-/// changes); green when `color`.
-std::string bar_line(const std::string& head, double fraction, const std::string& tail, int columns, bool color);
+/// "basalt R=10 km v=3000 m/s 45deg" for a search scene (the radius in km, as the curve's plot), the
+/// scene's name otherwise.
+std::string point_text(const v1::Scene& scene);
 
 /// The text after a job's bar: its state unless running, then progress_text().
 std::string job_tail(const v1::Job& job);
@@ -32,6 +31,34 @@ std::string sweep_job_line(const v1::Job& job, int columns);
 /// The lines of a sweep's display: one per search job (at most max_lines - 1, running ones first,
 /// then "... N more"), and the total bar last.
 std::vector<std::string> sweep_lines(const v1::SweepUpdate& u, const Terminal& term);
+
+/// One change in a sweep's stream: a search job whose state or number of finished trials changed
+/// (or that is seen for the first time), or the sweep itself (job == nullptr) when its state or its
+/// counts changed.
+struct SweepChange {
+  const v1::Job* job = nullptr;                    ///< points into the update; nullptr: the sweep
+  v1::State state_before = v1::STATE_UNSPECIFIED;  ///< STATE_UNSPECIFIED: first seen
+  int trials_before = 0;
+};
+
+/// The changes of a sweep's stream from one update to the next (the stream repeats the whole sweep
+/// whenever any trial's progress moves: a log wants only what changed).
+class SweepChanges {
+ public:
+  /// The search jobs that changed, in the sweep's order, then the sweep if it changed. The first
+  /// update: every job and the sweep.
+  std::vector<SweepChange> diff(const v1::SweepUpdate& u);
+
+ private:
+  std::map<std::string, std::pair<v1::State, int>> jobs_;  ///< id -> state, trials done
+  bool seen_ = false;
+  v1::State state_ = v1::STATE_UNSPECIFIED;
+  std::array<int, 3> counts_{};  ///< completed, failed, cancelled
+};
+
+/// Short plain lines for a log, one per event: "job-... basalt R=10 km v=3000 m/s 45deg: trial 3
+/// finished", "...: trial 4 started", "...: COMPLETED Q_D*=1.2e+04 J/kg", "sweep-...: 1/2 points done".
+std::vector<std::string> sweep_change_lines(const v1::SweepUpdate& u, const std::vector<SweepChange>& changes);
 
 /// Lines redrawn in place: the cursor stays at the end of the last line between draws.
 class LiveBlock {

@@ -4,7 +4,8 @@
 #   deploy/setup.sh deps    install the Debian packages (skipped when all are present)
 #   deploy/setup.sh build   configure and build Release into build/ (Ninja)
 #   deploy/setup.sh demo    deps + build + the main job: qdstard serve on out/data, a small Q_D* sweep
-#                           submitted and watched, the curve printed and plotted (out/qdstar_curve.svg)
+#                           submitted and watched, the curve printed and plotted (out/qdstar_curve.svg),
+#                           then the engine's own checks (qdstard demo: Sod tube, 3D Sedov vs exact)
 #   deploy/setup.sh test    deps + build + the whole test suite, then the unit tests again under
 #                           AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)
 #
@@ -94,11 +95,12 @@ cmd_demo() {
     sleep 0.2
   done
   log "demo: a Q_D* sweep (4 searches); progress below"
-  build/client/qdstar sweep --name demo-basalt-3kms --grid-radii 3000,10000,30000,100000 --materials basalt \
+  build/client/qdstar sweep --name demo-basalt-3kms --radii 3km,10km,30km,100km --materials basalt \
     --speeds 3000 --angles 45 --particles 1000 --key demo-basalt-3kms-v1 --watch
   log "demo: the stored Q_D* curve (plot: out/qdstar_curve.svg)"
   build/client/qdstar curve --material basalt --speed 3000 --angle 45 --particles 1000 --plot out/qdstar_curve.svg
   log "demo: the engine's own checks: build/server/qdstard demo (Sod tube and 3D Sedov against exact solutions)"
+  build/server/qdstard demo --out-dir out/demo
 }
 
 cmd_test() {

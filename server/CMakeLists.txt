@@ -8,4 +8,5 @@ find_package(nlohmann_json CONFIG REQUIRED)
 add_executable(qdstard main.cpp convert.cpp progress.cpp runner.cpp records.cpp jobs.cpp service.cpp)
 target_compile_definitions(qdstard PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstard PRIVATE qdstar::warnings qdstar::options qdstar::engine qdstar::proto qdstar::storage
+                                      qdstar::cli qdstar::term
                                       CLI11::CLI11 gRPC::grpc++ gRPC::grpc++_reflection nlohmann_json::nlohmann_json)

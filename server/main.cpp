@@ -1,9 +1,12 @@
 // qdstard: the gRPC service, and scenes from the command line.
 //   qdstard serve --data DIR --listen ADDR --workers N [--config FILE]   the service (docs/architecture.md)
-//   qdstard run SCENE.json --out DIR [--threads N]   one scene; snapshots + summary.json in DIR
-//   qdstard demo [--out DIR] [--threads N]           Sod tube and a small 3D Sedov blast vs exact
-// Data on stdout, progress and errors on stderr. Exit codes: 0 ok, 1 I/O or internal error,
-// 2 usage error or invalid scene, 3 the run failed numerically, 130 interrupted.
+//   qdstard run SCENE.json --out-dir DIR [--threads N]   one scene; snapshots + summary.json in DIR
+//   qdstard demo [--out-dir DIR] [--threads N]           Sod tube and a small 3D Sedov blast vs exact
+// (--out/-o, the old spelling of --out-dir/-d, still works with a warning.) --config FILE: an INI
+// file read by CLI11 with the serve options in a [serve] section (deploy/qdstard.conf).
+// Data on stdout, progress and errors on stderr. Exit codes (common/cli/exit_codes.hpp, the same
+// table as qdstar's, docs/api.md): 0 ok, 1 I/O or internal error, 2 usage error or invalid scene,
+// 4 the run failed (numerically), 130 interrupted.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -124,7 +127,7 @@ int cmd_demo(const std::string& out_dir, std::optional<int> threads) {
   for (const auto& c : kDemoCases) {
     const std::string name(c.name);
     const auto prepared = prepare("demo:" + name, std::string(c.json), threads);
-    if (!prepared) return kExitInternal;  // a built-in scene must be valid
+    if (!prepared) return kExitIo;  // a built-in scene must be valid
     std::fprintf(stderr, "qdstard demo: %s -> %s\n", name.c_str(), (std::filesystem::path(out_dir) / name).c_str());
     RunOutcome o = run_scene(prepared->scene, {std::filesystem::path(out_dir) / name, name, prepared->canonical});
     if (o.exit_code != kExitOk && exit_code == kExitOk) exit_code = o.exit_code;
@@ -164,69 +167,55 @@ int cmd_demo(const std::string& out_dir, std::optional<int> threads) {
 
 }  // namespace
 
-/// `qdstard serve --config FILE`: `name = value` lines (# comments, blank lines, an optional
-/// [serve] header) with the long option names; an option given on the command line wins. Each value
-/// goes through the option's own parser and range check. False with a message naming the line.
-bool read_serve_config(const std::string& path, CLI::App& serve_cmd, std::string& error) {
-  std::ifstream in(path);
-  if (!in) { error = "cannot read config " + path; return false; }
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    auto trim = [](std::string x) {
-      const auto a = x.find_first_not_of(" \t\r"), b = x.find_last_not_of(" \t\r");
-      return a == std::string::npos ? std::string() : x.substr(a, b - a + 1);
-    };
-    line = trim(line);
-    if (line.empty() || line == "[serve]") continue;
-    const auto eq = line.find('=');
-    const std::string where = path + ":" + std::to_string(lineno) + ": ";
-    if (eq == std::string::npos) { error = where + "expected `name = value`"; return false; }
-    std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
-    if (value.size() >= 2 && value.front() == '"' && value.back() == '"') value = value.substr(1, value.size() - 2);
-    CLI::Option* opt = nullptr;
-    try { opt = serve_cmd.get_option("--" + key); } catch (const CLI::Error&) {}
-    if (opt == nullptr || key == "config") { error = where + "unknown option \"" + key + "\""; return false; }
-    if (opt->count() > 0) continue;  // the command line wins
-    try {
-      opt->add_result(value);
-      opt->run_callback();
-    } catch (const CLI::Error& e) {
-      error = where + key + ": " + e.what();
-      return false;
-    }
-  }
-  return true;
+/// The deprecated spelling -o/--out of --out-dir/-d: a hidden option that still works, with a warning.
+struct Deprecated {
+  std::string value;
+  CLI::Option* option = nullptr;
+};
+void add_deprecated_out(CLI::App& cmd, Deprecated& d) {
+  d.option = cmd.add_option("-o,--out", d.value, "Deprecated: --out-dir")->group("");
+}
+/// `into` = the alias's value if it was given (with a warning on stderr).
+void apply_deprecated_out(const Deprecated& d, const std::string& command, std::string& into) {
+  if (d.option == nullptr || d.option->count() == 0) return;
+  std::fprintf(stderr, "qdstard %s: --out/-o is deprecated (-o is the output format in qdstar): use --out-dir/-d\n",
+               command.c_str());
+  into = d.value;
 }
 
 int main(int argc, char** argv) {
-  CLI::App app{"qdstard " QDSTAR_VERSION ": Godunov SPH collision simulations (gRPC service and runner)"};
+  // The name is given so that usage lines print "qdstard", not the binary's full path.
+  CLI::App app{"qdstard " QDSTAR_VERSION ": Godunov SPH collision simulations (gRPC service and runner)", "qdstard"};
   app.set_version_flag("--version", QDSTAR_VERSION);
   app.require_subcommand(1);
+  app.fallthrough();  // --config also after the subcommand (qdstard serve --config FILE)
+  // The config file: INI with the options of `serve` (their long names) in a [serve] section;
+  // an option given on the command line wins; each value goes through the option's own checks.
+  app.set_config("--config", "", "INI file with the serve options in a [serve] section (e.g. workers = 2; "
+                                 "see deploy/qdstard.conf); the command line overrides it");
+  app.allow_config_extras(CLI::config_extras_mode::error);
 
   std::string scene_path, run_out, demo_out = "out/demo";
+  Deprecated run_out_old, demo_out_old;
   std::optional<int> threads;
 
   auto* run = app.add_subcommand("run", "Run one scene; write DIR/snapshot_NNNN.hdf5, snapshots.xdmf, summary.json");
   run->add_option("scene", scene_path, "Scene file (proto3 JSON of qdstar.v1.Scene; - reads stdin)")->required();
-  run->add_option("-o,--out", run_out, "Output directory (created if missing)")->required();
+  auto* run_out_opt = run->add_option("-d,--out-dir", run_out, "Output directory (created if missing; required)");
+  add_deprecated_out(*run, run_out_old);
+  run_out_opt->excludes(run_out_old.option);
   run->add_option("-t,--threads", threads, "OpenMP threads, overriding solver.threads (0 = all)")
       ->check(CLI::NonNegativeNumber);
 
   auto* demo = app.add_subcommand("demo", "Sod shock tube and a small 3D Sedov blast, errors against exact solutions");
-  demo->add_option("-o,--out", demo_out, "Output directory")->capture_default_str();
+  auto* demo_out_opt = demo->add_option("-d,--out-dir", demo_out, "Output directory")->capture_default_str();
+  add_deprecated_out(*demo, demo_out_old);
+  demo_out_opt->excludes(demo_out_old.option);
   demo->add_option("-t,--threads", threads, "OpenMP threads (0 = all)")->check(CLI::NonNegativeNumber);
 
   ServeConfig cfg;
   std::string data_dir = cfg.data.string();
   auto* serve_cmd = app.add_subcommand("serve", "Serve the gRPC API: queue, run and store jobs and sweeps under DATA");
-  std::string config_path;
-  serve_cmd->add_option("--config", config_path, "File of `name = value` lines with the option names below (e.g. "
-                                                 "workers = 2); the command line overrides it")
-      ->check(CLI::ExistingFile);
   serve_cmd->add_option("--data", data_dir, "Data directory: DATA/qdstar.sqlite, DATA/jobs/, DATA/bodies/")->capture_default_str();
   serve_cmd->add_option("--listen", cfg.listen, "Address to listen on (host:port, unix:PATH)")->capture_default_str();
   serve_cmd->add_option("--workers", cfg.workers, "Jobs run at once")->check(CLI::Range(1, 256))->capture_default_str();
@@ -241,19 +230,23 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::ConfigError& e) {
+    // CLI11 names the key; say where the keys go.
+    std::fprintf(stderr, "qdstard: --config: %s (the serve options go in a [serve] section, by their long names)\n",
+                 e.what());
+    return kExitUsage;
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints help, version or the error
     return rc == 0 ? kExitOk : kExitUsage;
   }
+  apply_deprecated_out(run_out_old, "run", run_out);
+  apply_deprecated_out(demo_out_old, "demo", demo_out);
+  if (*run && run_out.empty()) {
+    std::fprintf(stderr, "qdstard run: --out-dir DIR is required\nRun with --help for more information.\n");
+    return kExitUsage;
+  }
 
   if (*serve_cmd) {
-    if (!config_path.empty()) {
-      std::string error;
-      if (!read_serve_config(config_path, *serve_cmd, error)) {
-        std::fprintf(stderr, "qdstard: %s\n", error.c_str());
-        return kExitUsage;
-      }
-    }
     cfg.data = data_dir;
     return serve(cfg);
   }
@@ -263,6 +256,6 @@ int main(int argc, char** argv) {
     return cmd_demo(demo_out, threads);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qdstard: internal error: %s\n", e.what());
-    return kExitInternal;
+    return kExitIo;
   }
 }

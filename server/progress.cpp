@@ -1,21 +1,15 @@
-// qdstar server: progress display (no progress-bar library is packaged; ANSI codes by hand).
+// qdstar server: progress display (the bar, durations and terminal checks: common/term).
 #include "progress.hpp"
 
-#include <sys/ioctl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cmath>
-#include <cstdlib>
+
+#include "term/duration.hpp"
+#include "term/terminal.hpp"
 
 namespace qdstar::server {
 namespace {
 
-int terminal_columns(std::FILE* out) {
-  winsize ws{};
-  if (::ioctl(::fileno(out), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 20) return ws.ws_col;
-  return 80;
-}
+using term::format_duration;
 
 double fraction(const sim::Progress& p) {
   if (!(p.t_end > 0)) return 0;
@@ -32,27 +26,12 @@ std::string printf_string(const char* fmt, double a) {
 
 ProgressDisplay::ProgressDisplay(std::FILE* out, std::string label, Mode mode)
     : out_(out), label_(std::move(label)), start_(Clock::now()) {
-  const bool tty = ::isatty(::fileno(out_)) != 0;
-  bar_ = mode == Mode::kBar || (mode == Mode::kAuto && tty);
-  const char* no_color = std::getenv("NO_COLOR");
-  color_ = bar_ && tty && (no_color == nullptr || no_color[0] == '\0');
+  const term::Terminal t = term::terminal_of(out_);
+  bar_ = mode == Mode::kBar || (mode == Mode::kAuto && t.tty);
+  color_ = bar_ && t.color;
 }
 
 ProgressDisplay::~ProgressDisplay() { finish(); }
-
-std::string ProgressDisplay::format_duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  const auto total = static_cast<long long>(std::llround(s));
-  char buf[48];
-  if (total < 60) {
-    std::snprintf(buf, sizeof buf, "%llds", total);
-  } else if (total < 3600) {
-    std::snprintf(buf, sizeof buf, "%lldm%02llds", total / 60, total % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%lldh%02lldm", total / 3600, (total % 3600) / 60);
-  }
-  return buf;
-}
 
 std::string ProgressDisplay::plain_line(const std::string& label, const sim::Progress& p, double eta_seconds) {
   std::string line = label.empty() ? "" : label + ": ";
@@ -93,25 +72,12 @@ void ProgressDisplay::update(const sim::Progress& p) {
 }
 
 void ProgressDisplay::draw_bar(const sim::Progress& p) {
-  const double f = fraction(p);
-  // Text after the bar; the bar takes what is left of the line (never wrap: \r redraws one line).
-  std::string tail = printf_string(" %5.1f%%", 100.0 * f) + " step " + std::to_string(p.step) +
-                     printf_string(" dt=%.2e", p.dt) + printf_string(" dE=%.1e", p.energy_relative_error) +
-                     " ETA " + format_duration(eta(p));
-  std::string head = label_.empty() ? "" : label_ + " ";
-  // Fixed bar width (room for the longest tail) so that the bar does not jitter as the tail changes.
-  constexpr int kTailRoom = 58;
-  const int columns = terminal_columns(out_) - 1;
-  const int width = std::clamp(columns - static_cast<int>(head.size()) - 2 - kTailRoom, 10, 40);
-  const auto room = static_cast<std::size_t>(std::max(0, columns - width - 2 - static_cast<int>(head.size())));
-  if (tail.size() > room) tail.resize(room);
-  const int filled = static_cast<int>(std::floor(f * width));
-  std::string bar(static_cast<std::size_t>(filled), '=');
-  if (filled < width) bar += '>';
-  bar.resize(static_cast<std::size_t>(width), ' ');
-  const char* on = color_ ? "\033[32m" : "";
-  const char* off = color_ ? "\033[0m" : "";
-  std::fprintf(out_, "\r%s[%s%s%s]%s\033[K", head.c_str(), on, bar.c_str(), off, tail.c_str());
+  const std::string tail = printf_string(" %5.1f%%", 100.0 * fraction(p)) + " step " + std::to_string(p.step) +
+                           printf_string(" dt=%.2e", p.dt) + printf_string(" dE=%.1e", p.energy_relative_error) +
+                           " ETA " + format_duration(eta(p));
+  // One line redrawn in place (\r), never wrapped: the bar line is cut to the terminal's width.
+  const std::string line = term::bar_line(label_, fraction(p), tail, term::terminal_of(out_).columns, color_);
+  std::fprintf(out_, "\r%s\033[K", line.c_str());
   std::fflush(out_);
 }
 

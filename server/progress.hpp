@@ -1,6 +1,6 @@
 // qdstar server: progress of a run on stderr. On a terminal: one ANSI progress bar redrawn in place
-// (fraction t/t_end, step, dt, energy error, ETA), coloured unless NO_COLOR is set. Otherwise (a pipe,
-// a log file, CI): plain lines, at most one a second plus the last one.
+// (fraction t/t_end, step, dt, energy error, ETA), coloured unless NO_COLOR is set (common/term).
+// Otherwise (a pipe, a log file, CI): plain lines, at most one a second plus the last one.
 #pragma once
 #include <chrono>
 #include <cstdio>
@@ -26,8 +26,6 @@ class ProgressDisplay {
 
   /// One plain progress line (no newline), e.g. "sod: 42.0% t=0.084/0.2 step 120 dt=1.2e-04 ...".
   static std::string plain_line(const std::string& label, const sim::Progress& p, double eta_seconds);
-  /// "12s", "3m05s", "2h01m".
-  static std::string format_duration(double seconds);
 
  private:
   void draw_bar(const sim::Progress& p);

@@ -95,21 +95,21 @@ RunOutcome run_scene(const scene::Scene& scene, const RunOptions& options) {
   } catch (const std::exception& e) {
     r = {};
     r.error = std::string("internal error: ") + e.what();
-    out.exit_code = kExitInternal;
+    out.exit_code = kExitIo;
   }
   observer.finish();
 
   if (observer.write_error()) {
     r.ok = false;
     r.error = *observer.write_error();
-    out.exit_code = kExitInternal;
+    out.exit_code = kExitIo;
   } else if (stop_requested()) {
     r.ok = false;
     r.error = "interrupted";
     out.exit_code = kExitInterrupted;
   } else if (out.exit_code == kExitOk && !r.ok) {
     if (r.error.empty()) r.error = "run failed (no reason given)";
-    out.exit_code = kExitRunFailed;
+    out.exit_code = kExitJobFailed;
   }
   if (!writer.files().empty()) out.final_snapshot = writer.files().back();
 
@@ -120,7 +120,7 @@ RunOutcome run_scene(const scene::Scene& scene, const RunOptions& options) {
     out.summary = summary_path;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qdstard: cannot write %s: %s\n", summary_path.c_str(), e.what());
-    if (out.exit_code == kExitOk) out.exit_code = kExitInternal;
+    if (out.exit_code == kExitOk) out.exit_code = kExitIo;
   }
   if (!r.ok) std::fprintf(stderr, "qdstard: %s: %s\n", options.label.c_str(), r.error.c_str());
   return out;

@@ -5,17 +5,19 @@
 #include <filesystem>
 #include <string>
 
+#include "cli/exit_codes.hpp"
 #include "scene/scene.hpp"
 #include "sim/run.hpp"
 
 namespace qdstar::server {
 
-/// Process exit codes of qdstard.
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitInternal = 1;     ///< I/O or internal error
-inline constexpr int kExitUsage = 2;        ///< bad command line or invalid scene
-inline constexpr int kExitRunFailed = 3;    ///< the run failed numerically (Result.ok == false)
-inline constexpr int kExitInterrupted = 130;///< stopped by SIGINT/SIGTERM
+// Process exit codes: the table shared with the client (common/cli/exit_codes.hpp, docs/api.md).
+// A run that failed numerically (Result.ok == false) exits with kExitJobFailed.
+using cli::kExitInterrupted;
+using cli::kExitIo;
+using cli::kExitJobFailed;
+using cli::kExitOk;
+using cli::kExitUsage;
 
 struct RunOptions {
   std::filesystem::path out_dir;
@@ -27,7 +29,7 @@ struct RunOutcome {
   sim::Result result;
   std::filesystem::path summary;         ///< empty if it could not be written
   std::filesystem::path final_snapshot;  ///< empty if none was written
-  int exit_code = kExitInternal;
+  int exit_code = kExitIo;
 };
 
 /// Run `scene` (already validated) and write its outputs. Never throws: failures end up in

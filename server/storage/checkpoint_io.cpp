@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
-#include "storage/atomic_file.hpp"
-#include "storage/hdf5_util.hpp"
+#include "files/atomic_file.hpp"
+#include "hdf5/handle.hpp"
 
 namespace qdstar::storage {
 namespace {
@@ -25,7 +25,7 @@ namespace {
 constexpr const char* kFormat = "qdstar-checkpoint";
 constexpr std::int32_t kLayout = 1;
 
-// ---- HDF5 plumbing: storage/hdf5_util.hpp ---------------------------------------------------------
+// ---- HDF5 plumbing: common/hdf5/handle.hpp -------------------------------------------------------
 
 using hdf5::check;
 using hdf5::Handle;
@@ -405,7 +405,7 @@ void write_checkpoint_hdf5(const std::filesystem::path& path, const sim::Checkpo
   // The PID-based temporary name, made unique per call: two threads of one process may write the
   // same path (two jobs settling the same body).
   static std::atomic<std::uint64_t> counter{0};
-  auto tmp = temporary_path_for(path);
+  auto tmp = files::temporary_path_for(path);
   std::string suffix = "-";  // built by appending: GCC 12 warns (-Wrestrict) on "-" + std::string&&
   suffix += std::to_string(counter.fetch_add(1));
   tmp += suffix;
@@ -424,7 +424,7 @@ void write_checkpoint_hdf5(const std::filesystem::path& path, const sim::Checkpo
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error("write checkpoint " + path.string() + ": " + e.what());
   }
-  commit_file(tmp, path);  // fsync, rename, fsync of the directory; names the file on failure
+  files::commit_file(tmp, path);  // fsync, rename, fsync of the directory; names the file on failure
 }
 
 sim::Checkpoint read_checkpoint_hdf5(const std::filesystem::path& path) {

@@ -16,13 +16,13 @@
 #include <system_error>
 #include <utility>
 
-#include "storage/atomic_file.hpp"
-#include "storage/hdf5_util.hpp"
+#include "files/atomic_file.hpp"
+#include "hdf5/handle.hpp"
 
 namespace qdstar::storage {
 namespace {
 
-// ---- HDF5 plumbing: storage/hdf5_util.hpp ---------------------------------------------------------
+// ---- HDF5 plumbing: common/hdf5/handle.hpp -------------------------------------------------------
 
 using hdf5::check;
 using hdf5::Handle;
@@ -220,7 +220,7 @@ void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot&
     throw std::invalid_argument("snapshot has " + std::to_string(n) + " particles, more than one file holds");
   }
 
-  const auto tmp = temporary_path_for(path);
+  const auto tmp = files::temporary_path_for(path);
   hdf5::QuietErrors quiet;
   try {
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
@@ -232,7 +232,7 @@ void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot&
     std::filesystem::remove(tmp, ec);
     throw;
   }
-  commit_file(tmp, path);
+  files::commit_file(tmp, path);
 }
 
 std::string xdmf_time_series(const std::vector<XdmfEntry>& entries) {
@@ -325,7 +325,7 @@ std::filesystem::path SnapshotWriter::write(const sim::Snapshot& s) {
   write_snapshot_hdf5(path, s, provenance_);
   files_.push_back(path);
   entries_.push_back({name, s.time, s.m.size()});
-  write_file_atomic(xdmf_path(), xdmf_time_series(entries_));
+  files::write_file_atomic(xdmf_path(), xdmf_time_series(entries_));
   return path;
 }
 

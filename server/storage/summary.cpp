@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "storage/atomic_file.hpp"
+#include "files/atomic_file.hpp"
 
 namespace qdstar::storage {
 namespace {
@@ -51,7 +51,7 @@ nlohmann::json make_summary(const sim::Result& r, const std::string& final_snaps
 
 void write_summary(const std::filesystem::path& path, const nlohmann::json& summary) {
   // error_handler::replace: a stray invalid UTF-8 byte in an error message must not lose the file.
-  write_file_atomic(path, summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  files::write_file_atomic(path, summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace qdstar::storage

@@ -54,7 +54,7 @@ def run_scene(exe, scene, threads=0):
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "scene.json")
         json.dump(scene, open(path, "w"))
-        _, err, wall, rc, rss = run_rss([exe, "run", path, "--out", os.path.join(d, "out"), "--threads", str(threads)])
+        _, err, wall, rc, rss = run_rss([exe, "run", path, "--out-dir", os.path.join(d, "out"), "--threads", str(threads)])
         try:
             s = json.load(open(os.path.join(d, "out", "summary.json")))
         except Exception:

@@ -168,7 +168,7 @@ def overhead_test(repeats):
         with open(path, "w") as f:
             json.dump(dict(COLLISION, name=f"run-{i}"), f)
         t0 = time.time()
-        subprocess.run([args.qdstard, "run", path, "--out", os.path.join(args.work, f"ov-run-{i}"), "--threads", "2"],
+        subprocess.run([args.qdstard, "run", path, "--out-dir", os.path.join(args.work, f"ov-run-{i}"), "--threads", "2"],
                        capture_output=True, check=True)
         res["run"].append(time.time() - t0)
         path = os.path.join(args.work, f"ov-svc-{i}.json")

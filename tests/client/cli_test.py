@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """qdstar command line: exit codes and messages without a server (usage errors 2, unreachable 3),
 then the gRPC paths against a fake server with canned answers (fake_server.cpp): get -o json with the
-summary at the top level, submit, watch (JSON lines, exit 0/4/3), list paging, curve --plot, export,
-cancel. Standard library only.
+summary at the top level, submit, watch (JSON Lines events with -o json, plain lines in a log, exit
+0/4/3), list paging (--limit 0: no limit), curve --plot, export, cancel. Standard library only.
 
 usage: cli_test.py QDSTAR FAKE_SERVER WORK_DIR
 """
@@ -73,8 +73,18 @@ rc, _, err = run("get", "nonsense")
 expect(rc == 2 and "job-" in err, f"bad id: rc={rc} {err!r}")
 rc, _, err = run("list", "--state", "DONE")
 expect(rc == 2 and "DONE" in err, f"bad state: rc={rc} {err!r}")
-rc, _, err = run("sweep", "--grid-radii", "1e4")
+rc, _, err = run("sweep", "--radii", "1e4")
 expect(rc == 2 and "--speeds" in err, f"incomplete grid: rc={rc} {err!r}")
+rc, _, err = run("sweep", "--radii", "10 miles", "--materials", "basalt", "--speeds", "3000", "--angles", "45",
+                 "--particles", "1000")
+expect(rc == 2 and "--radii" in err and "km" in err, f"sweep radius without a known unit: rc={rc} {err!r}")
+rc, out, err = run("sweep", "--help")
+expect(rc == 0 and "--radii" in out and "10km" in out, f"sweep --help names --radii and its unit: {out!r}")
+rc, out, err = run("list", "--help")
+expect(rc == 0 and "0: no limit" in out, f"list --help says what --limit 0 means: {out!r}")
+rc, out, _ = run("list", "--help")
+usage = [l for l in out.splitlines() if l.startswith("Usage:")]
+expect(rc == 0 and usage == ["Usage: qdstar list [OPTIONS]"], f"usage line without the path: {usage!r}")
 rc, _, err = run("curve", "--material", "basalt", "--speed", "3000", "--angle", "45", "--plot", "x.png")
 expect(rc == 2 and ".svg" in err, f"curve --plot png: rc={rc} {err!r}")
 rc, _, err = run("render", os.path.join(WORK, "missing.hdf5"), "--out", "x.png")
@@ -134,19 +144,40 @@ try:
     lines = json_lines(out)
     expect(rc == 0 and len(lines) == 4 and lines[-1]["state"] == "COMPLETED", f"submit --watch: rc={rc} {out!r}")
 
-    rc, out, err = run("watch", "job-0000000000000001", *S)  # not a terminal: JSON lines
+    rc, out, err = run("watch", "job-0000000000000001", "-o", "json", *S)
     lines = json_lines(out)
     expect(rc == 0 and [l["state"] for l in lines] == ["RUNNING", "RUNNING", "COMPLETED"], f"watch: {rc} {out!r}")
     if lines:
+        expect(all(l.get("event") == "job" for l in lines), f"watch -o json: job events {lines}")
         expect(lines[0].get("messages") == ["trial 1: M_lr/M_t = 0.6"], "watch: messages")
         expect(lines[-1].get("qdstar") == 12345.0, "watch: the last line carries the summary")
+    rc, out, err = run("watch", "job-0000000000000001", *S)  # not a terminal, -o table: plain lines
+    expect(rc == 0 and "{" not in err and "job-0000000000000001: RUNNING\n" in err and
+           "job-0000000000000001: trial 1: M_lr/M_t = 0.6\n" in err and "job-0000000000000001: COMPLETED\n" in err,
+           f"watch in a log: plain lines on stderr: {err!r}")
+    expect(len(err.splitlines()) == 4, f"watch in a log: state, message, one progress line, final state: {err!r}")
+    expect(out.startswith("id ") and "COMPLETED" in out and "{" not in out, f"watch in a log: the job at the end {out!r}")
     rc, out, err = run("watch", "job-0000000000000002", *S)
     expect(rc == 4 and "FAILED" in err and "dt collapsed" in err, f"watch failed job: rc={rc} {err!r}")
     rc, out, err = run("watch", "job-0000000000000004", *S)
     expect(rc == 3 and "UNAVAILABLE" in err, f"watch draining: rc={rc} {err!r}")
-    rc, out, err = run("watch", "sweep-0000000000000001", *S)
+    rc, out, err = run("watch", "sweep-0000000000000001", "-o", "json", *S)
     lines = json_lines(out)
-    expect(rc == 0 and len(lines) == 2 and len(lines[-1]["jobs"]) == 2, f"watch sweep: rc={rc} {out!r}")
+    # Three updates: the first (every job and the sweep), one where only a fraction moved (nothing),
+    # the last (both jobs completed, then the sweep).
+    expect(rc == 0 and [l.get("event") for l in lines] == ["job", "job", "sweep", "job", "job", "sweep"],
+           f"watch sweep -o json: events only for changes: rc={rc} {out!r}")
+    if len(lines) == 6:
+        expect([l["state"] for l in lines] == ["RUNNING"] * 3 + ["COMPLETED"] * 3, f"watch sweep: states {lines}")
+        expect(lines[0]["id"] == "job-0000000000000001" and lines[1]["id"] == "job-0000000000000003" and
+               lines[-1]["id"] == "sweep-0000000000000001" and lines[-1]["completed"] == 2, "watch sweep: the events")
+    rc, out, err = run("watch", "sweep-0000000000000001", *S)  # a log: short plain lines
+    log = err.splitlines()
+    expect(rc == 0 and "{" not in err and len(log) == 6, f"watch sweep in a log: six lines: {err!r}")
+    expect("job-0000000000000001 basalt R=10 km v=3000 m/s 45deg: trial 3 started" in log and
+           "job-0000000000000001 basalt R=10 km v=3000 m/s 45deg: COMPLETED Q_D*=1.23e+04 J/kg after 2 trials" in log
+           and log[-1] == "sweep-0000000000000001 COMPLETED: 2/2 points done", f"watch sweep in a log: {log}")
+    expect("COMPLETED" in out and "{" not in out, f"watch sweep in a log: the sweep at the end on stdout {out!r}")
 
     rc, out, err = run("list", "-o", "json", *S)
     expect(rc == 0 and len(json_lines(out)) == 2 and "--all" in err, f"list one page: rc={rc} {err!r}")
@@ -154,6 +185,8 @@ try:
     expect(rc == 0 and len(json_lines(out)) == 5, f"list --all: {out!r}")
     rc, out, _ = run("list", "--all", "--limit", "3", "-o", "json", *S)
     expect(rc == 0 and len(json_lines(out)) == 3, f"list --all --limit 3: {out!r}")
+    rc, out, err = run("list", "--limit", "0", "-o", "json", *S)
+    expect(rc == 0 and len(json_lines(out)) == 5 and "--all" not in err, f"list --limit 0: no limit: {out!r} {err!r}")
     rc, out, _ = run("list", "--label", "campaign=x", "-o", "json", *S)
     expect(rc == 0 and all(l["labels"] == {"campaign": "x"} for l in json_lines(out)), "list --label sent")
     rc, out, _ = run("list", *S)
@@ -167,9 +200,12 @@ try:
     rc, _, err = run("list", "--sweeps", "--kind", "x", *S)
     expect(rc == 2, f"list --sweeps --kind: rc={rc}")
 
-    rc, out, err = run("sweep", "--name", "g", "--grid-radii", "1e3,1e4", "--materials", "basalt", "--speeds",
+    rc, out, err = run("sweep", "--name", "g", "--radii", "1e3,10km", "--materials", "basalt", "--speeds",
                        "3000", "--angles", "45", "--particles", "1000,2000", "-o", "json", *S)
     expect(rc == 0 and json.loads(out)["points"] == 4 and json.loads(out)["name"] == "g", f"sweep grid: {rc} {err!r}")
+    rc, out, err = run("sweep", "--name", "g", "--grid-radii", "1e3", "--materials", "basalt", "--speeds",
+                       "3000", "--angles", "45", "--particles", "1000", "-o", "json", *S)
+    expect(rc == 0 and json.loads(out)["points"] == 1, f"sweep --grid-radii (the old name): {rc} {err!r}")
     sweep_file = write("sweep.json", '{"name": "f", "list": {"scenes": [{"qdstar": {"target": {"radius": 1e4}, '
                        '"speed": 3000, "angle_degrees": 45}}]}}')
     rc, out, err = run("sweep", "--file", sweep_file, "--priority", "3", "-o", "json", *S)

@@ -203,6 +203,11 @@ class FakeService final : public v1::QdstarService::Service {
     *u.add_jobs() = running(kJob1, 0.5);
     *u.add_jobs() = running(kJob3, 0.5);
     w->Write(u);
+    // The same again with only a trial's fraction moved (the server repeats the whole sweep whenever
+    // any trial's progress moves): nothing for the client to print.
+    *u.mutable_jobs(0) = running(kJob1, 0.6);
+    u.mutable_sweep()->set_fraction(0.55);
+    w->Write(u);
     u.Clear();
     *u.mutable_sweep() = sweep(v1::COMPLETED);
     *u.add_jobs() = job(kJob1);

@@ -164,9 +164,22 @@ TEST(ClientTables, DetailsAndTimes) {
   EXPECT_NE(d.find("\nstate       COMPLETED\n"), std::string::npos) << d;
   EXPECT_NE(d.find("  largest_remnant_mass_fraction  0.52\n"), std::string::npos) << d;
   EXPECT_NE(d.find("runs:\n"), std::string::npos) << d;
-  EXPECT_EQ(format_duration(65), "1m05s");
-  EXPECT_EQ(format_duration(-1), "?");
-  EXPECT_EQ(format_duration(7260), "2h01m");
+}
+
+TEST(ClientInput, LengthsInMetresOrWithAUnit) {
+  EXPECT_EQ(parse_length("10000", "--radii"), 1e4);
+  EXPECT_EQ(parse_length("1e4", "--radii"), 1e4);
+  EXPECT_EQ(parse_length("10km", "--radii"), 1e4);
+  EXPECT_EQ(parse_length(" 2.5 km", "--radii"), 2500.0);
+  EXPECT_EQ(parse_length("500m", "--radii"), 500.0);
+  for (const char* bad : {"", "km", "10 mi", "ten", "-5km", "0", "1e400", "10kmm"}) {
+    try {
+      parse_length(bad, "--radii");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const UsageError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--radii: ", 0), 0u) << e.what();
+    }
+  }
 }
 
 TEST(ClientProgress, TextNamesEveryQuantity) {
@@ -183,18 +196,6 @@ TEST(ClientProgress, TextNamesEveryQuantity) {
   EXPECT_EQ(progress_text(p), "42.0% hydro ETA 3m05s M_lr/M_t=0.620 step 120 t=840/2e+03 s dt=1.20e-01 s dE=1.0e-04");
   p.set_eta_seconds(-1);
   EXPECT_EQ(progress_text(p).substr(0, 17), "42.0% hydro ETA ?");
-}
-
-TEST(ClientProgress, BarFitsTheTerminal) {
-  const std::string tail(200, 'x');
-  for (const int columns : {40, 80, 200}) {
-    const std::string line = bar_line("job-1", 0.5, tail, columns, false);
-    EXPECT_EQ(line.size(), static_cast<std::size_t>(columns - 1)) << columns;
-    EXPECT_EQ(line.rfind("job-1 [", 0), 0u);
-  }
-  EXPECT_EQ(bar_line("", 0.5, "", 20, false), "[=====>    ]");
-  EXPECT_EQ(bar_line("", 1.0, " done", 20, false), "[==========] done");
-  EXPECT_EQ(bar_line("", 0.0, "", 20, true), "[\033[32m>         \033[0m]");
 }
 
 TEST(ClientProgress, SweepLinesLimitedToTheTerminal) {
@@ -217,11 +218,69 @@ TEST(ClientProgress, SweepLinesLimitedToTheTerminal) {
   term.rows = 7;  // room for 4 jobs, "... more" and the total
   const auto lines = sweep_lines(u, term);
   ASSERT_EQ(lines.size(), 6u);
-  EXPECT_NE(lines[0].find("job-0 COMPLETED basalt R=1e+04 m v=3000 m/s 45deg"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("job-0 COMPLETED basalt R=10 km v=3000 m/s 45deg"), std::string::npos) << lines[0];
   EXPECT_NE(lines[3].find("job-7 RUNNING"), std::string::npos) << lines[3];  // running first, in sweep order
   EXPECT_EQ(lines[4], "  ... 6 more");
   EXPECT_EQ(lines[5].rfind("sweep-1 [", 0), 0u);
   EXPECT_NE(lines[5].find("35.0% 3/10 completed"), std::string::npos) << lines[5];
+}
+
+v1::SweepUpdate two_point_sweep(v1::State a, int trials_a, v1::State b, int trials_b, int completed) {
+  v1::SweepUpdate u;
+  auto* s = u.mutable_sweep();
+  s->set_id("sweep-1");
+  s->set_points(2);
+  s->set_completed(completed);
+  s->set_state(completed == 2 ? v1::COMPLETED : v1::RUNNING);
+  const std::pair<v1::State, int> jobs[] = {{a, trials_a}, {b, trials_b}};
+  for (int i = 0; i < 2; ++i) {
+    auto* j = u.add_jobs();
+    j->set_id("job-" + std::to_string(i));
+    j->set_state(jobs[i].first);
+    j->mutable_progress()->set_trials_done(jobs[i].second);
+    j->mutable_progress()->set_fraction(0.1 * jobs[i].second);
+    auto* q = j->mutable_scene()->mutable_qdstar();
+    q->mutable_target()->set_radius(1e4 * (i + 1));
+    q->set_speed(3000);
+    q->set_angle_degrees(45);
+  }
+  return u;
+}
+
+TEST(ClientProgress, SweepLogLinesOnlyForChanges) {
+  SweepChanges changes;
+  auto u = two_point_sweep(v1::RUNNING, 0, v1::QUEUED, 0, 0);
+  auto lines = sweep_change_lines(u, changes.diff(u));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0], "job-0 basalt R=10 km v=3000 m/s 45deg: trial 1 started");
+  EXPECT_EQ(lines[1], "job-1 basalt R=20 km v=3000 m/s 45deg: QUEUED");
+  EXPECT_EQ(lines[2], "sweep-1 RUNNING: 0/2 points done");
+
+  // The same sweep again with only a trial's fraction moved: nothing to say.
+  u.mutable_jobs(0)->mutable_progress()->set_fraction(0.05);
+  EXPECT_TRUE(changes.diff(u).empty());
+
+  u = two_point_sweep(v1::RUNNING, 2, v1::RUNNING, 0, 0);
+  lines = sweep_change_lines(u, changes.diff(u));
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0], "job-0 basalt R=10 km v=3000 m/s 45deg: trial 1 finished");
+  EXPECT_EQ(lines[1], "job-0 basalt R=10 km v=3000 m/s 45deg: trial 2 finished");
+  EXPECT_EQ(lines[2], "job-0 basalt R=10 km v=3000 m/s 45deg: trial 3 started");
+  EXPECT_EQ(lines[3], "job-1 basalt R=20 km v=3000 m/s 45deg: trial 1 started");
+
+  u = two_point_sweep(v1::COMPLETED, 3, v1::COMPLETED, 1, 2);
+  (*u.mutable_jobs(0)->mutable_summary()->mutable_fields())["qdstar"].set_number_value(12345);
+  const auto changed = changes.diff(u);
+  ASSERT_EQ(changed.size(), 3u);
+  EXPECT_EQ(changed[2].job, nullptr);  // the sweep last
+  lines = sweep_change_lines(u, changed);
+  ASSERT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines[0], "job-0 basalt R=10 km v=3000 m/s 45deg: trial 3 finished");
+  EXPECT_EQ(lines[1], "job-0 basalt R=10 km v=3000 m/s 45deg: COMPLETED Q_D*=1.23e+04 J/kg after 3 trials");
+  EXPECT_EQ(lines[2], "job-1 basalt R=20 km v=3000 m/s 45deg: trial 1 finished");
+  EXPECT_EQ(lines[3].rfind("job-1 basalt R=20 km v=3000 m/s 45deg: COMPLETED", 0), 0u) << lines[3];
+  EXPECT_EQ(lines[4], "sweep-1 COMPLETED: 2/2 points done");
+  EXPECT_TRUE(changes.diff(u).empty());
 }
 
 }  // namespace

@@ -190,7 +190,7 @@ collision_wall = time.time() - t0
 
 # --- the same scene with `qdstard run` (reference for the restart test) ----------------------------
 ref_dir = os.path.join(WORK, "ref")
-p = subprocess.run([QDSTARD, "run", col, "--out", ref_dir, "--threads", "2"], capture_output=True, text=True, timeout=900)
+p = subprocess.run([QDSTARD, "run", col, "--out-dir", ref_dir, "--threads", "2"], capture_output=True, text=True, timeout=900)
 ref = json.load(open(os.path.join(ref_dir, "summary.json")))
 KEYS = ["largest_remnant_mass_fraction", "second_remnant_mass_fraction", "specific_impact_energy", "energy_relative_error", "steps"]
 expect(all(ref[k] == uninterrupted[k] for k in KEYS), "the service's result equals `qdstard run` bit for bit: " +
@@ -212,7 +212,7 @@ srv = Server(data, "--checkpoint-seconds", "1").start()
 j = wait_state(srv.addr, kj["id"], ("COMPLETED", "FAILED"), 600)
 resumed = any("resumed" in e.get("message", "") or e.get("kind") == "restart" for e in j.get("events", []))
 ref2_dir = os.path.join(WORK, "ref2")
-subprocess.run([QDSTARD, "run", col2, "--out", ref2_dir, "--threads", "2"], capture_output=True, text=True, timeout=900)
+subprocess.run([QDSTARD, "run", col2, "--out-dir", ref2_dir, "--threads", "2"], capture_output=True, text=True, timeout=900)
 ref2 = json.load(open(os.path.join(ref2_dir, "summary.json")))
 expect(j.get("state") == "COMPLETED" and resumed and all(ref2[k] == j.get(k) for k in KEYS),
        f"after kill -9 and a restart the job resumes and matches an uninterrupted run bit for bit: {j.get('state')} resumed={resumed} " +
@@ -284,7 +284,7 @@ expect(db_rows(data) == before, f"bad input leaves the database unchanged: {befo
 
 # --- a small Q_D* sweep and its curve ----------------------------------------------------------------
 t0 = time.time()
-rc, out, err = cli("sweep", "--name", "e2e", "--grid-radii", "10000", "--materials", "basalt", "--speeds", "3000",
+rc, out, err = cli("sweep", "--name", "e2e", "--radii", "10km", "--materials", "basalt", "--speeds", "3000",
                    "--angles", "45", "--particles", "400", "-o", "json", server=srv.addr)
 sw = json.loads(out.splitlines()[0]) if rc == 0 else {}
 expect(rc == 0 and sw.get("id", "").startswith("sweep-"), f"sweep submitted: rc={rc} {err.strip()[:200]}")

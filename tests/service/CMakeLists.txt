@@ -18,11 +18,11 @@ qdstar_add_test(test_snapshot_writer SOURCES test_snapshot_writer.cpp
 qdstar_add_test(test_summary SOURCES test_summary.cpp LIBS qdstar::options qdstar::storage LABELS unit)
 
 qdstar_add_test(test_progress SOURCES test_progress.cpp ${server_dir}/progress.cpp
-  LIBS qdstar::options qdstar::engine LABELS unit)
+  LIBS qdstar::options qdstar::engine qdstar::term LABELS unit)
 target_include_directories(test_progress PRIVATE ${server_dir})
 
 qdstar_add_test(test_runner SOURCES test_runner.cpp ${server_dir}/runner.cpp ${server_dir}/progress.cpp
-  ${server_dir}/convert.cpp LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage LABELS service)
+  ${server_dir}/convert.cpp LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage qdstar::term qdstar::cli LABELS service)
 target_include_directories(test_runner PRIVATE ${server_dir})
 
 # Command line, with the Python standard library.

@@ -35,14 +35,6 @@ TEST(Progress, PlainLineNamesEveryQuantity) {
   EXPECT_EQ(line, "sod:  25.0% t=0.05/0.2 step 42 dt=1.250e-04 energy_error=3.00e-07 eta 1m05s");
 }
 
-TEST(Progress, Durations) {
-  EXPECT_EQ(ProgressDisplay::format_duration(0), "0s");
-  EXPECT_EQ(ProgressDisplay::format_duration(59.4), "59s");
-  EXPECT_EQ(ProgressDisplay::format_duration(3599), "59m59s");
-  EXPECT_EQ(ProgressDisplay::format_duration(7260), "2h01m");
-  EXPECT_EQ(ProgressDisplay::format_duration(-1), "?");
-}
-
 TEST(Progress, LinesAreRateLimitedButTheLastIsShown) {
   std::FILE* f = std::tmpfile();
   ASSERT_NE(f, nullptr);

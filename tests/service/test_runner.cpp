@@ -40,7 +40,7 @@ TEST(Runner, OutputsAgreeWithTheResult) {
     EXPECT_TRUE(fs::exists(dir / "snapshot_0000.hdf5"));
     EXPECT_TRUE(fs::exists(dir / "snapshots.xdmf"));
   } else {
-    EXPECT_EQ(outcome.exit_code, kExitRunFailed);
+    EXPECT_EQ(outcome.exit_code, kExitJobFailed);
     EXPECT_FALSE(j.at("error").get<std::string>().empty());
   }
   fs::remove_all(dir);
@@ -51,7 +51,7 @@ TEST(Runner, UncreatableOutputDirectoryIsAnIoError) {
   std::ofstream(file) << "x";
   const auto scene = load_scene(R"({"noh": {"particles": 16}, "dimension": 2})");
   const auto outcome = run_scene(scene, {file / "sub", "x", "{}"});
-  EXPECT_EQ(outcome.exit_code, kExitInternal);
+  EXPECT_EQ(outcome.exit_code, kExitIo);
   EXPECT_FALSE(outcome.result.ok);
   EXPECT_NE(outcome.result.error.find("cannot create output directory"), std::string::npos);
   fs::remove(file);

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "storage/atomic_file.hpp"
+#include "files/atomic_file.hpp"
 
 namespace qdstar::storage {
 namespace {
@@ -144,7 +144,7 @@ TEST(SnapshotWriter, RoundTripDatasetsShapesAndValues) {
   write_snapshot_hdf5(path, s, {"qdstar", "9.9", R"({"noh":{}})"});
   ASSERT_TRUE(fs::exists(path));
   // No temporary file is left behind.
-  EXPECT_FALSE(fs::exists(temporary_path_for(path)));
+  EXPECT_FALSE(fs::exists(files::temporary_path_for(path)));
 
   H5File f(path);
   ASSERT_GE(f.id, 0);
@@ -292,17 +292,6 @@ TEST(SnapshotWriter, NumbersSnapshotsAndWritesTimeSeriesXdmf) {
   EXPECT_NE(x.find("<Time Value=\"0.10000000000000001\"/>"), std::string::npos) << x;
   EXPECT_NE(x.find("Name=\"ParticleIDs\""), std::string::npos);
   EXPECT_NE(x.find("Dimensions=\"3 3\""), std::string::npos);
-}
-
-TEST(AtomicFile, ReplacesWholeFile) {
-  TempDir dir;
-  const auto p = dir.path() / "a.txt";
-  write_file_atomic(p, "first version, longer");
-  write_file_atomic(p, "second");
-  EXPECT_EQ(read_text(p), "second");
-  EXPECT_FALSE(fs::exists(temporary_path_for(p)));
-  EXPECT_EQ(temporary_path_for(p).filename().string().rfind(".a.txt.tmp-", 0), 0u);
-  EXPECT_THROW(write_file_atomic(dir.path() / "no" / "such" / "dir.txt", "x"), std::runtime_error);
 }
 
 }  // namespace

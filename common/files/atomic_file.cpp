@@ -1,5 +1,5 @@
-// qdstar storage: atomic file replacement with POSIX calls (open/write/fsync/rename).
-#include "storage/atomic_file.hpp"
+// qdstar files: atomic file replacement with POSIX calls (open/write/fsync/rename).
+#include "files/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <string>
 #include <system_error>
 
-namespace qdstar::storage {
+namespace qdstar::files {
 namespace {
 
 [[noreturn]] void fail(const std::string& what, const std::filesystem::path& p, int err) {
@@ -80,4 +80,4 @@ void write_file_atomic(const std::filesystem::path& final_path, std::string_view
   commit_file(tmp, final_path);
 }
 
-}  // namespace qdstar::storage
+}  // namespace qdstar::files

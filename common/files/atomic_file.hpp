@@ -1,10 +1,10 @@
-// qdstar storage: files that appear whole or not at all. Everything is first written to a hidden
+// qdstar files: files that appear whole or not at all. Everything is first written to a hidden
 // temporary name in the same directory, flushed to disk, then renamed over the final name.
 #pragma once
 #include <filesystem>
 #include <string_view>
 
-namespace qdstar::storage {
+namespace qdstar::files {
 
 /// Hidden temporary sibling of `final_path`: DIR/.NAME.tmp-PID (never matches snapshot_*.hdf5).
 std::filesystem::path temporary_path_for(const std::filesystem::path& final_path);
@@ -16,4 +16,4 @@ void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& 
 /// Write `content` to `final_path` atomically (temporary file + commit_file).
 void write_file_atomic(const std::filesystem::path& final_path, std::string_view content);
 
-}  // namespace qdstar::storage
+}  // namespace qdstar::files

@@ -1,6 +1,7 @@
-// qdstar storage (private to server/storage): HDF5 C API plumbing shared by the snapshot writer and
-// the checkpoint files: the error stack as text, a scope with HDF5's own error printing off, and an
-// owning identifier. Errors become std::runtime_error("HDF5: what: reason").
+// qdstar hdf5: HDF5 C API plumbing shared by the server's snapshot writer and checkpoint files and the
+// client's snapshot reader (render): the error stack as text, a scope with HDF5's own error printing
+// off (never process-wide), and an owning identifier. Errors become
+// std::runtime_error("HDF5: what: reason").
 #pragma once
 #include <hdf5.h>
 
@@ -8,7 +9,7 @@
 #include <string>
 #include <utility>
 
-namespace qdstar::storage::hdf5 {
+namespace qdstar::hdf5 {
 
 /// Text of the current HDF5 error stack (innermost first), for exception messages.
 inline std::string error_text() {
@@ -51,9 +52,12 @@ inline void check(herr_t rc, const std::string& what) {
 class Handle {
  public:
   using Close = herr_t (*)(hid_t);
+  /// Throws (naming `what` and HDF5's reason) when `id` is invalid.
   Handle(hid_t id, Close closer, const std::string& what) : id_(id), close_(closer) {
     if (id_ < 0) fail(what);
   }
+  /// Keeps an invalid `id` (check ok()): for callers with their own messages.
+  Handle(hid_t id, Close closer) : id_(id), close_(closer) {}
   ~Handle() {
     if (id_ >= 0) close_(id_);
   }
@@ -62,6 +66,7 @@ class Handle {
   Handle& operator=(const Handle&) = delete;
   Handle& operator=(Handle&&) = delete;
   hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
   /// Close now and report failure (a destructor cannot).
   void close(const std::string& what) {
     const hid_t id = std::exchange(id_, -1);
@@ -73,4 +78,4 @@ class Handle {
   Close close_;
 };
 
-}  // namespace qdstar::storage::hdf5
+}  // namespace qdstar::hdf5
