@@ -1,8 +1,6 @@
 // qdstar client: subcommands (gRPC calls, then output.hpp / watch.hpp / plot.hpp / render.hpp).
 #include "commands.hpp"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>

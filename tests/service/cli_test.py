@@ -62,6 +62,8 @@ rc, _, err = run("serve", "--config", DEPLOY_CONF, "--data", no_data)
 expect(rc == 1 and "cannot open" in err, f"serve --config deploy/qdstard.conf is read: rc={rc} {err!r}")
 rc, _, err = run("serve", "--config", scene_file("bad.conf", "[serve]\nworkerz = 2\n"), "--data", no_data)
 expect(rc == 2 and "workerz" in err, f"serve --config with an unknown key: rc={rc} {err!r}")
+rc, _, err = run("serve", "--config", scene_file("old.conf", "workers = 2\n"), "--data", no_data)
+expect(rc == 2 and "workers" in err and "[serve]" in err, f"serve --config without [serve]: rc={rc} {err!r}")
 rc, _, err = run("serve", "--config", scene_file("range.conf", "[serve]\nworkers = 0\n"), "--data", no_data)
 expect(rc == 2 and "workers" in err, f"serve --config with a value out of range: rc={rc} {err!r}")
 rc, _, err = run("serve", "--config", scene_file("cli.conf", "[serve]\nworkers = 0\n"), "--workers", "2",
