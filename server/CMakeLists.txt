@@ -9,4 +9,5 @@ add_executable(qdstard main.cpp convert.cpp progress.cpp runner.cpp records.cpp 
                        scheduler.cpp observer.cpp hub.cpp service.cpp)
 target_compile_definitions(qdstard PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstard PRIVATE qdstar::warnings qdstar::options qdstar::engine qdstar::proto qdstar::storage
+                                      qdstar::cli qdstar::term
                                       CLI11::CLI11 gRPC::grpc++ gRPC::grpc++_reflection nlohmann_json::nlohmann_json)
