@@ -1,15 +1,17 @@
-// qdstar engine: initial conditions for the test scenes (physics.md section 4). Each builder returns
+// qdstar engine: initial conditions for the test scenes (physics.md section 9). Each builder returns
 // particles, the domain (periodic axes) and the materials; no physics is computed here.
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "core/error.hpp"
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
 #include "riemann/riemann.hpp"
+#include "scene/hydro_options.hpp"
 #include "scene/scene.hpp"
 
 namespace qdstar::scene {
@@ -22,16 +24,16 @@ struct Setup {
   std::vector<std::string> notes;  ///< what the builder chose, in words
 };
 
-/// Smoothing-length factor h = eta (m/rho)^(1/d) by scheme: the Gaussian of GSPH (support 3h) and
-/// the Wendland C2 of standard SPH (support 2h, ~ 2.6 (1D), 2.9 (2D), 3.1 (3D) spacings).
+/// Smoothing-length factor h = eta (m/rho)^(1/d) of the scheme in d dimensions (sph/scheme.hpp).
 inline double default_eta(Scheme s, int d) {
-  if (s == Scheme::kGSPH) return 1.0;
-  return d == 1 ? 1.3 : d == 2 ? 1.45 : 1.55;
+  return std::visit([d](auto t) { return decltype(t)::default_eta(d); }, hydro_scheme(s));
 }
 
-/// Support radius of the neighbour search in units of h: the GSPH force kernel reaches 2.5 sqrt2 h
-/// (and the density kernel 3 h); the Wendland kernel of standard SPH 2 h.
-inline double force_support(Scheme s) { return s == Scheme::kGSPH ? 2.5 * 1.4142135623730951 : 2.0; }
+/// Support radius of the neighbour search in units of h (sph/scheme.hpp): 2.5 sqrt2 for GSPH's force
+/// kernel, 2 for the Wendland kernel of standard SPH.
+inline double force_support(Scheme s) {
+  return std::visit([](auto t) { return decltype(t)::kForceSupport; }, hydro_scheme(s));
+}
 
 template <int D>
 void lattice(const Vec<D>& lo, const std::array<int, D>& n, const Vec<D>& d, auto&& emit) {

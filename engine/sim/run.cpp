@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <variant>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -14,6 +15,7 @@
 #include "analysis/exact.hpp"
 #include "riemann/riemann.hpp"
 #include "scene/builders.hpp"
+#include "scene/hydro_options.hpp"
 #include "sim/simulation.hpp"
 #include "sim/snapshot.hpp"
 #include "sim/bodies.hpp"
@@ -21,20 +23,49 @@
 namespace qdstar::sim {
 namespace {
 
-std::string describe_solver(const scene::Solver& s, bool tillotson) {
-  std::ostringstream os;
-  if (s.scheme == scene::Scheme::kSPH) {
-    os << "hydro: standard SPH, Wendland C2 kernel, Monaghan viscosity alpha = " << s.av_alpha << ", beta = " << s.av_beta;
-    return os.str();
+const char* describe(sph::Interpolation i) {
+  switch (i) {
+    case sph::Interpolation::kPoint: return "point";
+    case sph::Interpolation::kCubic: return "cubic";
+    case sph::Interpolation::kLinear: break;
   }
-  static const char* interp[] = {"point", "linear", "cubic"};
-  static const char* solver[] = {"exact", "van Leer", "acoustic"};
-  static const char* till[] = {"effective gamma (arithmetic mean)", "effective gamma (geometric mean)", "acoustic"};
-  os << "hydro: Godunov SPH order " << s.order << ", Gaussian kernel, " << interp[static_cast<int>(s.interpolation)]
-     << " V^2 interpolation, ";
-  if (tillotson) os << "Tillotson pairs: " << till[static_cast<int>(s.tillotson)] << " Riemann solver";
-  else os << solver[static_cast<int>(s.riemann)] << " Riemann solver";
+  return "linear";
+}
+const char* describe(sph::IdealSolver s) {
+  switch (s) {
+    case sph::IdealSolver::kVanLeer: return "van Leer";
+    case sph::IdealSolver::kAcoustic: return "acoustic";
+    case sph::IdealSolver::kExact: break;
+  }
+  return "exact";
+}
+const char* describe(sph::TillotsonSolver s) {
+  switch (s) {
+    case sph::TillotsonSolver::kEffectiveGammaGeometric: return "effective gamma (geometric mean)";
+    case sph::TillotsonSolver::kAcoustic: return "acoustic";
+    case sph::TillotsonSolver::kEffectiveGammaArithmetic: break;
+  }
+  return "effective gamma (arithmetic mean)";
+}
+
+std::string describe(sph::SphScheme, const sph::HydroOptions& o, bool /*tillotson*/) {
+  std::ostringstream os;
+  os << "hydro: standard SPH, Wendland C2 kernel, Monaghan viscosity alpha = " << o.sph.alpha << ", beta = " << o.sph.beta;
   return os.str();
+}
+
+std::string describe(sph::GsphScheme, const sph::HydroOptions& o, bool tillotson) {
+  std::ostringstream os;
+  os << "hydro: Godunov SPH order " << o.gsph.order << ", Gaussian kernel, " << describe(o.gsph.interpolation)
+     << " V^2 interpolation, ";
+  if (tillotson) os << "Tillotson pairs: " << describe(o.gsph.solver.tillotson) << " Riemann solver";
+  else os << describe(o.gsph.solver.ideal) << " Riemann solver";
+  return os.str();
+}
+
+std::string describe_solver(const scene::Solver& s, bool tillotson) {
+  const sph::HydroOptions o = scene::hydro_options(s);
+  return std::visit([&](auto scheme) { return describe(scheme, o, tillotson); }, scene::hydro_scheme(s.scheme));
 }
 
 /// Shock tube: particle-averaged L1 against the exact Riemann solution, over the window

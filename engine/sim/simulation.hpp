@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "core/error.hpp"
@@ -21,7 +22,8 @@
 #include "neighbors/kdtree.hpp"
 #include "scene/scene.hpp"
 #include "sim/checkpoint.hpp"
-#include "sph/hydro.hpp"
+#include "scene/hydro_options.hpp"
+#include "sph/scheme.hpp"
 
 namespace qdstar::sim {
 
@@ -42,15 +44,10 @@ class Simulation {
  public:
   Simulation(Particles<D> p, Domain<D> dom, eos::MaterialTable mats, const scene::Solver& solver, double eta,
              const Extras& extras = {})
-      : p_(std::move(p)), dom_(dom), mats_(std::move(mats)), solver_(solver), eta_(eta), extras_(extras) {
+      : p_(std::move(p)), dom_(dom), mats_(std::move(mats)), solver_(solver), eta_(eta), extras_(extras),
+        scheme_(scene::hydro_scheme(solver.scheme)), hydro_(scene::hydro_options(solver)) {
     if (extras_.gravity && D != 3) throw InvalidInput("physics.self_gravity", "self-gravity needs dimension 3");
-    gsph_.order = solver.order;
-    gsph_.interpolation = solver.interpolation;
-    gsph_.solver.ideal = solver.riemann;
-    gsph_.solver.tillotson = solver.tillotson;
-    sph_.alpha = solver.av_alpha;
-    sph_.beta = solver.av_beta;
-    support_ = scene::force_support(solver.scheme);
+    support_ = std::visit([](auto s) { return decltype(s)::kForceSupport; }, scheme_);
     p_.shrink_to_fit();
   }
 
@@ -192,8 +189,7 @@ class Simulation {
     const std::array<std::vector<double>, D>* ext = nullptr;
     if constexpr (D == 3)
       if (extras_.gravity) ext = &grav_.a;
-    if (solver_.scheme == scene::Scheme::kGSPH) sph::gsph_force<D>(p_, dom_, nl_, mats_, gsph_, dt, ws_, ext);
-    else sph::sph_force<D>(p_, dom_, nl_, sph_, dt, ext);
+    std::visit([&](auto s) { decltype(s)::template force<D>(p_, dom_, nl_, mats_, hydro_, dt, ws_, ext); }, scheme_);
   }
   const neighbors::NeighborList& neighbor_list() const { return nl_; }
   /// Number of neighbour-list builds so far.
@@ -211,9 +207,12 @@ class Simulation {
     h_start_ = p_.h;
     for (int attempt = 0;; ++attempt) {
       if (attempt > 0) p_.h = h_start_;
-      const std::size_t bad = solver_.scheme == scene::Scheme::kGSPH
-                                  ? sph::density_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_, eta_, extras_.h_max)
-                                  : sph::density_pass<D, sph::WendlandC2Kernel<D>>(p_, dom_, nl_, eta_, extras_.h_max);
+      const std::size_t bad = std::visit(
+          [&](auto s) {
+            using Kernel = typename decltype(s)::template DensityKernel<D>;
+            return sph::density_pass<D, Kernel>(p_, dom_, nl_, eta_, extras_.h_max);
+          },
+          scheme_);
       // An h that grew past its neighbour search (its iteration then finds too few neighbours and
       // does not converge) gets a new search before the run is failed.
       if (fits(drift)) {
@@ -234,9 +233,12 @@ class Simulation {
     for (std::size_t i = 0; i < p_.size(); ++i) detached_ += p_.h[i] >= extras_.h_max ? 1 : 0;
     sph::eos_pass<D>(p_, mats_);
     if (extras_.gravity) self_gravity();
-    if (solver_.scheme == scene::Scheme::kGSPH &&
-        (solver_.order >= 2 || solver_.interpolation == scene::Interpolation::kCubic))
-      sph::gradient_pass<D, sph::GaussianKernel<D>>(p_, dom_, nl_);
+    std::visit(
+        [&](auto s) {
+          using S = decltype(s);
+          if (S::needs_gradients(hydro_)) sph::gradient_pass<D, typename S::template DensityKernel<D>>(p_, dom_, nl_);
+        },
+        scheme_);
   }
 
   /// Tree gravity at the current positions, softened with h (gravity/softening.hpp).
@@ -396,6 +398,8 @@ class Simulation {
   scene::Solver solver_;
   double eta_;
   Extras extras_;
+  sph::Scheme scheme_;        ///< the hydro scheme's traits (sph/scheme.hpp), mapped once from solver_.scheme
+  sph::HydroOptions hydro_;   ///< the hydro's physics options, mapped once from solver_
   gravity::PointSet gpts_;
   gravity::Tree gtree_;
   gravity::Field grav_;
@@ -405,8 +409,6 @@ class Simulation {
   std::size_t detached_ = 0;
   double damped_energy_ = 0, energy_scale_ = 0;
   double support_ = 3;
-  sph::GsphOptions gsph_;
-  sph::SphOptions sph_;
   neighbors::KdTree<D> tree_;
   neighbors::NeighborList nl_;
   sph::PairWorkspace<D> ws_;

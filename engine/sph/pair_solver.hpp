@@ -1,4 +1,4 @@
-// qdstar engine: which Riemann problem a pair solves (physics.md section 2). Ideal-gas pairs use the
+// qdstar engine: which Riemann problem a pair solves (physics.md section 7). Ideal-gas pairs use the
 // chosen ideal solver; a pair with a Tillotson particle uses the seed's effective-gamma ideal gas
 // (arithmetic or geometric mean of rho c^2/P, seed eqs. 10-11) or the EOS-agnostic acoustic solver.
 // Guard: the effective gamma is undefined for P <= 0 and blows up near P = 0 (a solid at rest), so
@@ -8,25 +8,25 @@
 
 #include "eos/eos.hpp"
 #include "riemann/riemann.hpp"
-#include "scene/scene.hpp"
+#include "sph/options.hpp"
 
 namespace qdstar::sph {
 
 struct PairSolver {
-  scene::RiemannSolver ideal = scene::RiemannSolver::kExact;
-  scene::TillotsonRiemann tillotson = scene::TillotsonRiemann::kEffectiveGammaArithmetic;
+  IdealSolver ideal = IdealSolver::kExact;
+  TillotsonSolver tillotson = TillotsonSolver::kEffectiveGammaArithmetic;
   /// An effective gamma above this means P << rho c^2 (near-zero pressure): use the acoustic solver.
   double gamma_guard = 50.0;
   /// Below this relative jump in p and u (|dp| / (p_L + p_R), |du| / (c_L + c_R)) the iterative
   /// solvers are replaced by the acoustic one, whose p* then differs from the exact by O(jump^2),
-  /// i.e. < 1e-8 relative (physics.md section 2: cheap solver for small jumps). 0 disables it.
+  /// i.e. < 1e-8 relative (physics.md section 7, pair dispatch: the small-jump switch). 0 disables it.
   double small_jump = 1e-4;
 
-  static riemann::Star ideal_solve(scene::RiemannSolver s, riemann::State L, riemann::State R, double g) {
+  static riemann::Star ideal_solve(IdealSolver s, riemann::State L, riemann::State R, double g) {
     switch (s) {
-      case scene::RiemannSolver::kVanLeer: return riemann::van_leer(L, R, g);
-      case scene::RiemannSolver::kAcoustic: return riemann::acoustic(L, R);
-      case scene::RiemannSolver::kExact: break;
+      case IdealSolver::kVanLeer: return riemann::van_leer(L, R, g);
+      case IdealSolver::kAcoustic: return riemann::acoustic(L, R);
+      case IdealSolver::kExact: break;
     }
     return riemann::exact_ideal(L, R, g, 1e-12, 30);
   }
@@ -43,10 +43,10 @@ struct PairSolver {
         return riemann::acoustic(L, R);
       return ideal_solve(ideal, L, R, g);
     }
-    if (tillotson == scene::TillotsonRiemann::kAcoustic || L.p <= 0 || R.p <= 0 || gL > gamma_guard ||
+    if (tillotson == TillotsonSolver::kAcoustic || L.p <= 0 || R.p <= 0 || gL > gamma_guard ||
         gR > gamma_guard)
       return riemann::acoustic(L, R);
-    const double g = tillotson == scene::TillotsonRiemann::kEffectiveGammaGeometric ? std::sqrt(gL * gR)
+    const double g = tillotson == TillotsonSolver::kEffectiveGammaGeometric ? std::sqrt(gL * gR)
                                                                                    : 0.5 * (gL + gR);
     L.c = std::sqrt(g * L.p / L.rho);
     R.c = std::sqrt(g * R.p / R.rho);

@@ -1,0 +1,63 @@
+// qdstar engine: the one mapping from the scene's user-facing solver choice (scene::Solver) onto the
+// hydro's own types (sph/options.hpp, sph/scheme.hpp). Each enum value is mapped by name, so that
+// the two sides may be reordered independently.
+#pragma once
+#include "scene/scene.hpp"
+#include "sph/scheme.hpp"
+
+namespace qdstar::scene {
+
+inline sph::Scheme hydro_scheme(Scheme s) {
+  switch (s) {
+    case Scheme::kSPH: return sph::SphScheme{};
+    case Scheme::kGSPH: break;
+  }
+  return sph::GsphScheme{};
+}
+
+inline sph::Interpolation hydro_interpolation(Interpolation i) {
+  switch (i) {
+    case Interpolation::kPoint: return sph::Interpolation::kPoint;
+    case Interpolation::kCubic: return sph::Interpolation::kCubic;
+    case Interpolation::kLinear: break;
+  }
+  return sph::Interpolation::kLinear;
+}
+
+inline sph::IdealSolver hydro_ideal_solver(RiemannSolver r) {
+  switch (r) {
+    case RiemannSolver::kVanLeer: return sph::IdealSolver::kVanLeer;
+    case RiemannSolver::kAcoustic: return sph::IdealSolver::kAcoustic;
+    case RiemannSolver::kExact: break;
+  }
+  return sph::IdealSolver::kExact;
+}
+
+inline sph::TillotsonSolver hydro_tillotson_solver(TillotsonRiemann t) {
+  switch (t) {
+    case TillotsonRiemann::kEffectiveGammaGeometric: return sph::TillotsonSolver::kEffectiveGammaGeometric;
+    case TillotsonRiemann::kAcoustic: return sph::TillotsonSolver::kAcoustic;
+    case TillotsonRiemann::kEffectiveGammaArithmetic: break;
+  }
+  return sph::TillotsonSolver::kEffectiveGammaArithmetic;
+}
+
+/// The hydro's physics options from the scene's solver block (the step control, cfl, force_factor,
+/// eta, dt_min and threads, stays with the driver).
+inline sph::HydroOptions hydro_options(const Solver& s) {
+  sph::HydroOptions o;
+  o.gsph.order = s.order;
+  o.gsph.interpolation = hydro_interpolation(s.interpolation);
+  o.gsph.solver.ideal = hydro_ideal_solver(s.riemann);
+  o.gsph.solver.tillotson = hydro_tillotson_solver(s.tillotson);
+  o.sph.alpha = s.av_alpha;
+  o.sph.beta = s.av_beta;
+  return o;
+}
+
+/// The scheme's stable name ("gsph", "sph"), e.g. for cache keys that must not depend on enum order.
+inline const char* scheme_name(Scheme s) {
+  return std::visit([](auto t) { return decltype(t)::kName; }, hydro_scheme(s));
+}
+
+}  // namespace qdstar::scene

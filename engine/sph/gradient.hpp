@@ -1,0 +1,96 @@
+// qdstar engine: linearly exact (matrix-corrected) SPH gradients of rho, P and v (physics.md section
+// 4.4): the correction's DxD inverse as a small pure function, and the gradient loop.
+#pragma once
+#include <array>
+#include <cmath>
+
+#include "core/particles.hpp"
+#include "neighbors/kdtree.hpp"
+#include "sph/vec.hpp"
+
+namespace qdstar::sph {
+
+/// Invert a DxD matrix in place; returns false if it is ill-conditioned.
+template <int D>
+bool invert(std::array<std::array<double, D>, D>& M) {
+  if constexpr (D == 1) {
+    if (!(std::abs(M[0][0]) > 1e-3)) return false;
+    M[0][0] = 1.0 / M[0][0];
+    return true;
+  } else if constexpr (D == 2) {
+    const double det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+    if (!(std::abs(det) > 1e-3)) return false;
+    const double a = M[0][0];
+    M[0][0] = M[1][1] / det; M[1][1] = a / det;
+    M[0][1] = -M[0][1] / det; M[1][0] = -M[1][0] / det;
+    return true;
+  } else {
+    const auto& m = M;
+    const double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    const double c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    const double c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    const double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+    if (!(std::abs(det) > 1e-3)) return false;
+    std::array<std::array<double, 3>, 3> r;
+    r[0][0] = c00; r[1][0] = c01; r[2][0] = c02;
+    r[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+    r[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+    r[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+    r[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+    r[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+    r[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) M[a][b] = r[a][b] / det;
+    return true;
+  }
+}
+
+/// (M^-1)^T b, summed in axis order; b itself where the correction is off (M singular).
+template <int D>
+inline Vec<D> apply_correction(const std::array<std::array<double, D>, D>& Minv, bool corrected, const Vec<D>& b) {
+  if (!corrected) return b;
+  Vec<D> out{};
+  for (int l = 0; l < D; ++l)
+    for (int k = 0; k < D; ++k) out[l] += Minv[k][l] * b[k];
+  return out;
+}
+
+/// Gradients of rho, P and v with the linear-exactness correction: grad q = M^-T sum_j V_j (q_j - q_i)
+/// grad W_ij, M = sum_j V_j (x_j - x_i) (x) grad W_ij (falls back to M = I where M is singular).
+template <int D, class K>
+void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl) {
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec<D> xi = p.pos(i);
+    const double h = p.h[i];
+    std::array<std::array<double, D>, D> M{};
+    Vec<D> g_rho{}, g_p{};
+    std::array<Vec<D>, D> g_v{};
+    for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
+      const auto j = nl.index[s];
+      const Vec<D> r = dom.separation(xi, p.pos(j));  // x_i - x_j
+      const double r2 = dot<D>(r, r);
+      const double f = K::dw_over_r(r2, h);
+      if (f == 0.0) continue;
+      const double Vj = p.m[j] / p.rho[j];
+      const double drho = p.rho[j] - p.rho[i], dp = p.p[j] - p.p[i];
+      for (int l = 0; l < D; ++l) {
+        const double gw = Vj * f * r[l];
+        for (int k = 0; k < D; ++k) M[k][l] -= r[k] * gw;
+        g_rho[l] += drho * gw;
+        g_p[l] += dp * gw;
+        for (int k = 0; k < D; ++k) g_v[k][l] += (p.v[k][j] - p.v[k][i]) * gw;
+      }
+    }
+    const bool corrected = invert<D>(M);
+    const Vec<D> gr = apply_correction<D>(M, corrected, g_rho), gp = apply_correction<D>(M, corrected, g_p);
+    for (int l = 0; l < D; ++l) { p.grad_rho[l][i] = gr[l]; p.grad_p[l][i] = gp[l]; }
+    for (int k = 0; k < D; ++k) {
+      const Vec<D> gv = apply_correction<D>(M, corrected, g_v[k]);
+      for (int l = 0; l < D; ++l) p.grad_v[k][l][i] = gv[l];
+    }
+  }
+}
+
+}  // namespace qdstar::sph
