@@ -9,7 +9,7 @@
 namespace qdstar::scene {
 
 enum class Scheme { kGSPH, kSPH };
-/// V_ij^2 interpolation of the specific volume across the pair (physics.md section 1).
+/// V_ij^2 interpolation of the specific volume across the pair (physics.md section 4.2).
 enum class Interpolation { kPoint, kLinear, kCubic };
 enum class RiemannSolver { kExact, kVanLeer, kAcoustic };
 /// How a Tillotson pair is turned into a Riemann problem.

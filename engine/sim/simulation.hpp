@@ -1,4 +1,4 @@
-// qdstar engine: one hydro simulation. step() reads like the scheme (physics.md section 1):
+// qdstar engine: one hydro simulation. step() reads like the scheme (physics.md section 6):
 //   1. dt from the CFL and force criteria (signal speeds and accelerations of the last pass)
 //   2. forces: a_i and du_i/dt at time t with the time-centred velocity xdot* = v + a dt/2
 //   3. update: x += dt xdot*; v += dt a; u += dt du/dt   (conserves total energy to round-off)

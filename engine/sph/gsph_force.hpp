@@ -71,6 +71,10 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
                 const std::array<std::vector<double>, D>* ext = nullptr) {
   const std::size_t n = p.size();
   const bool gradients = opt.needs_gradients();
+  // r^2 / h_max^2 above which both force kernels vanish (support 2.5 sqrt2 h), with a margin so that
+  // gsph_pair's own test decides every pair near the edge: a shortcut only, the results are the same.
+  constexpr double kCut = GaussianForceKernel<D>::kCut;
+  constexpr double kOutside = 1.0001 * 2.0 * kCut * kCut;
   int threads = 1;
 #ifdef _OPENMP
   threads = omp_get_max_threads();
@@ -91,7 +95,9 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
         const auto j = nl.index[s];
         if (j <= i) continue;
         const Vec<D> r = dom.separation(xi, p.pos(j));  // x_i - x_j
-        const GsphPairRates<D> pr = gsph_pair<D>(si, gsph_side<D>(p, mats, j, gradients), r, dot<D>(r, r), dt, opt);
+        const double r2 = dot<D>(r, r), hmax = std::max(si.h, p.h[j]);
+        if (r2 > kOutside * hmax * hmax) continue;  // beyond both force kernels: skip the gather
+        const GsphPairRates<D> pr = gsph_pair<D>(si, gsph_side<D>(p, mats, j, gradients), r, r2, dt, opt);
         if (!pr.active) continue;
         for (int k = 0; k < D; ++k) {
           A.a[k][i] += pr.a_i[k];

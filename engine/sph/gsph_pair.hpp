@@ -101,8 +101,9 @@ struct GsphPairRates {
 /// One GSPH pair (Inutsuka 2002; seed eqs. 8-9; physics.md section 4): i is the right state, j the
 /// left, r = x_i - x_j (m) with r2 = |r|^2 (m^2) > 0; dt is the step (s) of the half-step tracing.
 /// A pure function of its arguments: swapping i and j with r -> -r gives the swapped result.
+/// Always inlined into the pair loop (the states are gathered there; a call would spill them).
 template <int D>
-inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
+[[gnu::always_inline]] inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
                                   double dt, const GsphOptions& opt) {
   using K = GaussianForceKernel<D>;
   constexpr double kSqrt2 = std::numbers::sqrt2;
