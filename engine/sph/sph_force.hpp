@@ -32,10 +32,6 @@ template <int D>
 void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, const SphOptions& opt,
                double dt, const std::array<std::vector<double>, D>* ext = nullptr) {
   const std::size_t n = p.size();
-  // r^2 / h_max^2 above which both kernels vanish (support 2 h), with a margin so that sph_pair's own
-  // test decides every pair near the edge: a shortcut only, the results are the same.
-  constexpr double kSupport = WendlandC2Kernel<D>::kSupport;
-  constexpr double kOutside = 1.0001 * kSupport * kSupport;
 #pragma omp parallel for schedule(dynamic, 64)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec<D> xi = p.pos(i);
@@ -45,10 +41,8 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
     for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
       const auto j = nl.index[s];
       const Vec<D> r = dom.separation(xi, p.pos(j));
-      const double r2 = dot<D>(r, r), hmax = std::max(si.h, p.h[j]);
-      if (r2 > kOutside * hmax * hmax) continue;  // beyond both kernels: skip the gather
-      const SphPairTerms t = sph_pair<D>(si, sph_side<D>(p, j), r, r2, opt);
-      if (!t.active) continue;
+      const SphPairTerms t = sph_pair<D>(si, sph_side<D>(p, j), r, dot<D>(r, r), opt);
+      if (t.gw == 0.0) continue;  // outside both kernels
       for (int k = 0; k < D; ++k) acc[k] -= p.m[j] * t.F * t.gw * r[k];
       vsig = std::max(vsig, p.c[i] + p.c[j] - 3.0 * std::min(0.0, t.w));
     }
@@ -64,10 +58,8 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
     for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
       const auto j = nl.index[s];
       const Vec<D> r = dom.separation(xi, p.pos(j));
-      const double r2 = dot<D>(r, r), hmax = std::max(si.h, p.h[j]);
-      if (r2 > kOutside * hmax * hmax) continue;  // beyond both kernels: skip the gather
-      const SphPairTerms t = sph_pair<D>(si, sph_side<D>(p, j), r, r2, opt);
-      if (!t.active) continue;
+      const SphPairTerms t = sph_pair<D>(si, sph_side<D>(p, j), r, dot<D>(r, r), opt);
+      if (t.gw == 0.0) continue;  // outside both kernels
       double vg = 0;
       for (int k = 0; k < D; ++k) vg += (xdot(i, k) - xdot(j, k)) * t.gw * r[k];
       du += 0.5 * p.m[j] * t.F * vg;

@@ -35,9 +35,9 @@ struct SphSide {
 /// The pair's scalars (physics.md section 5): a_i = -sum_j m_j F gw r and
 /// du_i = 1/2 sum_j m_j F (xdot*_i - xdot*_j) . gw r, with r = x_i - x_j.
 struct SphPairTerms {
-  bool active = false;  ///< false: outside both kernels, nothing below is set
+  double gw = 0;        ///< symmetrised (1/r) dW/dr of the Wendland C2 kernel, m^-(d+2); 0: outside both
+                        ///< kernels, and nothing below is set
   double F = 0;         ///< P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij, m^5/(kg s^2)
-  double gw = 0;        ///< symmetrised (1/r) dW/dr of the Wendland C2 kernel, m^-(d+2)
   double w = 0;         ///< (v_i - v_j) . e, m/s
 };
 
@@ -55,7 +55,6 @@ inline SphPairTerms sph_pair(const SphSide<D>& si, const SphSide<D>& sj, const V
   t.w = vr / std::sqrt(r2);
   const double pi = monaghan_pi(vr, r2, 0.5 * (si.h + sj.h), 0.5 * (si.c + sj.c), 0.5 * (si.rho + sj.rho), opt);
   t.F = si.p / (si.rho * si.rho) + sj.p / (sj.rho * sj.rho) + pi;
-  t.active = true;
   return t;
 }
 
