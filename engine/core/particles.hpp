@@ -1,10 +1,15 @@
 // qdstar engine: structure-of-arrays particle store, dimension-generic (D = 1, 2, 3).
-// Every field is named once here, with its unit. Vectors are stored as D separate arrays.
+// Every field is named once here, with its unit, in the registry Particles::for_each_field that
+// resize, checkpoints (sim/checkpoint.hpp) and snapshots (sim/snapshot.hpp) read. Vectors are stored
+// as D separate arrays.
 #pragma once
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace qdstar {
@@ -12,8 +17,78 @@ namespace qdstar {
 template <int D>
 using Vec = std::array<double, D>;
 
+/// Where a particle field is written: checkpoints (everything a resumed run reads), snapshots (the
+/// HDF5 files users read), both or neither (scratch).
+enum class Store : std::uint8_t { kNeither = 0, kCheckpoint = 1, kSnapshot = 2, kBoth = 3 };
+constexpr bool in_checkpoint(Store s) { return (static_cast<unsigned>(s) & 1u) != 0; }
+constexpr bool in_snapshot(Store s) { return (static_cast<unsigned>(s) & 2u) != 0; }
+
+/// One entry of the particle-field registry (Particles::for_each_field). The value type and the
+/// components come from the member's type (FieldShape): std::vector<T> is a scalar,
+/// std::array<std::vector<T>, D> a vector, std::array<std::array<std::vector<T>, D>, D> a tensor.
+struct FieldInfo {
+  const char* name;           ///< checkpoint name; vectors append the component ("x0"), tensors two ("grad_v01")
+  const char* unit;           ///< SI unit ("1": dimensionless)
+  Store store;
+  const char* snapshot = "";  ///< snapshot dataset name (/PartType0/...), when in_snapshot(store)
+};
+
+/// Shape of a field member: value type, rank (0 scalar, 1 vector, 2 tensor) and extent per axis.
+template <class M>
+struct FieldShape;
+template <class T>
+struct FieldShape<std::vector<T>> {
+  using value_type = T;
+  static constexpr int rank = 0;
+  static constexpr int extent = 1;
+};
+template <class M, std::size_t N>
+struct FieldShape<std::array<M, N>> {
+  using value_type = typename FieldShape<M>::value_type;
+  static constexpr int rank = FieldShape<M>::rank + 1;
+  static constexpr int extent = static_cast<int>(N);
+};
+
+/// Which component of a field an array is: none (scalar), k (vector) or k, l (tensor).
+struct Component {
+  int rank = 0;
+  std::array<int, 2> index{0, 0};
+  /// The digits appended to the field's name in checkpoints: "", "1", "01".
+  std::string suffix() const {
+    std::string s;
+    for (int r = 0; r < rank; ++r) s += std::to_string(index[static_cast<std::size_t>(r)]);
+    return s;
+  }
+  /// Position in the 3 (vector) or 3 x 3 row-major (tensor) padding snapshots use.
+  int padded3() const { return rank == 0 ? 0 : rank == 1 ? index[0] : 3 * index[0] + index[1]; }
+};
+
+/// Calls f(Component, array) for each component array of a field member (FieldShape).
+template <class M, class F>
+void for_each_component(M& member, F&& f, Component c = {}) {
+  if constexpr (FieldShape<std::remove_const_t<M>>::rank == 0) {
+    f(c, member);
+  } else {
+    for (std::size_t k = 0; k < member.size(); ++k) {
+      Component ck = c;
+      ck.index[static_cast<std::size_t>(ck.rank++)] = static_cast<int>(k);
+      for_each_component(member[k], f, ck);
+    }
+  }
+}
+
+/// No fields beyond the registry's own (the default of Particles' second parameter).
 template <int D>
-struct Particles {
+struct NoExtraFields {
+  template <class P, class F>
+  static void for_each_field(P&, F&&) {}
+};
+
+/// The particles. `Extra<D>` adds fields (members plus their registry lines, as in for_each_field
+/// below); the engine uses the default, tests add a dummy field through it. No per-particle storage
+/// beyond the members.
+template <int D, template <int> class Extra = NoExtraFields>
+struct Particles : Extra<D> {
   using VecField = std::array<std::vector<double>, D>;
 
   VecField x;                      ///< position, m
@@ -35,27 +110,41 @@ struct Particles {
   std::vector<std::uint16_t> mat;  ///< material id (index into the run's MaterialTable)
   std::vector<std::uint8_t> fixed; ///< 1 = boundary particle: state frozen, moves ballistically
 
+  /// The registry: f(FieldInfo, member) for every field, once. Adding a field: declare the member
+  /// above and add its line here; resize, checkpoints and snapshots follow. The order is the order
+  /// of the snapshot datasets. `P` is Particles or const Particles.
+  template <class P, class F>
+  static void for_each_field(P& q, F&& f) {
+    f(FieldInfo{"x", "m", Store::kBoth, "Coordinates"}, q.x);
+    f(FieldInfo{"v", "m/s", Store::kBoth, "Velocities"}, q.v);
+    f(FieldInfo{"rho", "kg/m^3", Store::kBoth, "Density"}, q.rho);
+    f(FieldInfo{"p", "Pa", Store::kBoth, "Pressure"}, q.p);
+    f(FieldInfo{"u", "J/kg", Store::kBoth, "InternalEnergy"}, q.u);
+    f(FieldInfo{"m", "kg", Store::kBoth, "Masses"}, q.m);
+    f(FieldInfo{"h", "m", Store::kBoth, "SmoothingLength"}, q.h);
+    f(FieldInfo{"id", "1", Store::kBoth, "ParticleIDs"}, q.id);
+    f(FieldInfo{"mat", "1", Store::kBoth, "MaterialIDs"}, q.mat);
+    f(FieldInfo{"a", "m/s^2", Store::kCheckpoint}, q.a);
+    f(FieldInfo{"du", "J/(kg s)", Store::kCheckpoint}, q.du);
+    f(FieldInfo{"c", "m/s", Store::kCheckpoint}, q.c);
+    f(FieldInfo{"vsig", "m/s", Store::kCheckpoint}, q.vsig);
+    f(FieldInfo{"gamma", "1", Store::kCheckpoint}, q.gamma);
+    f(FieldInfo{"grad_rho", "kg/m^4", Store::kCheckpoint}, q.grad_rho);
+    f(FieldInfo{"grad_p", "Pa/m", Store::kCheckpoint}, q.grad_p);
+    f(FieldInfo{"grad_v", "1/s", Store::kCheckpoint}, q.grad_v);
+    f(FieldInfo{"fixed", "1", Store::kCheckpoint}, q.fixed);
+    Extra<D>::for_each_field(q, f);
+  }
+
   std::size_t size() const { return m.size(); }
 
   void resize(std::size_t n) {
-    for (int k = 0; k < D; ++k) {
-      x[k].resize(n); v[k].resize(n); a[k].resize(n);
-      grad_rho[k].resize(n); grad_p[k].resize(n);
-      for (int l = 0; l < D; ++l) grad_v[k][l].resize(n);
-    }
-    for (auto* f : {&m, &rho, &u, &du, &p, &c, &h, &vsig, &gamma}) f->resize(n);
-    id.resize(n); mat.resize(n); fixed.resize(n);
+    for_each_array([n](auto& f) { f.resize(n); });
   }
 
   /// Release the spare capacity left by push() (memory per particle matters at 1e6 particles).
   void shrink_to_fit() {
-    for (int k = 0; k < D; ++k) {
-      x[k].shrink_to_fit(); v[k].shrink_to_fit(); a[k].shrink_to_fit();
-      grad_rho[k].shrink_to_fit(); grad_p[k].shrink_to_fit();
-      for (int l = 0; l < D; ++l) grad_v[k][l].shrink_to_fit();
-    }
-    for (auto* f : {&m, &rho, &u, &du, &p, &c, &h, &vsig, &gamma}) f->shrink_to_fit();
-    id.shrink_to_fit(); mat.shrink_to_fit(); fixed.shrink_to_fit();
+    for_each_array([](auto& f) { f.shrink_to_fit(); });
   }
 
   Vec<D> pos(std::size_t i) const { Vec<D> r; for (int k = 0; k < D; ++k) r[k] = x[k][i]; return r; }
@@ -71,7 +160,22 @@ struct Particles {
     fixed[i] = is_fixed ? 1 : 0; id[i] = i;
     return i;
   }
+
+ private:
+  /// g(array) for every component array of every field.
+  template <class G>
+  void for_each_array(G&& g) {
+    for_each_field(*this, [&](const FieldInfo&, auto& member) {
+      for_each_component(member, [&](const Component&, auto& f) { g(f); });
+    });
+  }
 };
+
+/// f(FieldInfo, member) for every field of `p` (Particles or const Particles), in registry order.
+template <class P, class F>
+void for_each_field(P& p, F&& f) {
+  std::remove_const_t<P>::for_each_field(p, std::forward<F>(f));
+}
 
 /// Periodic or open domain. For each axis, box[k] > 0 means periodic with that length, starting at lo[k].
 template <int D>

@@ -26,6 +26,14 @@ struct SettledBody {
   double settle_time = 0;      ///< simulated relaxation time, s (0: not settled)
   double settle_wall = 0;      ///< wall time spent settling, s
   std::int64_t settle_steps = 0;
+
+  /// The scalars above by checkpoint name (typed state, sim/checkpoint.hpp).
+  template <class S, class V>
+  static void visit(S& b, V&& v) {
+    v("mass", b.mass); v("radius", b.radius); v("particle_mass", b.particle_mass); v("spacing", b.spacing);
+    v("central_pressure", b.central_pressure); v("settle_time", b.settle_time); v("settle_wall", b.settle_wall);
+    v("settle_steps", b.settle_steps);
+  }
 };
 
 /// A settled body as checkpoint data (driver "body/1"), e.g. for a cache on disk.
@@ -33,10 +41,7 @@ inline Checkpoint to_checkpoint(const SettledBody& b) {
   Checkpoint cp;
   cp.driver = "body/1";
   save_particles(b.particles, "", cp);
-  cp.scalars = {{"mass", b.mass}, {"radius", b.radius}, {"particle_mass", b.particle_mass},
-                {"spacing", b.spacing}, {"central_pressure", b.central_pressure},
-                {"settle_time", b.settle_time}, {"settle_wall", b.settle_wall},
-                {"settle_steps", static_cast<double>(b.settle_steps)}};
+  save_state(cp, "", b);
   return cp;
 }
 /// The inverse of to_checkpoint; throws NumericalFailure for a checkpoint of another kind.
@@ -44,14 +49,7 @@ inline SettledBody body_from_checkpoint(const Checkpoint& cp) {
   if (cp.driver != "body/1") throw NumericalFailure("checkpoint: not a settled body (driver " + cp.driver + ")");
   SettledBody b;
   b.particles = restore_particles<3>(cp, "");
-  b.mass = checkpoint_scalar(cp, "mass");
-  b.radius = checkpoint_scalar(cp, "radius");
-  b.particle_mass = checkpoint_scalar(cp, "particle_mass");
-  b.spacing = checkpoint_scalar(cp, "spacing");
-  b.central_pressure = checkpoint_scalar(cp, "central_pressure");
-  b.settle_time = checkpoint_scalar(cp, "settle_time");
-  b.settle_wall = checkpoint_scalar(cp, "settle_wall");
-  b.settle_steps = static_cast<std::int64_t>(checkpoint_scalar(cp, "settle_steps"));
+  restore_state(cp, "", b);
   return b;
 }
 

@@ -3,7 +3,10 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <stdexcept>
 #include <string>
+#include <string_view>
+#include <variant>
 #include <vector>
 
 #include "scene/scene.hpp"
@@ -11,15 +14,50 @@
 
 namespace qdstar::sim {
 
-/// Particle data copied out for output, padded to 3 components (SI units).
+/// One per-particle array of a snapshot, as the particle-field registry describes it
+/// (core/particles.hpp; sim/snapshot.hpp copies them). Storage writes it as /PartType0/<name>.
+struct SnapshotField {
+  using Values = std::variant<std::vector<double>, std::vector<std::uint64_t>, std::vector<std::int32_t>>;
+  std::string name;    ///< dataset name, e.g. "Density"
+  std::string unit;    ///< SI unit, e.g. "kg/m^3" ("1": dimensionless)
+  int components = 1;  ///< values per particle: 1 scalar, 3 vector, 9 tensor (3 x 3, row-major); padded with 0
+  Values values;       ///< particle-major: values[components * i + c]
+
+  std::size_t size() const { return std::visit([](const auto& v) { return v.size(); }, values); }
+};
+
+/// Particle data copied out for output (the moving particles), SI units.
 struct Snapshot {
   double time = 0;                      ///< s
   int dimension = 1;
-  std::vector<double> x, v;             ///< positions (m) and velocities (m/s), 3 per particle
-  std::vector<double> m, rho, p, u, h;  ///< kg, kg/m^3, Pa, J/kg, m
-  std::vector<std::uint64_t> id;
-  std::vector<std::int32_t> material;
   std::vector<double> box;              ///< periodic box lengths (0 where open), 3 values, m
+  std::vector<SnapshotField> fields;    ///< in the registry's order
+
+  /// The field named `name`, or nullptr.
+  const SnapshotField* find(std::string_view name) const {
+    for (const auto& f : fields)
+      if (f.name == name) return &f;
+    return nullptr;
+  }
+  SnapshotField* find(std::string_view name) {
+    return const_cast<SnapshotField*>(static_cast<const Snapshot&>(*this).find(name));
+  }
+  /// Number of particles: rows of the first field (0 without fields).
+  std::size_t particles() const { return fields.empty() ? 0 : fields.front().size() / static_cast<std::size_t>(fields.front().components); }
+  /// The values of field `name` as T; throws std::out_of_range when there is no such field of type T.
+  template <class T>
+  const std::vector<T>& values(std::string_view name) const {
+    const SnapshotField* f = find(name);
+    const auto* v = f ? std::get_if<std::vector<T>>(&f->values) : nullptr;
+    if (!v) throw std::out_of_range("snapshot has no field " + std::string(name) + " of that type");
+    return *v;
+  }
+  /// Append a field with values of type T; returns its values.
+  template <class T>
+  std::vector<T>& add(std::string name, std::string unit, int components) {
+    fields.push_back({std::move(name), std::move(unit), components, std::vector<T>{}});
+    return std::get<std::vector<T>>(fields.back().values);
+  }
 };
 
 struct Progress {

@@ -95,12 +95,7 @@ class Simulation {
   /// contributions beyond the kernel support are exactly zero, so a rebuilt list gives the same sums.
   void save(Checkpoint& cp, const std::string& prefix) const {
     save_particles(p_, prefix + "p.", cp);
-    for (int k = 0; k < 3; ++k) cp.arrays[prefix + "g.a" + std::to_string(k)] = grav_.a[k];
-    cp.arrays[prefix + "g.phi"] = grav_.phi;
-    cp.arrays[prefix + "soft"] = soft_;
-    const double sc[] = {t_, dt_prev_, e0_, boundary_work_, floor_energy_, damped_energy_, energy_scale_,
-                         static_cast<double>(steps_), static_cast<double>(list_builds_)};
-    for (std::size_t i = 0; i < kSaved.size(); ++i) cp.scalars[prefix + kSaved[i]] = sc[i];
+    save_state(cp, prefix, *this);
   }
 
   /// Resume from save() instead of initialise(): the same state, lists rebuilt at once. Throws
@@ -109,18 +104,7 @@ class Simulation {
     Particles<D> q = restore_particles<D>(cp, prefix + "p.");
     if (q.size() != p_.size()) throw NumericalFailure("checkpoint: particle count differs from the scene's");
     p_ = std::move(q);
-    auto arr = [&](const std::string& name) {
-      const auto it = cp.arrays.find(prefix + name);
-      if (it == cp.arrays.end()) throw NumericalFailure("checkpoint: no array " + prefix + name);
-      return it->second;
-    };
-    for (int k = 0; k < 3; ++k) grav_.a[k] = arr("g.a" + std::to_string(k));
-    grav_.phi = arr("g.phi");
-    soft_ = arr("soft");
-    double* dst[] = {&t_, &dt_prev_, &e0_, &boundary_work_, &floor_energy_, &damped_energy_, &energy_scale_};
-    for (std::size_t i = 0; i < 7; ++i) *dst[i] = checkpoint_scalar(cp, prefix + kSaved[i]);
-    steps_ = static_cast<std::int64_t>(checkpoint_scalar(cp, prefix + kSaved[7]));
-    list_builds_ = static_cast<std::int64_t>(checkpoint_scalar(cp, prefix + kSaved[8]));
+    restore_state(cp, prefix, *this);
     build_lists();
     detached_ = 0;
     for (std::size_t i = 0; i < p_.size(); ++i) detached_ += p_.h[i] >= extras_.h_max ? 1 : 0;
@@ -400,8 +384,18 @@ class Simulation {
   gravity::Tree gtree_;
   gravity::Field grav_;
   std::vector<double> gref_, soft_, h_start_;
-  static constexpr std::array<const char*, 9> kSaved = {"t", "dt_prev", "e0", "boundary_work", "floor_energy",
-                                                         "damped_energy", "energy_scale", "steps", "list_builds"};
+  /// What save() keeps besides the particles, by checkpoint name (sim/checkpoint.hpp, typed state).
+  friend struct StateAccess;
+  template <class S, class V>
+  static void visit(S& s, V&& v) {
+    for (std::size_t k = 0; k < 3; ++k) v(kGravityNames[k], s.grav_.a[k]);
+    v("g.phi", s.grav_.phi);
+    v("soft", s.soft_);
+    v("t", s.t_); v("dt_prev", s.dt_prev_); v("e0", s.e0_); v("boundary_work", s.boundary_work_);
+    v("floor_energy", s.floor_energy_); v("damped_energy", s.damped_energy_); v("energy_scale", s.energy_scale_);
+    v("steps", s.steps_); v("list_builds", s.list_builds_);
+  }
+  static constexpr std::array<const char*, 3> kGravityNames = {"g.a0", "g.a1", "g.a2"};
   std::size_t detached_ = 0;
   double damped_energy_ = 0, energy_scale_ = 0;
   double support_ = 3;

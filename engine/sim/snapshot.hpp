@@ -1,39 +1,46 @@
-// qdstar engine: copy a simulation's state out: a Snapshot (run.hpp), padded to 3 components, and the
-// end-of-run numbers of a Result.
+// qdstar engine: copy a simulation's state out: a Snapshot (run.hpp) of the registry's snapshot fields
+// (core/particles.hpp), and the end-of-run numbers of a Result.
 #pragma once
+#include <type_traits>
+
 #include "sim/run.hpp"
 #include "sim/simulation.hpp"
 
 namespace qdstar::sim {
 
-template <int D>
-Snapshot make_snapshot(const Simulation<D>& s) {
-  const auto& p = s.particles();
+/// The snapshot fields of the registry (Particles::for_each_field, Store::kSnapshot) of the moving
+/// particles of `p`: vectors padded to 3 components, tensors to 3 x 3; doubles stay doubles, 64-bit
+/// integers uint64, narrower integers int32.
+template <int D, template <int> class X>
+Snapshot snapshot_of(const Particles<D, X>& p, const Domain<D>& dom, double time) {
   Snapshot out;
-  out.time = s.time();
+  out.time = time;
   out.dimension = D;
+  out.box.assign(3, 0.0);
+  for (int k = 0; k < D; ++k) out.box[static_cast<std::size_t>(k)] = dom.box[k];
   std::size_t n = 0;
   for (std::size_t i = 0; i < p.size(); ++i) n += p.fixed[i] ? 0 : 1;
-  out.x.assign(3 * n, 0.0);
-  out.v.assign(3 * n, 0.0);
-  out.box.assign(3, 0.0);
-  for (int k = 0; k < D; ++k) out.box[static_cast<std::size_t>(k)] = s.domain().box[k];
-  for (std::size_t i = 0, o = 0; i < p.size(); ++i) {
-    if (p.fixed[i]) continue;
-    for (int k = 0; k < D; ++k) {
-      out.x[3 * o + static_cast<std::size_t>(k)] = p.x[k][i];
-      out.v[3 * o + static_cast<std::size_t>(k)] = p.v[k][i];
-    }
-    out.m.push_back(p.m[i]);
-    out.rho.push_back(p.rho[i]);
-    out.p.push_back(p.p[i]);
-    out.u.push_back(p.u[i]);
-    out.h.push_back(p.h[i]);
-    out.id.push_back(p.id[i]);
-    out.material.push_back(p.mat[i]);
-    ++o;
-  }
+  for_each_field(p, [&](const FieldInfo& f, const auto& member) {
+    if (!in_snapshot(f.store)) return;
+    using Shape = FieldShape<std::decay_t<decltype(member)>>;
+    using T = typename Shape::value_type;
+    using Out = std::conditional_t<std::is_same_v<T, double>, double,
+                                   std::conditional_t<std::is_same_v<T, std::uint64_t>, std::uint64_t, std::int32_t>>;
+    const std::size_t nc = Shape::rank == 0 ? 1 : Shape::rank == 1 ? 3 : 9;
+    auto& values = out.add<Out>(f.snapshot, f.unit, static_cast<int>(nc));
+    values.assign(nc * n, Out{});
+    for_each_component(member, [&](const Component& c, const auto& a) {
+      const auto off = static_cast<std::size_t>(c.padded3());
+      for (std::size_t i = 0, o = 0; i < p.size(); ++i)
+        if (!p.fixed[i]) values[nc * o++ + off] = static_cast<Out>(a[i]);
+    });
+  });
   return out;
+}
+
+template <int D>
+Snapshot make_snapshot(const Simulation<D>& s) {
+  return snapshot_of(s.particles(), s.domain(), s.time());
 }
 
 /// Steps, time reached and energy error of a finished (or failed) run.

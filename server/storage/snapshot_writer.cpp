@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <system_error>
 #include <utility>
+#include <variant>
 
 #include "storage/atomic_file.hpp"
 #include "storage/hdf5_util.hpp"
@@ -87,10 +88,6 @@ void dataset(hid_t parent, const char* name, hid_t file_type, hid_t mem_type, co
   set.close(std::string("close dataset ") + name);
 }
 
-void doubles(hid_t g, const char* name, const std::vector<double>& v, hsize_t n, hsize_t cols = 0) {
-  dataset(g, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data(), n, cols);
-}
-
 // ---- snapshot checks -----------------------------------------------------------------------------
 
 void expect_size(const char* field, std::size_t got, std::size_t want) {
@@ -101,22 +98,77 @@ void expect_size(const char* field, std::size_t got, std::size_t want) {
 }
 
 /// BoxSize for GADGET readers: the largest periodic length, else the particles' largest extent.
-double box_size(const sim::Snapshot& s, std::size_t n) {
+double box_size(const sim::Snapshot& s, const std::vector<double>& x, std::size_t n) {
   double size = 0;
   for (double b : s.box) size = std::max(size, b);
   if (size > 0 || n == 0) return size;
   for (int k = 0; k < 3; ++k) {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (std::size_t i = 0; i < n; ++i) {
-      lo = std::min(lo, s.x[3 * i + static_cast<std::size_t>(k)]);
-      hi = std::max(hi, s.x[3 * i + static_cast<std::size_t>(k)]);
+      lo = std::min(lo, x[3 * i + static_cast<std::size_t>(k)]);
+      hi = std::max(hi, x[3 * i + static_cast<std::size_t>(k)]);
     }
     size = std::max(size, hi - lo);
   }
   return size;
 }
 
-void write_contents(hid_t file, const sim::Snapshot& s, std::size_t n, const Provenance& prov) {
+/// HDF5 file and memory types of a field's values.
+std::pair<hid_t, hid_t> hdf5_types(const sim::SnapshotField::Values& v) {
+  if (std::holds_alternative<std::vector<double>>(v)) return {H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE};
+  if (std::holds_alternative<std::vector<std::uint64_t>>(v)) return {H5T_STD_U64LE, H5T_NATIVE_UINT64};
+  return {H5T_STD_I32LE, H5T_NATIVE_INT32};
+}
+
+/// The fields of a snapshot as written: its own, then the GADGET datasets it lacks (ParticleIDs
+/// 0..N-1, MaterialIDs 0).
+struct Columns {
+  std::size_t n = 0;
+  std::vector<const sim::SnapshotField*> list;
+  std::vector<sim::SnapshotField> defaults;
+  const std::vector<double>* x = nullptr;  ///< Coordinates
+};
+
+Columns columns(const sim::Snapshot& s) {
+  Columns c;
+  c.n = s.particles();
+  const auto* coordinates = s.find("Coordinates");
+  if (!coordinates && c.n > 0) throw std::invalid_argument("snapshot has no field Coordinates");
+  for (const auto& f : s.fields) {
+    if (f.components < 1) throw std::invalid_argument("snapshot field " + f.name + " has no components");
+    expect_size(f.name.c_str(), f.size(), static_cast<std::size_t>(f.components) * c.n);
+    c.list.push_back(&f);
+  }
+  c.defaults.reserve(3);
+  if (!coordinates) c.defaults.push_back({"Coordinates", "m", 3, std::vector<double>{}});
+  if (!s.find("ParticleIDs")) {
+    std::vector<std::uint64_t> ids(c.n);
+    std::iota(ids.begin(), ids.end(), std::uint64_t{0});
+    c.defaults.push_back({"ParticleIDs", "1", 1, std::move(ids)});
+  }
+  if (!s.find("MaterialIDs")) c.defaults.push_back({"MaterialIDs", "1", 1, std::vector<std::int32_t>(c.n, 0)});
+  for (const auto& f : c.defaults) c.list.push_back(&f);
+  for (const auto* f : c.list)
+    if (f->name == "Coordinates") {
+      c.x = std::get_if<std::vector<double>>(&f->values);
+      if (!c.x || f->components != 3) throw std::invalid_argument("snapshot field Coordinates must be 3 doubles per particle");
+    }
+  return c;
+}
+
+/// The XDMF description of the columns.
+std::vector<XdmfField> xdmf_fields(const Columns& c) {
+  std::vector<XdmfField> out;
+  for (const auto* f : c.list) {
+    const bool dbl = std::holds_alternative<std::vector<double>>(f->values);
+    const bool u64 = std::holds_alternative<std::vector<std::uint64_t>>(f->values);
+    out.push_back({f->name, f->components, dbl ? "Float" : u64 ? "UInt" : "Int", dbl || u64 ? 8 : 4});
+  }
+  return out;
+}
+
+void write_contents(hid_t file, const sim::Snapshot& s, const Columns& c, const Provenance& prov) {
+  const std::size_t n = c.n;
   const auto rows = static_cast<hsize_t>(n);
   {
     Handle h = group(file, "Header");
@@ -129,7 +181,7 @@ void write_contents(hid_t file, const sim::Snapshot& s, std::size_t n, const Pro
     attr_doubles<6>(g, "MassTable", {0, 0, 0, 0, 0, 0});
     attr_double(g, "Time", s.time);
     attr_double(g, "Redshift", 0.0);
-    attr_double(g, "BoxSize", box_size(s, n));
+    attr_double(g, "BoxSize", box_size(s, *c.x, n));
     attr_int(g, "NumFilesPerSnapshot", 1);
     attr_double(g, "Omega0", 0.0);
     attr_double(g, "OmegaLambda", 0.0);
@@ -148,22 +200,11 @@ void write_contents(hid_t file, const sim::Snapshot& s, std::size_t n, const Pro
   {
     Handle h = group(file, "PartType0");
     const hid_t g = h.get();
-    doubles(g, "Coordinates", s.x, rows, 3);
-    doubles(g, "Velocities", s.v, rows, 3);
-    doubles(g, "Density", s.rho, rows);
-    doubles(g, "Pressure", s.p, rows);
-    doubles(g, "InternalEnergy", s.u, rows);
-    doubles(g, "Masses", s.m, rows);
-    doubles(g, "SmoothingLength", s.h, rows);
-    std::vector<std::uint64_t> ids = s.id;
-    if (ids.empty()) {
-      ids.resize(n);
-      std::iota(ids.begin(), ids.end(), std::uint64_t{0});
+    for (const auto* f : c.list) {
+      const auto [file_type, mem_type] = hdf5_types(f->values);
+      const void* data = std::visit([](const auto& v) { return static_cast<const void*>(v.data()); }, f->values);
+      dataset(g, f->name.c_str(), file_type, mem_type, data, rows, f->components == 1 ? 0 : static_cast<hsize_t>(f->components));
     }
-    dataset(g, "ParticleIDs", H5T_STD_U64LE, H5T_NATIVE_UINT64, ids.data(), rows, 0);
-    std::vector<std::int32_t> mats = s.material;
-    if (mats.empty()) mats.assign(n, 0);
-    dataset(g, "MaterialIDs", H5T_STD_I32LE, H5T_NATIVE_INT32, mats.data(), rows, 0);
     h.close("close /PartType0");
   }
   {
@@ -205,16 +246,12 @@ std::string format_double(double v) {
 
 }  // namespace
 
-void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot& s, const Provenance& provenance) {
-  const std::size_t n = s.m.size();
-  expect_size("x", s.x.size(), 3 * n);
-  expect_size("v", s.v.size(), 3 * n);
-  expect_size("rho", s.rho.size(), n);
-  expect_size("p", s.p.size(), n);
-  expect_size("u", s.u.size(), n);
-  expect_size("h", s.h.size(), n);
-  if (!s.id.empty()) expect_size("id", s.id.size(), n);
-  if (!s.material.empty()) expect_size("material", s.material.size(), n);
+namespace {
+
+std::vector<XdmfField> write_snapshot_file(const std::filesystem::path& path, const sim::Snapshot& s,
+                                           const Provenance& provenance) {
+  const Columns c = columns(s);
+  const std::size_t n = c.n;
   if (s.box.size() > 3) expect_size("box", s.box.size(), 3);
   if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
     throw std::invalid_argument("snapshot has " + std::to_string(n) + " particles, more than one file holds");
@@ -225,7 +262,7 @@ void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot&
   try {
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
                 "create " + tmp.string());
-    write_contents(file.get(), s, n, provenance);
+    write_contents(file.get(), s, c, provenance);
     file.close("close " + tmp.string());
   } catch (...) {
     std::error_code ec;
@@ -233,6 +270,13 @@ void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot&
     throw;
   }
   commit_file(tmp, path);
+  return xdmf_fields(c);
+}
+
+}  // namespace
+
+void write_snapshot_hdf5(const std::filesystem::path& path, const sim::Snapshot& s, const Provenance& provenance) {
+  write_snapshot_file(path, s, provenance);
 }
 
 std::string xdmf_time_series(const std::vector<XdmfEntry>& entries) {
@@ -260,15 +304,14 @@ std::string xdmf_time_series(const std::vector<XdmfEntry>& entries) {
       << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n"
       << item(n, "Int", 8, "/Xdmf/VertexIndices") << "        </Topology>\n"
       << "        <Geometry GeometryType=\"XYZ\">\n"
-      << item(n + " 3", "Float", 8, "/PartType0/Coordinates") << "        </Geometry>\n"
-      << attr("Velocities", "Vector", n + " 3", "Float", 8, "/PartType0/Velocities")
-      << attr("Density", "Scalar", n, "Float", 8, "/PartType0/Density")
-      << attr("Pressure", "Scalar", n, "Float", 8, "/PartType0/Pressure")
-      << attr("InternalEnergy", "Scalar", n, "Float", 8, "/PartType0/InternalEnergy")
-      << attr("Masses", "Scalar", n, "Float", 8, "/PartType0/Masses")
-      << attr("SmoothingLength", "Scalar", n, "Float", 8, "/PartType0/SmoothingLength")
-      << attr("ParticleIDs", "Scalar", n, "UInt", 8, "/PartType0/ParticleIDs")
-      << attr("MaterialIDs", "Scalar", n, "Int", 4, "/PartType0/MaterialIDs") << "      </Grid>\n";
+      << item(n + " 3", "Float", 8, "/PartType0/Coordinates") << "        </Geometry>\n";
+    for (const auto& f : e.fields) {
+      if (f.name == "Coordinates") continue;
+      const char* kind = f.components == 1 ? "Scalar" : f.components == 3 ? "Vector" : f.components == 9 ? "Tensor" : "Matrix";
+      const std::string dims = f.components == 1 ? n : n + " " + std::to_string(f.components);
+      x << attr(f.name.c_str(), kind, dims, f.type, f.precision, "/PartType0/" + f.name);
+    }
+    x << "      </Grid>\n";
   }
   x << "    </Grid>\n"
        "  </Domain>\n"
@@ -309,7 +352,7 @@ SnapshotWriter::SnapshotWriter(std::filesystem::path dir, Provenance provenance,
     double t = 0;
     std::size_t n = 0;
     files_.push_back(path);
-    if (read_header(path, t, n)) entries_.push_back({file_name(i), t, n});
+    if (read_header(path, t, n)) entries_.push_back({file_name(i), t, n, {}});
   }
 }
 
@@ -322,9 +365,12 @@ std::string SnapshotWriter::file_name(std::size_t index) {
 std::filesystem::path SnapshotWriter::write(const sim::Snapshot& s) {
   const std::string name = file_name(files_.size());
   const auto path = dir_ / name;
-  write_snapshot_hdf5(path, s, provenance_);
+  auto fields = write_snapshot_file(path, s, provenance_);
   files_.push_back(path);
-  entries_.push_back({name, s.time, s.m.size()});
+  // Files of the run before a resume were written with the same fields.
+  for (auto& e : entries_)
+    if (e.fields.empty()) e.fields = fields;
+  entries_.push_back({name, s.time, s.particles(), std::move(fields)});
   write_file_atomic(xdmf_path(), xdmf_time_series(entries_));
   return path;
 }

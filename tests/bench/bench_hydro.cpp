@@ -130,17 +130,20 @@ int main(int argc, char** argv) {
               static_cast<long long>(r.steps), r.t_end, r.wall_seconds, ps > 0 ? 1e9 * r.wall_seconds / ps : 0.0,
               r.l1.density, r.l1.velocity, r.l1.pressure, r.energy_relative_error, peak_rss_bytes());
   for (const auto& [k, val] : r.metrics) std::printf(",\"%s\":%.6g", k.c_str(), val);
-  if (problem == "basalt1d" && !obs.last.m.empty()) {
+  if (problem == "basalt1d" && obs.last.particles() > 0) {
     // The shocked plateau (0.40 < x < 0.70 holds both shocked slabs at t = 5e-5): mean density, P.
+    const auto& xs = obs.last.values<double>("Coordinates");
+    const auto& rhos = obs.last.values<double>("Density");
+    const auto& pres = obs.last.values<double>("Pressure");
     double rho = 0, p = 0;
     int cnt = 0;
-    for (std::size_t i = 0; i < obs.last.m.size(); ++i) {
-      const double x = obs.last.x[3 * i];
-      if ((x > 0.40 && x < 0.52) || (x > 0.58 && x < 0.70)) { rho += obs.last.rho[i]; p += obs.last.p[i]; ++cnt; }
+    for (std::size_t i = 0; i < obs.last.particles(); ++i) {
+      const double x = xs[3 * i];
+      if ((x > 0.40 && x < 0.52) || (x > 0.58 && x < 0.70)) { rho += rhos[i]; p += pres[i]; ++cnt; }
     }
     std::printf(",\"plateau_density\":%.8g,\"plateau_pressure\":%.8g", rho / std::max(cnt, 1), p / std::max(cnt, 1));
     std::printf(",\"profile_density\":[");
-    for (std::size_t i = 0; i < obs.last.m.size(); ++i) std::printf("%s%.8g", i ? "," : "", obs.last.rho[i]);
+    for (std::size_t i = 0; i < obs.last.particles(); ++i) std::printf("%s%.8g", i ? "," : "", rhos[i]);
     std::printf("]");
   }
   std::printf("}\n");

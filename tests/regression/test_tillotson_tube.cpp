@@ -24,10 +24,12 @@ struct Plateau { double rho = 0, p = 0, v = 0; int n = 0; };
 
 Plateau mean_over(const sim::Snapshot& s, double x0, double x1) {
   Plateau m;
-  for (std::size_t i = 0; i < s.m.size(); ++i) {
-    const double x = s.x[3 * i];
+  const auto &xs = s.values<double>("Coordinates"), &vs = s.values<double>("Velocities");
+  const auto &rho = s.values<double>("Density"), &p = s.values<double>("Pressure");
+  for (std::size_t i = 0; i < s.particles(); ++i) {
+    const double x = xs[3 * i];
     if (x <= x0 || x >= x1) continue;
-    m.rho += s.rho[i]; m.p += s.p[i]; m.v += s.v[3 * i]; ++m.n;
+    m.rho += rho[i]; m.p += p[i]; m.v += vs[3 * i]; ++m.n;
   }
   if (m.n) { m.rho /= m.n; m.p /= m.n; m.v /= m.n; }
   return m;
@@ -36,7 +38,8 @@ Plateau mean_over(const sim::Snapshot& s, double x0, double x1) {
 /// Position where the pressure first crosses p_half, scanning from x_from towards x_to.
 double crossing(const sim::Snapshot& s, double p_half, bool rightwards) {
   std::vector<std::pair<double, double>> xp;
-  for (std::size_t i = 0; i < s.m.size(); ++i) xp.push_back({s.x[3 * i], s.p[i]});
+  const auto &xs = s.values<double>("Coordinates"), &p = s.values<double>("Pressure");
+  for (std::size_t i = 0; i < s.particles(); ++i) xp.push_back({xs[3 * i], p[i]});
   std::sort(xp.begin(), xp.end());
   if (!rightwards) std::reverse(xp.begin(), xp.end());
   for (std::size_t i = 1; i < xp.size(); ++i)

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -38,22 +39,47 @@ class TempDir {
   fs::path path_;
 };
 
+/// The values of field `name` of `s` (which must exist, with values of type T).
+template <class T = double>
+std::vector<T>& field(sim::Snapshot& s, const char* name) {
+  sim::SnapshotField* f = s.find(name);
+  if (f == nullptr) throw std::out_of_range(name);
+  return std::get<std::vector<T>>(f->values);
+}
+template <class T = double>
+const std::vector<T>& field(const sim::Snapshot& s, const char* name) {
+  return s.values<T>(name);
+}
+
+/// A snapshot with the fields the engine writes (engine/core/particles.hpp's registry).
 sim::Snapshot make_snapshot(std::size_t n, double time) {
   sim::Snapshot s;
   s.time = time;
   s.dimension = 2;
+  std::vector<double> x, v, m, rho, p, u, h;
+  std::vector<std::uint64_t> id;
+  std::vector<std::int32_t> material;
   for (std::size_t i = 0; i < n; ++i) {
     const double k = static_cast<double>(i);
-    s.x.insert(s.x.end(), {0.1 * k, 0.2 * k, 0.0});
-    s.v.insert(s.v.end(), {-k, 2.0 * k, 0.0});
-    s.m.push_back(1.0 + k);
-    s.rho.push_back(10.0 + k);
-    s.p.push_back(100.0 + k);
-    s.u.push_back(1000.0 + k);
-    s.h.push_back(0.01 * (k + 1));
-    s.id.push_back(7 + i);
-    s.material.push_back(static_cast<std::int32_t>(i % 2));
+    x.insert(x.end(), {0.1 * k, 0.2 * k, 0.0});
+    v.insert(v.end(), {-k, 2.0 * k, 0.0});
+    m.push_back(1.0 + k);
+    rho.push_back(10.0 + k);
+    p.push_back(100.0 + k);
+    u.push_back(1000.0 + k);
+    h.push_back(0.01 * (k + 1));
+    id.push_back(7 + i);
+    material.push_back(static_cast<std::int32_t>(i % 2));
   }
+  s.add<double>("Coordinates", "m", 3) = x;
+  s.add<double>("Velocities", "m/s", 3) = v;
+  s.add<double>("Density", "kg/m^3", 1) = rho;
+  s.add<double>("Pressure", "Pa", 1) = p;
+  s.add<double>("InternalEnergy", "J/kg", 1) = u;
+  s.add<double>("Masses", "kg", 1) = m;
+  s.add<double>("SmoothingLength", "m", 1) = h;
+  s.add<std::uint64_t>("ParticleIDs", "1", 1) = id;
+  s.add<std::int32_t>("MaterialIDs", "1", 1) = material;
   s.box = {1.0, 2.0, 0.0};
   return s;
 }
@@ -155,15 +181,15 @@ TEST(SnapshotWriter, RoundTripDatasetsShapesAndValues) {
                            "/PartType0/MaterialIDs", "/Xdmf/VertexIndices"}) {
     EXPECT_EQ(dataset_shape(f.id, name), (std::vector<hsize_t>{5})) << name;
   }
-  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Coordinates", H5T_NATIVE_DOUBLE, 15), s.x);
-  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Velocities", H5T_NATIVE_DOUBLE, 15), s.v);
-  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Density", H5T_NATIVE_DOUBLE, 5), s.rho);
-  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Pressure", H5T_NATIVE_DOUBLE, 5), s.p);
-  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/InternalEnergy", H5T_NATIVE_DOUBLE, 5), s.u);
-  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Masses", H5T_NATIVE_DOUBLE, 5), s.m);
-  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/SmoothingLength", H5T_NATIVE_DOUBLE, 5), s.h);
-  EXPECT_EQ(read_dataset<std::uint64_t>(f.id, "/PartType0/ParticleIDs", H5T_NATIVE_UINT64, 5), s.id);
-  EXPECT_EQ(read_dataset<std::int32_t>(f.id, "/PartType0/MaterialIDs", H5T_NATIVE_INT32, 5), s.material);
+  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Coordinates", H5T_NATIVE_DOUBLE, 15), field(s, "Coordinates"));
+  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Velocities", H5T_NATIVE_DOUBLE, 15), field(s, "Velocities"));
+  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Density", H5T_NATIVE_DOUBLE, 5), field(s, "Density"));
+  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Pressure", H5T_NATIVE_DOUBLE, 5), field(s, "Pressure"));
+  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/InternalEnergy", H5T_NATIVE_DOUBLE, 5), field(s, "InternalEnergy"));
+  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/Masses", H5T_NATIVE_DOUBLE, 5), field(s, "Masses"));
+  EXPECT_EQ(read_dataset<double>(f.id, "/PartType0/SmoothingLength", H5T_NATIVE_DOUBLE, 5), field(s, "SmoothingLength"));
+  EXPECT_EQ(read_dataset<std::uint64_t>(f.id, "/PartType0/ParticleIDs", H5T_NATIVE_UINT64, 5), field<std::uint64_t>(s, "ParticleIDs"));
+  EXPECT_EQ(read_dataset<std::int32_t>(f.id, "/PartType0/MaterialIDs", H5T_NATIVE_INT32, 5), field<std::int32_t>(s, "MaterialIDs"));
   EXPECT_EQ(read_dataset<std::int64_t>(f.id, "/Xdmf/VertexIndices", H5T_NATIVE_INT64, 5),
             (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
 
@@ -221,8 +247,8 @@ TEST(SnapshotWriter, OpenBoxUsesParticleExtentAndDefaultIds) {
   TempDir dir;
   auto s = make_snapshot(3, 0.0);
   s.box.clear();
-  s.id.clear();
-  s.material.clear();
+  // Without ParticleIDs and MaterialIDs: the writer adds 0..N-1 and 0.
+  std::erase_if(s.fields, [](const sim::SnapshotField& f) { return f.name == "ParticleIDs" || f.name == "MaterialIDs"; });
   const auto path = dir.path() / "open.hdf5";
   write_snapshot_hdf5(path, s, {});
   H5File f(path);
@@ -238,7 +264,7 @@ TEST(SnapshotWriter, OpenBoxUsesParticleExtentAndDefaultIds) {
 
 TEST(SnapshotWriter, EmptySnapshotIsAValidFile) {
   TempDir dir;
-  sim::Snapshot s;
+  const sim::Snapshot s = make_snapshot(0, 0.0);
   const auto path = dir.path() / "empty.hdf5";
   write_snapshot_hdf5(path, s, {});
   H5File f(path);
@@ -250,7 +276,7 @@ TEST(SnapshotWriter, EmptySnapshotIsAValidFile) {
 TEST(SnapshotWriter, MismatchedArraysAreRejectedAndNothingIsWritten) {
   TempDir dir;
   auto s = make_snapshot(3, 0.0);
-  s.rho.pop_back();
+  field(s, "Density").pop_back();
   const auto path = dir.path() / "bad.hdf5";
   EXPECT_THROW(write_snapshot_hdf5(path, s, {}), std::invalid_argument);
   EXPECT_TRUE(fs::is_empty(dir.path()));

@@ -36,13 +36,17 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
+/// Every field of two snapshots, doubles compared bit for bit.
 void expect_same_snapshot(const sm::Snapshot& a, const sm::Snapshot& b) {
   EXPECT_EQ(a.time, b.time);
-  EXPECT_TRUE(same_bits(a.x, b.x));
-  EXPECT_TRUE(same_bits(a.v, b.v));
-  EXPECT_TRUE(same_bits(a.u, b.u));
-  EXPECT_TRUE(same_bits(a.rho, b.rho));
-  EXPECT_TRUE(same_bits(a.h, b.h));
+  ASSERT_EQ(a.fields.size(), b.fields.size());
+  for (std::size_t k = 0; k < a.fields.size(); ++k) {
+    EXPECT_EQ(a.fields[k].name, b.fields[k].name);
+    if (const auto* da = std::get_if<std::vector<double>>(&a.fields[k].values))
+      EXPECT_TRUE(same_bits(*da, std::get<std::vector<double>>(b.fields[k].values))) << a.fields[k].name;
+    else
+      EXPECT_EQ(a.fields[k].values, b.fields[k].values) << a.fields[k].name;
+  }
 }
 
 sc::Scene sod() {
