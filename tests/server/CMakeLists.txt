@@ -24,3 +24,5 @@ if(TARGET qdstard)
   target_include_directories(test_validation PRIVATE ${PROJECT_SOURCE_DIR}/server)
   target_compile_definitions(test_validation PRIVATE QDSTAR_VERSION="test")
 endif()
+qdstar_add_test(test_particle_fields_io SOURCES test_particle_fields_io.cpp
+  LIBS qdstar::options qdstar::engine qdstar::storage hdf5::hdf5 LABELS unit)
