@@ -19,9 +19,9 @@ using Vec = std::array<double, D>;
 
 /// Where a particle field is written: checkpoints (everything a resumed run reads), snapshots (the
 /// HDF5 files users read), both or neither (scratch).
-enum class Store : std::uint8_t { kNeither = 0, kCheckpoint = 1, kSnapshot = 2, kBoth = 3 };
-constexpr bool in_checkpoint(Store s) { return (static_cast<unsigned>(s) & 1u) != 0; }
-constexpr bool in_snapshot(Store s) { return (static_cast<unsigned>(s) & 2u) != 0; }
+enum class Saved : std::uint8_t { kNeither = 0, kCheckpoint = 1, kSnapshot = 2, kBoth = 3 };
+constexpr bool in_checkpoint(Saved s) { return (static_cast<unsigned>(s) & 1u) != 0; }
+constexpr bool in_snapshot(Saved s) { return (static_cast<unsigned>(s) & 2u) != 0; }
 
 /// One entry of the particle-field registry (Particles::for_each_field). The value type and the
 /// components come from the member's type (FieldShape): std::vector<T> is a scalar,
@@ -29,24 +29,23 @@ constexpr bool in_snapshot(Store s) { return (static_cast<unsigned>(s) & 2u) != 
 struct FieldInfo {
   const char* name;           ///< checkpoint name; vectors append the component ("x0"), tensors two ("grad_v01")
   const char* unit;           ///< SI unit ("1": dimensionless)
-  Store store;
-  const char* snapshot = "";  ///< snapshot dataset name (/PartType0/...), when in_snapshot(store)
+  Saved where;                ///< checkpoint, snapshot, both or neither
+  const char* snapshot = "";  ///< snapshot dataset name (/PartType0/...), when in_snapshot(where)
 };
 
-/// Shape of a field member: value type, rank (0 scalar, 1 vector, 2 tensor) and extent per axis.
+/// Shape of a field member: value type and rank (0 scalar, 1 vector, 2 tensor).
 template <class M>
 struct FieldShape;
 template <class T>
 struct FieldShape<std::vector<T>> {
   using value_type = T;
   static constexpr int rank = 0;
-  static constexpr int extent = 1;
 };
 template <class M, std::size_t N>
 struct FieldShape<std::array<M, N>> {
   using value_type = typename FieldShape<M>::value_type;
   static constexpr int rank = FieldShape<M>::rank + 1;
-  static constexpr int extent = static_cast<int>(N);
+  static_assert(rank <= 2, "particle fields are scalars, vectors or tensors");
 };
 
 /// Which component of a field an array is: none (scalar), k (vector) or k, l (tensor).
@@ -115,24 +114,24 @@ struct Particles : Extra<D> {
   /// of the snapshot datasets. `P` is Particles or const Particles.
   template <class P, class F>
   static void for_each_field(P& q, F&& f) {
-    f(FieldInfo{"x", "m", Store::kBoth, "Coordinates"}, q.x);
-    f(FieldInfo{"v", "m/s", Store::kBoth, "Velocities"}, q.v);
-    f(FieldInfo{"rho", "kg/m^3", Store::kBoth, "Density"}, q.rho);
-    f(FieldInfo{"p", "Pa", Store::kBoth, "Pressure"}, q.p);
-    f(FieldInfo{"u", "J/kg", Store::kBoth, "InternalEnergy"}, q.u);
-    f(FieldInfo{"m", "kg", Store::kBoth, "Masses"}, q.m);
-    f(FieldInfo{"h", "m", Store::kBoth, "SmoothingLength"}, q.h);
-    f(FieldInfo{"id", "1", Store::kBoth, "ParticleIDs"}, q.id);
-    f(FieldInfo{"mat", "1", Store::kBoth, "MaterialIDs"}, q.mat);
-    f(FieldInfo{"a", "m/s^2", Store::kCheckpoint}, q.a);
-    f(FieldInfo{"du", "J/(kg s)", Store::kCheckpoint}, q.du);
-    f(FieldInfo{"c", "m/s", Store::kCheckpoint}, q.c);
-    f(FieldInfo{"vsig", "m/s", Store::kCheckpoint}, q.vsig);
-    f(FieldInfo{"gamma", "1", Store::kCheckpoint}, q.gamma);
-    f(FieldInfo{"grad_rho", "kg/m^4", Store::kCheckpoint}, q.grad_rho);
-    f(FieldInfo{"grad_p", "Pa/m", Store::kCheckpoint}, q.grad_p);
-    f(FieldInfo{"grad_v", "1/s", Store::kCheckpoint}, q.grad_v);
-    f(FieldInfo{"fixed", "1", Store::kCheckpoint}, q.fixed);
+    f(FieldInfo{"x", "m", Saved::kBoth, "Coordinates"}, q.x);
+    f(FieldInfo{"v", "m/s", Saved::kBoth, "Velocities"}, q.v);
+    f(FieldInfo{"rho", "kg/m^3", Saved::kBoth, "Density"}, q.rho);
+    f(FieldInfo{"p", "Pa", Saved::kBoth, "Pressure"}, q.p);
+    f(FieldInfo{"u", "J/kg", Saved::kBoth, "InternalEnergy"}, q.u);
+    f(FieldInfo{"m", "kg", Saved::kBoth, "Masses"}, q.m);
+    f(FieldInfo{"h", "m", Saved::kBoth, "SmoothingLength"}, q.h);
+    f(FieldInfo{"id", "1", Saved::kBoth, "ParticleIDs"}, q.id);
+    f(FieldInfo{"mat", "1", Saved::kBoth, "MaterialIDs"}, q.mat);
+    f(FieldInfo{"a", "m/s^2", Saved::kCheckpoint}, q.a);
+    f(FieldInfo{"du", "J/(kg s)", Saved::kCheckpoint}, q.du);
+    f(FieldInfo{"c", "m/s", Saved::kCheckpoint}, q.c);
+    f(FieldInfo{"vsig", "m/s", Saved::kCheckpoint}, q.vsig);
+    f(FieldInfo{"gamma", "1", Saved::kCheckpoint}, q.gamma);
+    f(FieldInfo{"grad_rho", "kg/m^4", Saved::kCheckpoint}, q.grad_rho);
+    f(FieldInfo{"grad_p", "Pa/m", Saved::kCheckpoint}, q.grad_p);
+    f(FieldInfo{"grad_v", "1/s", Saved::kCheckpoint}, q.grad_v);
+    f(FieldInfo{"fixed", "1", Saved::kCheckpoint}, q.fixed);
     Extra<D>::for_each_field(q, f);
   }
 

@@ -32,7 +32,7 @@ struct Checkpoint {
 template <int D, template <int> class X>
 void save_particles(const Particles<D, X>& p, const std::string& prefix, Checkpoint& cp) {
   for_each_field(p, [&](const FieldInfo& f, const auto& member) {
-    if (!in_checkpoint(f.store)) return;
+    if (!in_checkpoint(f.where)) return;
     for_each_component(member, [&](const Component& c, const auto& a) {
       const std::string name = prefix + f.name + c.suffix();
       if constexpr (std::is_same_v<typename std::decay_t<decltype(a)>::value_type, double>) cp.arrays[name] = a;
@@ -54,7 +54,7 @@ Particles<D, X> restore_particles(const Checkpoint& cp, const std::string& prefi
     return NumericalFailure("checkpoint: array " + name + " missing or not of length " + std::to_string(n));
   };
   for_each_field(p, [&](const FieldInfo& f, auto& member) {
-    if (!in_checkpoint(f.store)) return;
+    if (!in_checkpoint(f.where)) return;
     for_each_component(member, [&](const Component& c, auto& a) {
       const std::string name = prefix + f.name + c.suffix();
       using T = typename std::decay_t<decltype(a)>::value_type;

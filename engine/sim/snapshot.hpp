@@ -8,7 +8,7 @@
 
 namespace qdstar::sim {
 
-/// The snapshot fields of the registry (Particles::for_each_field, Store::kSnapshot) of the moving
+/// The snapshot fields of the registry (Particles::for_each_field, Saved::kSnapshot) of the moving
 /// particles of `p`: vectors padded to 3 components, tensors to 3 x 3; doubles stay doubles, 64-bit
 /// integers uint64, narrower integers int32.
 template <int D, template <int> class X>
@@ -21,7 +21,7 @@ Snapshot snapshot_of(const Particles<D, X>& p, const Domain<D>& dom, double time
   std::size_t n = 0;
   for (std::size_t i = 0; i < p.size(); ++i) n += p.fixed[i] ? 0 : 1;
   for_each_field(p, [&](const FieldInfo& f, const auto& member) {
-    if (!in_snapshot(f.store)) return;
+    if (!in_snapshot(f.where)) return;
     using Shape = FieldShape<std::decay_t<decltype(member)>>;
     using T = typename Shape::value_type;
     using Out = std::conditional_t<std::is_same_v<T, double>, double,

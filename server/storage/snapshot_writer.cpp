@@ -244,10 +244,7 @@ std::string format_double(double v) {
   return buf;
 }
 
-}  // namespace
-
-namespace {
-
+/// Write the snapshot file; returns its datasets for the XDMF.
 std::vector<XdmfField> write_snapshot_file(const std::filesystem::path& path, const sim::Snapshot& s,
                                            const Provenance& provenance) {
   const Columns c = columns(s);

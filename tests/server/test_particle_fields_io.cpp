@@ -30,7 +30,7 @@ struct DummyFields {
   std::vector<double> damage;  ///< dimensionless
   template <class P, class F>
   static void for_each_field(P& q, F&& f) {
-    f(FieldInfo{"damage", "1", Store::kBoth, "Damage"}, q.damage);
+    f(FieldInfo{"damage", "1", Saved::kBoth, "Damage"}, q.damage);
   }
 };
 

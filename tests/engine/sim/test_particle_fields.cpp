@@ -27,9 +27,9 @@ struct DummyFields {
   std::array<std::array<std::vector<std::uint8_t>, D>, D> flags;  ///< dimensionless
   template <class P, class F>
   static void for_each_field(P& q, F&& f) {
-    f(FieldInfo{"damage", "1", Store::kBoth, "Damage"}, q.damage);
-    f(FieldInfo{"w", "m/s", Store::kCheckpoint}, q.w);
-    f(FieldInfo{"flags", "1", Store::kSnapshot, "Flags"}, q.flags);
+    f(FieldInfo{"damage", "1", Saved::kBoth, "Damage"}, q.damage);
+    f(FieldInfo{"w", "m/s", Saved::kCheckpoint}, q.w);
+    f(FieldInfo{"flags", "1", Saved::kSnapshot, "Flags"}, q.flags);
   }
 };
 
@@ -80,7 +80,7 @@ TEST(ParticleFields, RegistryNamesEveryMemberOnceWithAUnit) {
   for_each_field(p, [&](const FieldInfo& f, auto&) {
     EXPECT_TRUE(names.insert(f.name).second) << f.name << " listed twice";
     EXPECT_STRNE(f.unit, "") << f.name;
-    if (in_snapshot(f.store)) {
+    if (in_snapshot(f.where)) {
       EXPECT_STRNE(f.snapshot, "") << f.name;
       EXPECT_TRUE(datasets.insert(f.snapshot).second) << f.snapshot;
     }
