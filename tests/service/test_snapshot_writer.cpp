@@ -320,6 +320,22 @@ TEST(SnapshotWriter, NumbersSnapshotsAndWritesTimeSeriesXdmf) {
   EXPECT_NE(x.find("Dimensions=\"3 3\""), std::string::npos);
 }
 
+TEST(SnapshotWriter, ContinuedSeriesListsTheEarlierFilesWithTheirFields) {
+  TempDir dir;
+  {
+    SnapshotWriter w(dir.path(), {"qdstar", "0", "{}"});
+    w.write(make_snapshot(3, 0.0));
+    w.write(make_snapshot(3, 0.1));
+  }
+  SnapshotWriter resumed(dir.path(), {"qdstar", "0", "{}"}, 2);  // a resumed job
+  EXPECT_EQ(resumed.write(make_snapshot(3, 0.2)), dir.path() / "snapshot_0002.hdf5");
+  const std::string x = read_text(resumed.xdmf_path());
+  for (const char* file : {"snapshot_0000.hdf5", "snapshot_0001.hdf5", "snapshot_0002.hdf5"}) {
+    EXPECT_NE(x.find(std::string(file) + ":/PartType0/Velocities"), std::string::npos) << file << "\n" << x;
+    EXPECT_NE(x.find(std::string(file) + ":/PartType0/MaterialIDs"), std::string::npos) << file;
+  }
+}
+
 TEST(AtomicFile, ReplacesWholeFile) {
   TempDir dir;
   const auto p = dir.path() / "a.txt";
