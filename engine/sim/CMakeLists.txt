@@ -1,4 +1,5 @@
-add_library(qdstar_sim STATIC run.cpp bodies.cpp)
+add_library(qdstar_sim STATIC run.cpp bodies.cpp settle.cpp collision.cpp gravity_phase.cpp remnant_history.cpp
+            search.cpp sphere.cpp evrard.cpp)
 add_library(qdstar::sim ALIAS qdstar_sim)
 add_library(qdstar::engine ALIAS qdstar_sim)
 target_include_directories(qdstar_sim PUBLIC ${PROJECT_SOURCE_DIR}/engine)

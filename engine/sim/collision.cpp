@@ -1,0 +1,375 @@
+// qdstar engine: the collision driver (docs/physics.md, section 10b, "Collisions"). A collision is
+//  set-up     target at rest at the origin, impactor at first contact (centres R_t + R_p apart,
+//             impact parameter b = (R_t + R_p) sin(angle)), both shifted to the centre-of-mass frame;
+//  phase 1    hydro (+ self-gravity where it matters) until the shock has decayed: t >= 2 t_c
+//             (t_c = 2R_t/c), the peak pressure below 1% of its maximum or below 10x the target's
+//             central pressure, or the outcome set (remnant_history.hpp: outcome_steady); at most 6 t_c;
+//  phase 2    gravity only (gravity_phase.hpp): fragments become point masses that merge on contact,
+//             until M_lr is steady;
+//  outcome    the remnants of the last analysis (remnant_history.hpp) as the result's fields.
+// A checkpoint holds the simulation (in phase 2: as the hydro phase left it) and the loop state of
+// both phases; a resumed run continues in the phase it was written in.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include "analysis/remnant.hpp"
+#include "sim/body_driver.hpp"
+#include "sim/gravity_phase.hpp"
+#include "sim/remnant_history.hpp"
+#include "sim/snapshot.hpp"
+
+namespace qdstar::sim::detail {
+namespace {
+
+/// Self-gravity in the hydro phase only where it matters: the target's surface gravity changes a
+/// velocity by g t_max = 6 v_esc/c of the escape speed over the longest hydro phase (t_max = 6 t_c).
+/// Below kHydroGravity (R < ~17 km for basalt), and for impacts faster than 10 v_esc (not a merger
+/// or a graze that gravity holds together), the phase runs without it (physics.self_gravity = ON
+/// keeps it). The binding analysis and the gravity-only phase always use gravity.
+constexpr double kHydroGravity = 0.03;
+
+/// The two bodies placed for the impact, and what the result reports of them.
+struct Setup {
+  std::shared_ptr<const SettledBody> tb, ib;  ///< target, impactor
+  eos::MaterialTable mats;
+  Particles<3> p;                             ///< both bodies, centre-of-mass frame
+  double Mt = 0, Mp = 0, Mtot = 0;            ///< target, impactor, total mass, kg
+  long np = 0;                                ///< impactor particles
+  double q = 0, q_r = 0;                      ///< Q = M_p v^2/(2 M_t), Q_R = mu v^2/(2 M_tot), J/kg
+  double dist = 0, bimp = 0;                  ///< centre distance and impact parameter, m
+};
+
+Setup set_up(const Ctx& c, const scene::Collision& col) {
+  Setup s;
+  const eos::Material mt = material_of(col.target.material);
+  const std::string imp_mat = col.impactor.material.empty() ? col.target.material : col.impactor.material;
+  const eos::Material mi = material_of(imp_mat);
+  s.tb = target_body(c, col.target);
+  const double Mt = s.tb->mass, m_part = s.tb->particle_mass;
+  const double Mp_wanted = col.mass_ratio > 0 ? col.mass_ratio * Mt
+                                              : 4.0 / 3.0 * std::numbers::pi * std::pow(col.impactor.radius, 3) * mi.till.rho0;
+  s.np = std::max(1L, std::lround(Mp_wanted / m_part));
+  s.ib = impactor_body(c, imp_mat, s.np, m_part, col.impactor.settle);
+  const double Mp = s.ib->mass, Mtot = Mt + Mp, mu = Mp * Mt / Mtot, v = col.speed;
+  s.Mt = Mt;
+  s.Mp = Mp;
+  s.Mtot = Mtot;
+  s.q = 0.5 * Mp * v * v / Mt;
+  s.q_r = 0.5 * mu * v * v / Mtot;
+  const double angle = col.angle_degrees * std::numbers::pi / 180;
+  s.dist = s.tb->radius + s.ib->radius;
+  s.bimp = s.dist * std::sin(angle);
+
+  const auto id_t = s.mats.add(mt);
+  const auto id_i = imp_mat == col.target.material ? id_t : s.mats.add(mi);
+  Particles<3>& p = s.p;
+  p = s.tb->particles;
+  for (auto& m : p.mat) m = id_t;
+  const Particles<3>& q = s.ib->particles;
+  const double xi = -s.dist * std::cos(angle);
+  for (std::size_t i = 0; i < q.size(); ++i)
+    p.push({q.x[0][i] + xi, q.x[1][i] + s.bimp, q.x[2][i]}, {v, 0, 0}, q.m[i], q.rho[i], q.u[i], q.h[i], id_i);
+  // Centre-of-mass frame.
+  for (int k = 0; k < 3; ++k) {
+    double sx = 0, sv = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) { sx += p.m[i] * p.x[k][i]; sv += p.m[i] * p.v[k][i]; }
+    for (std::size_t i = 0; i < p.size(); ++i) { p.x[k][i] -= sx / Mtot; p.v[k][i] -= sv / Mtot; }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i;
+  return s;
+}
+
+/// The physics lines of the set-up: gravity in the hydro phase, the bodies, the geometry.
+void describe_setup(const Ctx& c, const scene::Collision& col, const Setup& s, bool hydro_gravity, double v_esc,
+                    double g_effect, Result& r) {
+  r.physics.push_back(std::string("self-gravity: ") + (c.gravity ? "on" : "off (physics.self_gravity = OFF)") +
+                      " (tree, theta " + fmt(c.grav.theta) + ", relative criterion " + fmt(c.grav.alpha) +
+                      ", kernel softening); escape speed of the target " + fmt(v_esc) + " m/s; in the hydro phase " +
+                      (hydro_gravity ? "on" : "off") + " (gravity changes velocities by " + fmt(100 * g_effect, 2) +
+                      "% of the escape speed over 6 crossing times, off below " + fmt(100 * kHydroGravity, 2) +
+                      "% if the impact is faster than 10 escape speeds)");
+  const auto& tb = s.tb;
+  const double boost = settle_schedule(tb->central_pressure, material_of(col.target.material).till.A)[0].gravity_factor;
+  r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
+                      " m), impactor " + std::to_string(s.np) + " particles (R = " + fmt(s.ib->radius, 4) +
+                      " m), equal particle mass " + fmt(tb->particle_mass) + " kg; settled " +
+                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping, " +
+                                                 (boost > 1 ? "the first 2.5 under gravity raised " + fmt(boost, 3) +
+                                                                  "-fold and stepped down (settle_schedule)"
+                                                            : std::string("all under the true gravity"))
+                                           : col.target.settle ? "no (too few particles)" : "no (settle = false)"));
+  r.physics.push_back("set-up: first contact, centres " + fmt(s.dist) + " m apart, impact parameter " + fmt(s.bimp) +
+                      " m, centre-of-mass frame");
+}
+
+/// A collision in progress: the simulation, the loop state both phases' checkpoints carry, the timers.
+class Collision {
+ public:
+  Collision(const Ctx& c, const scene::Collision& col, const Checkpoint* resume)
+      : c_(c), col_(col), resume_(resume), t0_(Clock::now()) {}
+  CollisionRun run();
+
+ private:
+  void start_hydro();
+  bool hydro_phase();  ///< false: failed or cancelled (out_.r says why)
+  bool gravity_phase(double t_hydro, double vap_end, analysis::RemnantStats& st);
+  Checkpoint checkpoint_base(int phase) const;
+  analysis::RemnantStats stats_now(const Particles<3>& p);
+  void record_outcome(const analysis::RemnantStats& st, double t_hydro, double vap_end);
+
+  const Ctx& c_;
+  const scene::Collision& col_;
+  const Checkpoint* resume_;
+  const Clock::time_point t0_;
+  CollisionRun out_;
+  Setup s_;
+  Extras ex_;
+  std::unique_ptr<Simulation<3>> sim_;
+  double t_cross_ = 0, t_dyn_ = 0, t_end_ = 0;  ///< s
+  analysis::RemnantOptions ro_;
+  // Loop state (checkpointed).
+  int phase_ = 1;
+  double p_peak_ = 0, vap_peak_ = 0, next_sample_ = 0, e_scale_ = 0;
+  std::size_t detached_max_ = 0;
+  std::string hydro_end_;
+  double wall_before_ = 0, hydro_before_ = 0, ta_ = 0;  ///< wall time before the checkpoint, s
+  Clock::time_point th0_, tg0_;
+  double gravity_before_ = 0;
+  GravityPhase g_;
+  bool converged_ = false;  ///< M_lr converged in the gravity-only phase
+};
+
+analysis::RemnantStats Collision::stats_now(const Particles<3>& pp) {
+  const auto a0 = Clock::now();
+  auto st = analysis::remnant_stats(pp, ro_);
+  ta_ += since(a0);
+  return st;
+}
+
+Checkpoint Collision::checkpoint_base(int ph) const {
+  Checkpoint cp;
+  cp.driver = kCollisionDriver;
+  cp.scalars = {{"phase", ph}, {"p_peak", p_peak_}, {"vap_peak", vap_peak_}, {"next_sample", next_sample_},
+                {"e_scale", e_scale_}, {"detached_max", static_cast<double>(detached_max_)},
+                {"wall_seconds", wall_before_ + since(t0_)},
+                {"hydro_seconds", ph == 1 ? hydro_before_ + since(th0_) : hydro_before_},
+                {"analysis_seconds", ta_}};
+  sim_->save(cp, "sim.");
+  cp.strings["hydro_end"] = hydro_end_;
+  cp.history = out_.r.history;
+  return cp;
+}
+
+/// The hydro phase's simulation, fresh or as the checkpoint left it.
+void Collision::start_hydro() {
+  th0_ = Clock::now();
+  sim_ = std::make_unique<Simulation<3>>(std::move(s_.p), Domain<3>{}, s_.mats, c_.sc.solver, c_.eta, ex_);
+  Simulation<3>& sim = *sim_;
+  if (resume_) {
+    if (resume_->driver != kCollisionDriver)
+      throw NumericalFailure("checkpoint of another kind (" + resume_->driver + ") for a collision");
+    sim.restore(*resume_, "sim.");
+    const auto S = [&](const char* k) { return checkpoint_scalar(*resume_, k); };
+    phase_ = static_cast<int>(S("phase"));
+    p_peak_ = S("p_peak"); vap_peak_ = S("vap_peak"); next_sample_ = S("next_sample"); e_scale_ = S("e_scale");
+    detached_max_ = static_cast<std::size_t>(S("detached_max")); wall_before_ = S("wall_seconds");
+    hydro_before_ = S("hydro_seconds"); ta_ = S("analysis_seconds");
+    if (const auto it = resume_->strings.find("hydro_end"); it != resume_->strings.end()) hydro_end_ = it->second;
+    out_.r.history = resume_->history;
+  } else {
+    sim.initialise();
+    e_scale_ = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
+    sim.set_energy_scale(e_scale_);
+    c_.obs.on_snapshot(make_snapshot(sim));
+  }
+}
+
+bool Collision::hydro_phase() {
+  Simulation<3>& sim = *sim_;
+  Result& r = out_.r;
+  const double t_min = 2 * t_cross_, t_max = 6 * t_cross_, p_static = s_.tb->central_pressure;
+  try {
+    for (; phase_ == 1;) {
+      const auto& pp = sim.particles();
+      double pmax = 0;
+      for (std::size_t i = 0; i < pp.size(); ++i) if (pp.h[i] < ex_.h_max) pmax = std::max(pmax, pp.p[i]);
+      p_peak_ = std::max(p_peak_, pmax);
+      detached_max_ = std::max(detached_max_, sim.detached());
+      const double t = sim.time();
+      if (t >= next_sample_) {
+        const double vap = vapour_fraction(pp, s_.mats);
+        vap_peak_ = std::max(vap_peak_, vap);
+        add_sample(r, t, "hydro", stats_now(pp), s_.Mt, vap, sim.kinetic_energy() / e_scale_);
+        next_sample_ += 0.25 * t_cross_;
+      }
+      if (t >= t_end_ * (1 - 1e-12)) { hydro_end_ = "t_end reached"; break; }
+      if (t >= t_min && pmax < 0.01 * p_peak_) { hydro_end_ = "peak pressure below 1% of its maximum"; break; }
+      if (t >= t_min && pmax < 10 * p_static) { hydro_end_ = "peak pressure below 10x the central pressure"; break; }
+      if (t >= t_min && outcome_steady(r.history, t, t_cross_, 0.01, 4)) {
+        hydro_end_ = "outcome set: M_lr/M_t, escaping mass and kinetic energy steady to 1% over one crossing time";
+        break;
+      }
+      if (t >= t_max) { hydro_end_ = "6 crossing times (pressure had not decayed)"; break; }
+      const double dt = sim.step(std::min(t_end_, t_max) - t, 1e-9 * t_cross_);
+      c_.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end_) ? t_end_ : t_max,
+                                  sim.energy_relative_error(), wall_before_ + since(t0_), "hydro",
+                                  r.history.empty() ? -1.0 : r.history.back()["largest_remnant_mass_fraction"]});
+      if (c_.obs.want_checkpoint()) c_.obs.on_checkpoint(checkpoint_base(1));
+      if (c_.obs.should_stop()) throw NumericalFailure("cancelled at t = " + fmt(sim.time()) + " s");
+    }
+  } catch (const NumericalFailure& e) {
+    r.ok = false;
+    r.error = e.what();
+    record_end(r, sim);
+    r.wall_seconds = since(t0_);
+    return false;
+  }
+  out_.hydro_wall = phase_ == 1 ? hydro_before_ + since(th0_) : hydro_before_;
+  hydro_before_ = out_.hydro_wall;
+  return true;
+}
+
+bool Collision::gravity_phase(double t_hydro, double vap_end, analysis::RemnantStats& st) {
+  Result& r = out_.r;
+  const Simulation<3>& sim = *sim_;
+  if (phase_ == 2) {
+    g_ = GravityPhase::restore(*resume_);
+    out_.gravity_wall = checkpoint_scalar(*resume_, "gravity_seconds");
+    st = clump_stats(g_.cl, ro_);
+  } else {
+    g_ = start_gravity_phase(sim.particles(), st, ro_, c_.grav, t_hydro, t_dyn_);
+  }
+  gravity_before_ = out_.gravity_wall;
+  const double t_stop = std::min(t_end_, t_hydro + 10 * t_dyn_);
+  GravityPhaseHooks hooks;
+  hooks.analyse = [&](const Clumps& cl, double t) {
+    const auto a0 = Clock::now();
+    auto s = clump_stats(cl, ro_);
+    ta_ += since(a0);
+    add_sample(r, t, "gravity", s, s_.Mt, vap_end, clump_kinetic_energy(cl) / e_scale_);
+    return s;
+  };
+  hooks.report = [&](const GravityPhase& g, const analysis::RemnantStats& s, double dt) {
+    c_.obs.on_progress(Progress{sim.steps() + g.steps, g.t, dt, t_stop, sim.energy_relative_error(),
+                                wall_before_ + since(t0_), "gravity", s.largest_mass / s_.Mt});
+    if (c_.obs.want_checkpoint()) {
+      Checkpoint cp = checkpoint_base(2);
+      g.save(cp);
+      cp.scalars.insert({"gravity_seconds", gravity_before_ + since(tg0_)});
+      c_.obs.on_checkpoint(cp);
+    }
+    if (!c_.obs.should_stop()) return true;
+    r.ok = false;
+    r.error = "cancelled at t = " + fmt(g.t) + " s";
+    return false;
+  };
+  const GravityEnd end = run_gravity_phase(g_, c_.grav, t_hydro, t_dyn_, t_stop, s_.Mt, hooks, st);
+  if (end == GravityEnd::kStopped) return false;
+  converged_ = end == GravityEnd::kConverged;
+  r.physics.push_back("gravity-only phase: " + fmt(t_hydro) + " to " + fmt(g_.t) + " s (" +
+                      fmt((g_.t - t_hydro) / t_dyn_) + " dynamical times 1/sqrt(G rho0) = " + fmt(t_dyn_) + " s), " +
+                      std::to_string(g_.clumps0) + " point masses at hand-off, " + std::to_string(g_.merges) +
+                      " mergers, " + std::to_string(g_.dropped) + " unbound receding clumps dropped, " +
+                      std::to_string(g_.steps) + " steps; M_lr " +
+                      (end == GravityEnd::kConverged ? "converged" : "not converged by the end"));
+  return true;
+}
+
+void Collision::record_outcome(const analysis::RemnantStats& st, double t_hydro, double vap_end) {
+  Result& r = out_.r;
+  const Simulation<3>& sim = *sim_;
+  const double Mt = s_.Mt;
+  r.fields["largest_remnant_mass_fraction"] = st.largest_mass / Mt;
+  r.fields["largest_remnant_mass_fraction_total"] = st.largest_mass / s_.Mtot;
+  r.fields["second_remnant_mass_fraction"] = st.second_mass / Mt;
+  r.fields["specific_impact_energy"] = s_.q;
+  r.fields["reduced_specific_impact_energy"] = s_.q_r;
+  r.fields["escaping_mass_fraction"] = st.escaping_mass / Mt;
+  r.fields["vaporised_mass_fraction"] = vap_end;
+  r.fields["fragments"] = static_cast<double>(st.fragments);
+  r.fields["target_mass"] = Mt;
+  r.fields["impactor_mass"] = s_.Mp;
+  r.fields["impactor_particles"] = static_cast<double>(s_.np);
+  r.fields["impactor_radius"] = s_.ib->radius;
+  r.metrics["vaporised_mass_fraction_peak"] = vap_peak_;
+  r.metrics["hydro_end_time"] = t_hydro;
+  r.metrics["peak_pressure"] = p_peak_;
+  r.metrics["settle_seconds"] = out_.settle_wall;
+  r.metrics["hydro_seconds"] = out_.hydro_wall;
+  r.metrics["gravity_seconds"] = out_.gravity_wall;
+  r.metrics["analysis_seconds"] = out_.analysis_wall;
+  r.metrics["cold_floor_energy"] = sim.floor_energy();
+  r.fields["cold_floor_energy_fraction"] = sim.floor_energy() / e_scale_;
+  r.physics.push_back("cold-state floor: " + fmt(100 * sim.floor_energy() / e_scale_, 2) +
+                      "% of the energy scale added where u would fall below 0 (docs/physics.md section 6)");
+}
+
+CollisionRun Collision::run() {
+  Result& r = out_.r;
+  // Set-up: the bodies from the cache, placed at first contact in the centre-of-mass frame.
+  s_ = set_up(c_, col_);
+  out_.settle_wall = since(t0_);
+  r.particles = static_cast<std::int64_t>(s_.p.size());
+  const eos::TillotsonParams till = material_of(col_.target.material).till;
+  ex_ = extras_of(c_);
+  ex_.h_max = 3 * c_.eta * s_.tb->spacing;
+  const double cs = sound_speed(till);
+  t_cross_ = 2 * s_.tb->radius / cs;
+  t_dyn_ = 1 / std::sqrt(c_.grav.G * till.rho0);
+  t_end_ = c_.sc.t_end_given ? c_.sc.t_end : std::numeric_limits<double>::infinity();
+  const double v_esc = std::sqrt(2 * c_.grav.G * s_.Mt / s_.tb->radius), g_effect = 6 * v_esc / cs;
+  ex_.gravity = c_.gravity && (g_effect >= kHydroGravity || col_.speed < 10 * v_esc ||
+                               c_.sc.physics.self_gravity == scene::Physics::Gravity::kOn);
+  describe_setup(c_, col_, s_, ex_.gravity, v_esc, g_effect, r);
+  ro_ = analysis::RemnantOptions{c_.grav.G, kLink, c_.grav.theta, 100, false};
+
+  // Phase 1: hydro (+ gravity) until the shock has decayed or the outcome is set.
+  start_hydro();
+  if (!hydro_phase()) return out_;
+  const Simulation<3>& sim = *sim_;
+  const bool resumed_in_phase2 = phase_ == 2;
+  if (!resumed_in_phase2) c_.obs.on_snapshot(make_snapshot(sim));
+  r.steps = sim.steps();
+  r.energy_relative_error = sim.energy_relative_error();
+  const double t_hydro = sim.time();
+  r.physics.push_back("hydro phase: 0 to " + fmt(t_hydro) + " s (" + fmt(t_hydro / t_cross_) +
+                      " crossing times 2R/c), ended: " + hydro_end_ + "; peak pressure " + fmt(p_peak_) + " Pa");
+  r.physics.push_back("detached particles (h at h_max = " + fmt(ex_.h_max) + " m, no hydro neighbours): at most " +
+                      std::to_string(detached_max_));
+  const double vap_end = vapour_fraction(sim.particles(), s_.mats);
+  auto st = resumed_in_phase2 ? analysis::RemnantStats{} : stats_now(sim.particles());
+  if (!resumed_in_phase2) add_sample(r, t_hydro, "hydro", st, s_.Mt, vap_end, sim.kinetic_energy() / e_scale_);
+
+  // Phase 2: gravity only, until the largest remnant's mass is steady.
+  tg0_ = Clock::now();
+  double t = t_hydro;
+  bool converged = false;
+  if (t < t_end_ && c_.gravity) {
+    if (!gravity_phase(t_hydro, vap_end, st)) return out_;
+    t = g_.t;
+    converged = converged_;
+  } else {
+    r.physics.push_back(std::string("gravity-only phase: none (") +
+                        (c_.gravity ? "t_end reached in the hydro phase" : "self-gravity off") + ")");
+  }
+  out_.gravity_wall += since(tg0_);
+  out_.analysis_wall = ta_;
+  r.ok = true;
+  r.t_end = t;
+  // Outcome: the remnants of the last analysis.
+  record_outcome(st, t_hydro, vap_end);
+  r.fields["largest_remnant_converged"] = converged ? 1 : 0;
+  r.wall_seconds = wall_before_ + since(t0_);
+  return out_;
+}
+
+}  // namespace
+
+CollisionRun run_collision(const Ctx& c, const scene::Collision& col, const Checkpoint* resume) {
+  return Collision(c, col, resume).run();
+}
+
+}  // namespace qdstar::sim::detail

@@ -1,0 +1,131 @@
+// qdstar engine: the Q_D* search driver (docs/physics.md, section 10b, "Q_D* search"):
+// analysis::next_step() picks each impactor; the bodies come from the cache.
+#include "sim/search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "analysis/scaling.hpp"
+#include "scene/bodies.hpp"
+#include "sim/body_driver.hpp"
+
+namespace qdstar::sim {
+
+using detail::fmt;
+using detail::material_of;
+
+SearchPlan search_plan(const scene::Scene& sc) {
+  const auto& qs = std::get<scene::QdstarSearch>(sc.problem);
+  const eos::Material mt = material_of(qs.target.material);
+  const double G = gravity::Options{}.G;
+  const double Mt = scene::hydrostatic_profile(mt.till, qs.target.radius, G).total_mass();
+  const double v = qs.speed, angle = qs.angle_degrees * std::numbers::pi / 180;
+  SearchPlan plan;
+  plan.spec.target_mass = Mt;
+  plan.spec.speed = v;
+  plan.spec.q_quantum = 0.5 * (Mt / qs.target.particles) * v * v / Mt;
+  plan.ls12_c19 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 1.9, 0.36);
+  plan.ls12_c5 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 5.0, 0.37);
+  plan.spec.q_guess = plan.ls12_c5;
+  plan.spec.max_runs = qs.max_runs;
+  plan.rho0 = mt.till.rho0;
+  plan.first_line = "Q_D* search: first trial at the Leinhardt & Stewart (2012) c* = 5 prediction " +
+                    fmt(plan.ls12_c5) + " J/kg; impactors of whole particles (Q quantum " +
+                    fmt(plan.spec.q_quantum) + " J/kg)";
+  return plan;
+}
+
+scene::Scene search_trial(const scene::Scene& sc, double q) {
+  const auto& qs = std::get<scene::QdstarSearch>(sc.problem);
+  scene::Scene out = sc;
+  scene::Collision col;
+  col.target = qs.target;
+  col.impactor.material = qs.impactor_material.empty() ? qs.target.material : qs.impactor_material;
+  col.mass_ratio = 2 * q / (qs.speed * qs.speed);  // M_p / M_t from Q = M_p v^2 / (2 M_t)
+  col.speed = qs.speed;
+  col.angle_degrees = qs.angle_degrees;
+  out.problem = col;
+  return out;
+}
+
+analysis::Trial trial_of(const std::map<std::string, double>& f, bool ok) {
+  auto get = [&](const char* k) { const auto it = f.find(k); return it == f.end() ? 0.0 : it->second; };
+  return {get("specific_impact_energy"), get("reduced_specific_impact_energy"), get("largest_remnant_mass_fraction"),
+          get("largest_remnant_mass_fraction_total"), ok};
+}
+
+std::map<std::string, double> trial_record(const Result& r) {
+  auto get = [&](const char* k) { const auto it = r.fields.find(k); return it == r.fields.end() ? 0.0 : it->second; };
+  return {{"q", get("specific_impact_energy")}, {"q_r", get("reduced_specific_impact_energy")},
+          {"largest_remnant_mass_fraction", get("largest_remnant_mass_fraction")},
+          {"largest_remnant_mass_fraction_total", get("largest_remnant_mass_fraction_total")},
+          {"second_remnant_mass_fraction", get("second_remnant_mass_fraction")},
+          {"impactor_particles", get("impactor_particles")}, {"ok", r.ok ? 1.0 : 0.0},
+          {"wall_seconds", r.wall_seconds}, {"energy_relative_error", r.energy_relative_error}};
+}
+
+void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r) {
+  const auto& e = d.estimate;
+  r.physics.push_back("Q_D* search: " + d.reason);
+  // A resolution-limited search (no whole-particle impactor left where the next run should be)
+  // completes with the estimate of its runs (analysis::next_step: the window fit, else the bracket),
+  // marked as such; any other stop without an estimate fails.
+  const bool limited = d.kind == analysis::Decision::Kind::kFailed &&
+                       d.reason.find("resolution-limited") != std::string::npos && std::isfinite(e.qdstar) && e.qdstar > 0;
+  r.ok = d.kind == analysis::Decision::Kind::kDone || limited;
+  if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
+  r.fields["resolution_limited"] = limited ? 1 : 0;
+  r.fields["qdstar"] = e.qdstar;
+  r.fields["qdstar_uncertainty"] = e.qdstar_uncertainty;
+  r.fields["q_rd_star"] = e.q_rd_star;
+  r.fields["q_rd_star_uncertainty"] = e.q_rd_star_uncertainty;
+  r.fields["qdstar_log_fit"] = e.qdstar_log_fit;
+  r.fields["target_mass"] = plan.spec.target_mass;
+  r.metrics["ls12_qdstar_c1.9"] = plan.ls12_c19;
+  r.metrics["ls12_qdstar_c5"] = plan.ls12_c5;
+  r.metrics["runs"] = static_cast<double>(runs);
+}
+
+namespace detail {
+
+Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
+  Result r;
+  const auto t0 = Clock::now();
+  const auto tb = target_body(c, qs.target);  // settled before the first trial, timed as settling
+  const SearchPlan plan = search_plan(c.sc);
+  const analysis::SearchSpec& spec = plan.spec;
+  std::vector<analysis::Trial> trials;
+  double settle = since(t0), hydro = 0, grav = 0, ana = 0;
+  r.physics.push_back(plan.first_line);
+  analysis::Decision d;
+  for (;;) {
+    d = analysis::next_step(spec, trials);
+    if (d.kind != analysis::Decision::Kind::kRun) break;
+    const scene::Scene trial = search_trial(c.sc, d.next_q);
+    CollisionRun cr = run_collision(c, std::get<scene::Collision>(trial.problem));
+    settle += cr.settle_wall;
+    hydro += cr.hydro_wall;
+    grav += cr.gravity_wall;
+    ana += cr.analysis_wall;
+    trials.push_back(trial_of(cr.r.fields, cr.r.ok));
+    r.runs.push_back(trial_record(cr.r));
+    r.steps += cr.r.steps;
+    r.particles = std::max(r.particles, cr.r.particles);
+    r.energy_relative_error = std::max(r.energy_relative_error, cr.r.energy_relative_error);
+    if (!cr.r.ok) r.physics.push_back("run " + std::to_string(trials.size()) + " failed: " + cr.r.error);
+    if (r.physics.size() < 8 && cr.r.ok)
+      for (const auto& s : cr.r.physics) if (s.rfind("hydro phase", 0) == 0) r.physics.push_back("run " + std::to_string(trials.size()) + " " + s);
+    if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled"; return r; }
+  }
+  search_fields(plan, d, trials.size(), r);
+  r.metrics["settle_seconds"] = settle;
+  r.metrics["hydro_seconds"] = hydro;
+  r.metrics["gravity_seconds"] = grav;
+  r.metrics["analysis_seconds"] = ana;
+  r.wall_seconds = since(t0);
+  return r;
+}
+
+}  // namespace detail
+}  // namespace qdstar::sim
