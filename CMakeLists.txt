@@ -17,6 +17,7 @@ include(cmake/options.cmake)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
+add_subdirectory(common)
 add_subdirectory(engine)
 if(QDSTAR_BUILD_SERVER)
   foreach(dir proto server client)

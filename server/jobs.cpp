@@ -21,6 +21,7 @@
 #include "core/error.hpp"
 #include "eos/eos.hpp"
 #include "records.hpp"
+#include "results/results_json.hpp"
 #include "sim/run.hpp"
 #include "storage/checkpoint_io.hpp"
 #include "storage/disk_body_cache.hpp"
@@ -214,14 +215,11 @@ class JobObserver final : public sim::Observer {
 };
 
 /// A search's summary "runs" entry from a trial's stored summary.
-std::map<std::string, double> run_entry(const nlohmann::json& s, bool ok) {
+results::TrialRecord run_entry(const nlohmann::json& s, bool ok) {
   auto get = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::numeric_limits<double>::quiet_NaN(); };
-  return {{"q", get("specific_impact_energy")}, {"q_r", get("reduced_specific_impact_energy")},
-          {"largest_remnant_mass_fraction", get("largest_remnant_mass_fraction")},
-          {"largest_remnant_mass_fraction_total", get("largest_remnant_mass_fraction_total")},
-          {"second_remnant_mass_fraction", get("second_remnant_mass_fraction")},
-          {"impactor_particles", get("impactor_particles")}, {"ok", ok ? 1.0 : 0.0},
-          {"wall_seconds", get("wall_seconds")}, {"energy_relative_error", get("energy_relative_error")}};
+  return {get("specific_impact_energy"), get("reduced_specific_impact_energy"), get("largest_remnant_mass_fraction"),
+          get("largest_remnant_mass_fraction_total"), get("second_remnant_mass_fraction"), get("impactor_particles"),
+          ok, get("wall_seconds"), get("energy_relative_error")};
 }
 
 }  // namespace
@@ -870,13 +868,8 @@ void JobManager::advance_search(const std::string& id) {
       if (c.state == storage::kCancelled) return;      // the search is being cancelled
       const auto s = nlohmann::json::parse(c.summary_json.empty() ? "{}" : c.summary_json, nullptr, false);
       const bool ok = c.state == storage::kCompleted;
-      std::map<std::string, double> fields;
-      if (s.is_object())
-        for (const char* k : {"specific_impact_energy", "reduced_specific_impact_energy", "largest_remnant_mass_fraction",
-                              "largest_remnant_mass_fraction_total"})
-          if (s.contains(k) && s[k].is_number()) fields[k] = s[k].get<double>();
-      trials.push_back(sim::trial_of(fields, ok));
-      r.runs.push_back(run_entry(s.is_object() ? s : nlohmann::json::object(), ok));
+      trials.push_back(sim::trial_of(s.is_object() ? s.get<sim::Result>() : sim::Result{}, ok));
+      r.as<results::SearchResult>().runs.push_back(run_entry(s.is_object() ? s : nlohmann::json::object(), ok));
       if (s.is_object()) {
         if (s.contains("steps") && s["steps"].is_number()) r.steps += s["steps"].get<std::int64_t>();
         if (s.contains("particles") && s["particles"].is_number()) r.particles = std::max(r.particles, s["particles"].get<std::int64_t>());
@@ -897,7 +890,8 @@ void JobManager::advance_search(const std::string& id) {
     pg.set_fraction(std::min(0.95, static_cast<double>(trials.size()) / std::max(1, plan.spec.max_runs / 2)));
     pg.set_eta_seconds(-1);
     pg.set_wall_seconds(r.wall_seconds);
-    if (!r.runs.empty()) pg.set_largest_remnant_mass_fraction(r.runs.back()["largest_remnant_mass_fraction"]);
+    if (const auto* sr = r.get<results::SearchResult>(); sr && !sr->runs.empty())
+      pg.set_largest_remnant_mass_fraction(sr->runs.back().largest_remnant_mass_fraction);
     if (d.kind == analysis::Decision::Kind::kRun) {
       const scene::Scene trial = sim::search_trial(sc, d.next_q);
       // The trial as a proto scene: the search's scene with `collision` in place of `qdstar`.

@@ -17,6 +17,7 @@
 #include "convert.hpp"
 #include "core/error.hpp"
 #include "demo.hpp"
+#include "results/results_json.hpp"
 #include "runner.hpp"
 #include "service.hpp"
 
@@ -86,12 +87,14 @@ void print_result(const RunOutcome& o) {
   std::printf("t_end                  %s\n", fmt("%.6g", r.t_end).c_str());
   std::printf("wall_seconds           %s\n", fmt("%.3f", r.wall_seconds).c_str());
   std::printf("energy_relative_error  %s\n", fmt("%.3e", r.energy_relative_error).c_str());
-  if (r.has_l1) {
-    std::printf("l1 density             %s\n", fmt("%.4e", r.l1.density).c_str());
-    std::printf("l1 velocity            %s\n", fmt("%.4e", r.l1.velocity).c_str());
-    std::printf("l1 pressure            %s\n", fmt("%.4e", r.l1.pressure).c_str());
+  if (r.l1) {
+    std::printf("l1 density             %s\n", fmt("%.4e", r.l1->density).c_str());
+    std::printf("l1 velocity            %s\n", fmt("%.4e", r.l1->velocity).c_str());
+    std::printf("l1 pressure            %s\n", fmt("%.4e", r.l1->pressure).c_str());
   }
-  for (const auto& [k, v] : r.metrics) std::printf("%-22s %s\n", k.c_str(), fmt("%.6g", v).c_str());
+  const nlohmann::json summary = r;  // the metrics as summary.json has them
+  for (const auto& [k, v] : summary["metrics"].items())
+    std::printf("%-22s %s\n", k.c_str(), fmt("%.6g", v.is_number() ? v.get<double>() : std::nan("")).c_str());
   if (!o.final_snapshot.empty()) std::printf("final_snapshot         %s\n", o.final_snapshot.c_str());
   if (!o.summary.empty()) std::printf("summary                %s\n", o.summary.c_str());
 }
@@ -111,11 +114,12 @@ int cmd_run(const std::string& scene_path, const std::string& out_dir, std::opti
   return o.exit_code;
 }
 
-const double* metric(const sim::Result& r, std::initializer_list<const char*> keys) {
-  for (const char* k : keys) {
-    if (auto it = r.metrics.find(k); it != r.metrics.end()) return &it->second;
-  }
-  return nullptr;
+/// A hydro scene's measured (or, `exact`, its exact) shock radius, or null.
+const double* shock_radius(const sim::Result& r, bool exact) {
+  const auto* h = r.get<results::HydroResult>();
+  if (h == nullptr) return nullptr;
+  const auto& v = exact ? h->shock_radius_exact : h->shock_radius;
+  return v ? &*v : nullptr;
 }
 
 int cmd_demo(const std::string& out_dir, std::optional<int> threads) {
@@ -136,15 +140,16 @@ int cmd_demo(const std::string& out_dir, std::optional<int> threads) {
               "L1 density", "L1 velocity", "L1 pressure", "energy error", "status");
   for (const auto& [name, o] : outcomes) {
     const auto& r = o.result;
-    const auto l1 = [&](double v) { return r.has_l1 ? fmt("%.3e", v) : std::string("n/a"); };
+    const auto l1 = [&](double v) { return r.l1 ? fmt("%.3e", v) : std::string("n/a"); };
+    const sim::L1Error e = r.l1.value_or(sim::L1Error{});
     std::printf("%-10s %9lld %7lld %9s %11s %11s %11s %12s  %s\n", name.c_str(), static_cast<long long>(r.particles),
-                static_cast<long long>(r.steps), fmt("%.2f", r.wall_seconds).c_str(), l1(r.l1.density).c_str(),
-                l1(r.l1.velocity).c_str(), l1(r.l1.pressure).c_str(), fmt("%.2e", r.energy_relative_error).c_str(),
+                static_cast<long long>(r.steps), fmt("%.2f", r.wall_seconds).c_str(), l1(e.density).c_str(),
+                l1(e.velocity).c_str(), l1(e.pressure).c_str(), fmt("%.2e", r.energy_relative_error).c_str(),
                 r.ok ? "ok" : ("FAILED: " + r.error).c_str());
   }
   for (const auto& [name, o] : outcomes) {
-    const double* radius = metric(o.result, {"shock_radius", "sedov_shock_radius"});
-    const double* exact = metric(o.result, {"shock_radius_exact", "sedov_shock_radius_exact"});
+    const double* radius = shock_radius(o.result, false);
+    const double* exact = shock_radius(o.result, true);
     if (radius == nullptr) {
       if (name.rfind("sedov", 0) == 0 && o.result.ok) {
         std::printf("%s shock radius: n/a (the engine reported no \"shock_radius\" metric)\n", name.c_str());

@@ -15,6 +15,24 @@ enum class RiemannSolver { kExact, kVanLeer, kAcoustic };
 /// How a Tillotson pair is turned into a Riemann problem.
 enum class TillotsonRiemann { kEffectiveGammaArithmetic, kEffectiveGammaGeometric, kAcoustic };
 
+/// Stable lower-case names of the solver choices, for keys that outlive a build (the body cache):
+/// reordering an enum does not change them.
+constexpr const char* name(Scheme s) {
+  switch (s) {
+    case Scheme::kGSPH: return "gsph";
+    case Scheme::kSPH: return "sph";
+  }
+  return "?";
+}
+constexpr const char* name(Interpolation i) {
+  switch (i) {
+    case Interpolation::kPoint: return "point";
+    case Interpolation::kLinear: return "linear";
+    case Interpolation::kCubic: return "cubic";
+  }
+  return "?";
+}
+
 struct Solver {
   Scheme scheme = Scheme::kGSPH;
   int order = 2;                                   ///< 1 or 2 (GSPH only)

@@ -3,4 +3,4 @@ add_library(qdstar_sim STATIC run.cpp bodies.cpp settle.cpp collision.cpp gravit
 add_library(qdstar::sim ALIAS qdstar_sim)
 add_library(qdstar::engine ALIAS qdstar_sim)
 target_include_directories(qdstar_sim PUBLIC ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(qdstar_sim PRIVATE qdstar::warnings OpenMP::OpenMP_CXX PUBLIC qdstar::options qdstar::scene qdstar::sph qdstar::eos qdstar::riemann qdstar::gravity qdstar::analysis)
+target_link_libraries(qdstar_sim PRIVATE qdstar::warnings OpenMP::OpenMP_CXX PUBLIC qdstar::options qdstar::results qdstar::scene qdstar::sph qdstar::eos qdstar::riemann qdstar::gravity qdstar::analysis)

@@ -118,7 +118,8 @@ class Collision {
   bool gravity_phase(double t_hydro, double vap_end, analysis::RemnantStats& st);
   Checkpoint checkpoint_base(int phase) const;
   analysis::RemnantStats stats_now(const Particles<3>& p);
-  void record_outcome(const analysis::RemnantStats& st, double t_hydro, double vap_end);
+  void record_outcome(const analysis::RemnantStats& st, double t_hydro, double vap_end, bool converged);
+  std::vector<results::CollisionSample>& history() { return out_.r.as<results::CollisionResult>().history; }
 
   const Ctx& c_;
   const scene::Collision& col_;
@@ -159,7 +160,9 @@ Checkpoint Collision::checkpoint_base(int ph) const {
                 {"analysis_seconds", ta_}};
   sim_->save(cp, "sim.");
   cp.strings["hydro_end"] = hydro_end_;
-  cp.history = out_.r.history;
+  const auto* cr = out_.r.get<results::CollisionResult>();
+  if (cr)
+    for (const auto& sample : cr->history) cp.history.push_back(checkpoint_row(sample));
   return cp;
 }
 
@@ -178,7 +181,7 @@ void Collision::start_hydro() {
     detached_max_ = static_cast<std::size_t>(S("detached_max")); wall_before_ = S("wall_seconds");
     hydro_before_ = S("hydro_seconds"); ta_ = S("analysis_seconds");
     if (const auto it = resume_->strings.find("hydro_end"); it != resume_->strings.end()) hydro_end_ = it->second;
-    out_.r.history = resume_->history;
+    for (const auto& row : resume_->history) history().push_back(sample_of_row(row));
   } else {
     sim.initialise();
     e_scale_ = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
@@ -202,13 +205,13 @@ bool Collision::hydro_phase() {
       if (t >= next_sample_) {
         const double vap = vapour_fraction(pp, s_.mats);
         vap_peak_ = std::max(vap_peak_, vap);
-        add_sample(r, t, "hydro", stats_now(pp), s_.Mt, vap, sim.kinetic_energy() / e_scale_);
+        history().push_back(collision_sample(t, 1, stats_now(pp), s_.Mt, vap, sim.kinetic_energy() / e_scale_));
         next_sample_ += 0.25 * t_cross_;
       }
       if (t >= t_end_ * (1 - 1e-12)) { hydro_end_ = "t_end reached"; break; }
       if (t >= t_min && pmax < 0.01 * p_peak_) { hydro_end_ = "peak pressure below 1% of its maximum"; break; }
       if (t >= t_min && pmax < 10 * p_static) { hydro_end_ = "peak pressure below 10x the central pressure"; break; }
-      if (t >= t_min && outcome_steady(r.history, t, t_cross_, 0.01, 4)) {
+      if (t >= t_min && outcome_steady(history(), t, t_cross_, 0.01, 4)) {
         hydro_end_ = "outcome set: M_lr/M_t, escaping mass and kinetic energy steady to 1% over one crossing time";
         break;
       }
@@ -216,7 +219,7 @@ bool Collision::hydro_phase() {
       const double dt = sim.step(std::min(t_end_, t_max) - t, 1e-9 * t_cross_);
       c_.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end_) ? t_end_ : t_max,
                                   sim.energy_relative_error(), wall_before_ + since(t0_), "hydro",
-                                  r.history.empty() ? -1.0 : r.history.back()["largest_remnant_mass_fraction"]});
+                                  history().empty() ? -1.0 : history().back().largest_remnant_mass_fraction});
       if (c_.obs.want_checkpoint()) c_.obs.on_checkpoint(checkpoint_base(1));
       if (c_.obs.should_stop()) throw NumericalFailure("cancelled at t = " + fmt(sim.time()) + " s");
     }
@@ -249,7 +252,7 @@ bool Collision::gravity_phase(double t_hydro, double vap_end, analysis::RemnantS
     const auto a0 = Clock::now();
     auto s = clump_stats(cl, ro_);
     ta_ += since(a0);
-    add_sample(r, t, "gravity", s, s_.Mt, vap_end, clump_kinetic_energy(cl) / e_scale_);
+    history().push_back(collision_sample(t, 2, s, s_.Mt, vap_end, clump_kinetic_energy(cl) / e_scale_));
     return s;
   };
   hooks.report = [&](const GravityPhase& g, const analysis::RemnantStats& s, double dt) {
@@ -278,31 +281,32 @@ bool Collision::gravity_phase(double t_hydro, double vap_end, analysis::RemnantS
   return true;
 }
 
-void Collision::record_outcome(const analysis::RemnantStats& st, double t_hydro, double vap_end) {
+void Collision::record_outcome(const analysis::RemnantStats& st, double t_hydro, double vap_end, bool converged) {
   Result& r = out_.r;
   const Simulation<3>& sim = *sim_;
   const double Mt = s_.Mt;
-  r.fields["largest_remnant_mass_fraction"] = st.largest_mass / Mt;
-  r.fields["largest_remnant_mass_fraction_total"] = st.largest_mass / s_.Mtot;
-  r.fields["second_remnant_mass_fraction"] = st.second_mass / Mt;
-  r.fields["specific_impact_energy"] = s_.q;
-  r.fields["reduced_specific_impact_energy"] = s_.q_r;
-  r.fields["escaping_mass_fraction"] = st.escaping_mass / Mt;
-  r.fields["vaporised_mass_fraction"] = vap_end;
-  r.fields["fragments"] = static_cast<double>(st.fragments);
-  r.fields["target_mass"] = Mt;
-  r.fields["impactor_mass"] = s_.Mp;
-  r.fields["impactor_particles"] = static_cast<double>(s_.np);
-  r.fields["impactor_radius"] = s_.ib->radius;
-  r.metrics["vaporised_mass_fraction_peak"] = vap_peak_;
-  r.metrics["hydro_end_time"] = t_hydro;
-  r.metrics["peak_pressure"] = p_peak_;
-  r.metrics["settle_seconds"] = out_.settle_wall;
-  r.metrics["hydro_seconds"] = out_.hydro_wall;
-  r.metrics["gravity_seconds"] = out_.gravity_wall;
-  r.metrics["analysis_seconds"] = out_.analysis_wall;
-  r.metrics["cold_floor_energy"] = sim.floor_energy();
-  r.fields["cold_floor_energy_fraction"] = sim.floor_energy() / e_scale_;
+  results::CollisionOutcome o;
+  o.largest_remnant_mass_fraction = st.largest_mass / Mt;
+  o.largest_remnant_mass_fraction_total = st.largest_mass / s_.Mtot;
+  o.second_remnant_mass_fraction = st.second_mass / Mt;
+  o.escaping_mass_fraction = st.escaping_mass / Mt;
+  o.vaporised_mass_fraction = vap_end;
+  o.fragments = static_cast<std::int64_t>(st.fragments);
+  o.specific_impact_energy = s_.q;
+  o.reduced_specific_impact_energy = s_.q_r;
+  o.target_mass = Mt;
+  o.impactor_mass = s_.Mp;
+  o.impactor_particles = s_.np;
+  o.impactor_radius = s_.ib->radius;
+  o.largest_remnant_converged = converged;
+  o.cold_floor_energy_fraction = sim.floor_energy() / e_scale_;
+  o.vaporised_mass_fraction_peak = vap_peak_;
+  o.hydro_end_time = t_hydro;
+  o.peak_pressure = p_peak_;
+  o.cold_floor_energy = sim.floor_energy();
+  auto& cr = r.as<results::CollisionResult>();
+  cr.outcome = o;
+  cr.seconds = results::PhaseSeconds{out_.settle_wall, out_.hydro_wall, out_.gravity_wall, out_.analysis_wall};
   r.physics.push_back("cold-state floor: " + fmt(100 * sim.floor_energy() / e_scale_, 2) +
                       "% of the energy scale added where u would fall below 0 (docs/physics.md section 6)");
 }
@@ -341,7 +345,8 @@ CollisionRun Collision::run() {
                       std::to_string(detached_max_));
   const double vap_end = vapour_fraction(sim.particles(), s_.mats);
   auto st = resumed_in_phase2 ? analysis::RemnantStats{} : stats_now(sim.particles());
-  if (!resumed_in_phase2) add_sample(r, t_hydro, "hydro", st, s_.Mt, vap_end, sim.kinetic_energy() / e_scale_);
+  if (!resumed_in_phase2)
+    history().push_back(collision_sample(t_hydro, 1, st, s_.Mt, vap_end, sim.kinetic_energy() / e_scale_));
 
   // Phase 2: gravity only, until the largest remnant's mass is steady.
   tg0_ = Clock::now();
@@ -360,8 +365,7 @@ CollisionRun Collision::run() {
   r.ok = true;
   r.t_end = t;
   // Outcome: the remnants of the last analysis.
-  record_outcome(st, t_hydro, vap_end);
-  r.fields["largest_remnant_converged"] = converged ? 1 : 0;
+  record_outcome(st, t_hydro, vap_end, converged);
   r.wall_seconds = wall_before_ + since(t0_);
   return out_;
 }

@@ -15,6 +15,7 @@ namespace qdstar::sim::detail {
 
 Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
   Result r;
+  auto& res = r.as<results::EvrardResult>();
   const auto t0 = Clock::now();
   const auto pts = scene::evrard_cloud(ev.particles);
   const double m = 1.0 / static_cast<double>(pts.size());
@@ -60,15 +61,12 @@ Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
       l_u += q.m[i] * std::abs(std::log10(q.u[i] / pr.at(pr.u, rr)));
       mass += q.m[i];
     }
-    r.fields["profile_time"] = kProfileTime;
-    r.fields["profile_l1_log_rho"] = l_rho / mass;
-    r.fields["profile_l1_v_r"] = l_v / mass;
-    r.fields["profile_l1_log_u"] = l_u / mass;
+    res.profiles = results::EvrardProfiles{kProfileTime, l_rho / mass, l_v / mass, l_u / mass};
     compared = true;
   };
   auto sample = [&] {
-    r.history.push_back({{"t", sim.time()}, {"kinetic", sim.kinetic_energy()}, {"thermal", sim.internal_energy()},
-                         {"potential", sim.potential_energy()}, {"total", sim.total_energy()}});
+    res.history.push_back(
+        {sim.time(), sim.kinetic_energy(), sim.internal_energy(), sim.potential_energy(), sim.total_energy()});
   };
   try {
     int out = 1;
@@ -91,18 +89,18 @@ Result run_evrard(const Ctx& c, const scene::Evrard& ev) {
     r.error = e.what();
   }
   record_end(r, sim);
-  r.fields["energy_relative_error_max"] = emax;
-  r.fields["initial_total_energy"] = r.history.empty() ? 0 : r.history.front()["total"];
+  res.energy_relative_error_max = emax;
+  res.initial_total_energy = res.history.empty() ? 0 : res.history.front().total;
   // The reference's energy extremes, beside the run's (history: kinetic, thermal, potential).
   double k_ref = 0, th_ref = 0, w_ref = 0, k_run = 0, th_run = 0, w_run = 0;
   for (const auto& e : ref.energy) { k_ref = std::max(k_ref, e.kinetic); th_ref = std::max(th_ref, e.thermal); w_ref = std::min(w_ref, e.potential); }
-  for (const auto& h : r.history) { k_run = std::max(k_run, h.at("kinetic")); th_run = std::max(th_run, h.at("thermal")); w_run = std::min(w_run, h.at("potential")); }
-  r.metrics["reference_kinetic_max"] = k_ref;
-  r.metrics["reference_thermal_max"] = th_ref;
-  r.metrics["reference_potential_min"] = w_ref;
-  r.metrics["kinetic_max"] = k_run;
-  r.metrics["thermal_max"] = th_run;
-  r.metrics["potential_min"] = w_run;
+  for (const auto& h : res.history) { k_run = std::max(k_run, h.kinetic); th_run = std::max(th_run, h.thermal); w_run = std::min(w_run, h.potential); }
+  res.reference_kinetic_max = k_ref;
+  res.reference_thermal_max = th_ref;
+  res.reference_potential_min = w_ref;
+  res.kinetic_max = k_run;
+  res.thermal_max = th_run;
+  res.potential_min = w_run;
   r.physics.push_back("self-gravity: on (G = 1, tree, theta " + fmt(c.grav.theta) + ", kernel softening)");
   r.physics.push_back("Evrard cloud: " + std::to_string(pts.size()) +
                       " equal-mass particles, HCP lattice stretched to rho = 1/(2 pi r), u = 0.05, gamma = 5/3");

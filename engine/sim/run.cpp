@@ -67,10 +67,9 @@ void tube_errors(const Simulation<D>& s, const scene::ShockTube& t, Result& r) {
     ++n;
   }
   if (n == 0) return;
-  r.has_l1 = true;
   const double dn = static_cast<double>(n);
-  r.l1 = {e_rho / dn, e_v / dn, e_p / dn};
-  r.metrics["l1_window_half_width"] = half;
+  r.l1 = L1Error{e_rho / dn, e_v / dn, e_p / dn};
+  r.as<results::HydroResult>().l1_window_half_width = half;
 }
 
 template <int D>
@@ -108,10 +107,10 @@ void noh_errors(const Simulation<D>& s, const scene::Noh& n, Result& r) {
   }
   if (cnt == 0) return;
   const double dn = static_cast<double>(cnt);
-  r.has_l1 = true;
-  r.l1 = {e[0] / dn, e[1] / dn, e[2] / dn};
-  r.metrics["l1_window_radius"] = rmax;
-  r.metrics["shock_radius_exact"] = analysis::noh_shock_radius(n.gamma, t);
+  r.l1 = L1Error{e[0] / dn, e[1] / dn, e[2] / dn};
+  auto& h = r.as<results::HydroResult>();
+  h.l1_window_radius = rmax;
+  h.shock_radius_exact = analysis::noh_shock_radius(n.gamma, t);
 }
 
 /// Sedov: shock radius = radius of the peak of the shell-averaged density (shells one spacing thick),
@@ -141,14 +140,14 @@ void sedov_errors(const Simulation<D>& s, const scene::Sedov& se, Result& r) {
   std::size_t best = 0;
   for (std::size_t b = 0; b < mass.size(); ++b)
     if (mass[b] > 0 && rho[b] / mass[b] > (mass[best] > 0 ? rho[best] / mass[best] : 0.0)) best = b;
-  r.metrics["shock_radius"] = (static_cast<double>(best) + 0.5) * 0.5 / nb;
-  r.metrics["shock_radius_exact"] = R;
-  r.metrics["peak_density"] = mass[best] > 0 ? rho[best] / mass[best] : 0.0;
-  r.metrics["peak_density_exact"] = (se.gamma + 1) / (se.gamma - 1);
+  auto& h = r.as<results::HydroResult>();
+  h.shock_radius = (static_cast<double>(best) + 0.5) * 0.5 / nb;
+  h.shock_radius_exact = R;
+  h.peak_density = mass[best] > 0 ? rho[best] / mass[best] : 0.0;
+  h.peak_density_exact = (se.gamma + 1) / (se.gamma - 1);
   if (cnt == 0) return;
   const double dn = static_cast<double>(cnt);
-  r.has_l1 = true;
-  r.l1 = {e[0] / dn, e[1] / dn, e[2] / dn};
+  r.l1 = L1Error{e[0] / dn, e[1] / dn, e[2] / dn};
 }
 
 /// Gresho: L1 of density (against 1), azimuthal velocity and pressure over r < 0.5.
@@ -169,8 +168,7 @@ void gresho_errors(const Simulation<D>& s, Result& r) {
     }
     if (cnt == 0) return;
     const double dn = static_cast<double>(cnt);
-    r.has_l1 = true;
-    r.l1 = {e[0] / dn, e[1] / dn, e[2] / dn};
+    r.l1 = L1Error{e[0] / dn, e[1] / dn, e[2] / dn};
   } else {
     (void)s; (void)r;
   }
@@ -245,9 +243,10 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
     r.error = e.what();
   }
   record_end(r, sim);
-  r.metrics["boundary_work"] = sim.boundary_work();
-  r.metrics["cold_floor_energy"] = sim.floor_energy();
-  r.metrics["neighbour_list_builds"] = static_cast<double>(sim.list_builds());
+  auto& hydro = r.as<results::HydroResult>();
+  hydro.boundary_work = sim.boundary_work();
+  hydro.cold_floor_energy = sim.floor_energy();
+  hydro.neighbour_list_builds = static_cast<std::int64_t>(sim.list_builds());
   if (r.ok) {
     if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) tube_errors<D>(sim, *t, r);
     else if (const auto* n = std::get_if<scene::Noh>(&sc.problem)) noh_errors<D>(sim, *n, r);

@@ -2,10 +2,10 @@
 // snapshots as plain arrays and progress as numbers.
 #pragma once
 #include <cstdint>
-#include <map>
 #include <string>
 #include <vector>
 
+#include "results/results.hpp"
 #include "scene/scene.hpp"
 #include "sim/checkpoint.hpp"
 
@@ -46,29 +46,10 @@ class Observer {
   virtual void on_checkpoint(const Checkpoint&) {}
 };
 
-struct L1Error {
-  double density = 0, velocity = 0, pressure = 0;
-};
-
-struct Result {
-  bool ok = false;
-  std::string error;                    ///< reason when !ok
-  std::int64_t steps = 0;
-  double wall_seconds = 0;
-  std::int64_t particles = 0;
-  double t_end = 0;                     ///< time reached, s
-  double energy_relative_error = 0;     ///< |E(t) - E(0)| / |E(0)| (or / E scale)
-  bool has_l1 = false;
-  L1Error l1;
-  std::map<std::string, double> metrics; ///< scene-specific (e.g. sedov_shock_radius)
-  std::vector<std::string> physics;     ///< what the run chose to model, in words
-  /// Top-level summary fields of body scenes (e.g. largest_remnant_mass_fraction, qdstar), SI units.
-  std::map<std::string, double> fields;
-  /// A Q_D* search: one entry per collision run (q, lr_fraction, ...).
-  std::vector<std::map<std::string, double>> runs;
-  /// Body scenes: samples in time (t, largest_remnant_mass_fraction, energies, ...).
-  std::vector<std::map<std::string, double>> history;
-};
+/// The typed result of a run (common/results/results.hpp: the common core, and per kind of scene a
+/// part with named members; one JSON mapping in results/results_json.hpp, outside the engine).
+using L1Error = results::L1Error;
+using Result = results::Result;
 
 class BodyCache;
 struct Checkpoint;

@@ -49,20 +49,30 @@ scene::Scene search_trial(const scene::Scene& sc, double q) {
   return out;
 }
 
-analysis::Trial trial_of(const std::map<std::string, double>& f, bool ok) {
-  auto get = [&](const char* k) { const auto it = f.find(k); return it == f.end() ? 0.0 : it->second; };
-  return {get("specific_impact_energy"), get("reduced_specific_impact_energy"), get("largest_remnant_mass_fraction"),
-          get("largest_remnant_mass_fraction_total"), ok};
+analysis::Trial trial_of(const Result& collision, bool ok) {
+  const auto* cr = collision.get<results::CollisionResult>();
+  if (!cr || !cr->outcome) return {0.0, 0.0, 0.0, 0.0, ok};
+  const auto& o = *cr->outcome;
+  return {o.specific_impact_energy, o.reduced_specific_impact_energy, o.largest_remnant_mass_fraction,
+          o.largest_remnant_mass_fraction_total, ok};
 }
 
-std::map<std::string, double> trial_record(const Result& r) {
-  auto get = [&](const char* k) { const auto it = r.fields.find(k); return it == r.fields.end() ? 0.0 : it->second; };
-  return {{"q", get("specific_impact_energy")}, {"q_r", get("reduced_specific_impact_energy")},
-          {"largest_remnant_mass_fraction", get("largest_remnant_mass_fraction")},
-          {"largest_remnant_mass_fraction_total", get("largest_remnant_mass_fraction_total")},
-          {"second_remnant_mass_fraction", get("second_remnant_mass_fraction")},
-          {"impactor_particles", get("impactor_particles")}, {"ok", r.ok ? 1.0 : 0.0},
-          {"wall_seconds", r.wall_seconds}, {"energy_relative_error", r.energy_relative_error}};
+results::TrialRecord trial_record(const Result& r) {
+  results::TrialRecord t;
+  const auto* cr = r.get<results::CollisionResult>();
+  if (cr && cr->outcome) {
+    const auto& o = *cr->outcome;
+    t.q = o.specific_impact_energy;
+    t.q_r = o.reduced_specific_impact_energy;
+    t.largest_remnant_mass_fraction = o.largest_remnant_mass_fraction;
+    t.largest_remnant_mass_fraction_total = o.largest_remnant_mass_fraction_total;
+    t.second_remnant_mass_fraction = o.second_remnant_mass_fraction;
+    t.impactor_particles = static_cast<double>(o.impactor_particles);
+  }
+  t.ok = r.ok;
+  t.wall_seconds = r.wall_seconds;
+  t.energy_relative_error = r.energy_relative_error;
+  return t;
 }
 
 void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r) {
@@ -75,16 +85,18 @@ void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::siz
                        d.reason.find("resolution-limited") != std::string::npos && std::isfinite(e.qdstar) && e.qdstar > 0;
   r.ok = d.kind == analysis::Decision::Kind::kDone || limited;
   if (!r.ok) r.error = "Q_D* search failed: " + d.reason;
-  r.fields["resolution_limited"] = limited ? 1 : 0;
-  r.fields["qdstar"] = e.qdstar;
-  r.fields["qdstar_uncertainty"] = e.qdstar_uncertainty;
-  r.fields["q_rd_star"] = e.q_rd_star;
-  r.fields["q_rd_star_uncertainty"] = e.q_rd_star_uncertainty;
-  r.fields["qdstar_log_fit"] = e.qdstar_log_fit;
-  r.fields["target_mass"] = plan.spec.target_mass;
-  r.metrics["ls12_qdstar_c1.9"] = plan.ls12_c19;
-  r.metrics["ls12_qdstar_c5"] = plan.ls12_c5;
-  r.metrics["runs"] = static_cast<double>(runs);
+  results::SearchEstimate est;
+  est.resolution_limited = limited;
+  est.qdstar = e.qdstar;
+  est.qdstar_uncertainty = e.qdstar_uncertainty;
+  est.q_rd_star = e.q_rd_star;
+  est.q_rd_star_uncertainty = e.q_rd_star_uncertainty;
+  est.qdstar_log_fit = e.qdstar_log_fit;
+  est.target_mass = plan.spec.target_mass;
+  est.ls12_qdstar_c1_9 = plan.ls12_c19;
+  est.ls12_qdstar_c5 = plan.ls12_c5;
+  est.runs = static_cast<std::int64_t>(runs);
+  r.as<results::SearchResult>().estimate = est;
 }
 
 namespace detail {
@@ -108,8 +120,8 @@ Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
     hydro += cr.hydro_wall;
     grav += cr.gravity_wall;
     ana += cr.analysis_wall;
-    trials.push_back(trial_of(cr.r.fields, cr.r.ok));
-    r.runs.push_back(trial_record(cr.r));
+    trials.push_back(trial_of(cr.r, cr.r.ok));
+    r.as<results::SearchResult>().runs.push_back(trial_record(cr.r));
     r.steps += cr.r.steps;
     r.particles = std::max(r.particles, cr.r.particles);
     r.energy_relative_error = std::max(r.energy_relative_error, cr.r.energy_relative_error);
@@ -119,10 +131,7 @@ Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
     if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled"; return r; }
   }
   search_fields(plan, d, trials.size(), r);
-  r.metrics["settle_seconds"] = settle;
-  r.metrics["hydro_seconds"] = hydro;
-  r.metrics["gravity_seconds"] = grav;
-  r.metrics["analysis_seconds"] = ana;
+  r.as<results::SearchResult>().seconds = results::PhaseSeconds{settle, hydro, grav, ana};
   r.wall_seconds = since(t0);
   return r;
 }

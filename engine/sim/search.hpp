@@ -3,7 +3,6 @@
 // ("Q_D* search").
 #pragma once
 #include <cstddef>
-#include <map>
 #include <string>
 
 #include "analysis/qdstar_search.hpp"
@@ -24,11 +23,13 @@ struct SearchPlan {
 SearchPlan search_plan(const scene::Scene& qdstar_scene);
 /// The collision scene of the trial at specific impact energy q (J/kg).
 scene::Scene search_trial(const scene::Scene& qdstar_scene, double q);
-/// A finished trial for analysis::next_step, from the collision's summary fields.
-analysis::Trial trial_of(const std::map<std::string, double>& fields, bool ok);
-/// One entry of Result::runs for a finished trial.
-std::map<std::string, double> trial_record(const Result& collision);
-/// The search's result fields (qdstar, its uncertainty, q_rd_star, ...) from the final decision.
+/// A finished trial for analysis::next_step, from the collision's outcome (zeros where the collision
+/// has none: it failed), `ok` as the caller judged it.
+analysis::Trial trial_of(const Result& collision, bool ok);
+/// One entry of the search's runs for a finished trial (zeros where the collision has no outcome).
+results::TrialRecord trial_record(const Result& collision);
+/// The search's estimate (qdstar, its uncertainty, q_rd_star, ...) from the final decision, into
+/// r's SearchResult; r.ok and r.error from the decision.
 void search_fields(const SearchPlan& plan, const analysis::Decision& d, std::size_t runs, Result& r);
 
 }  // namespace qdstar::sim

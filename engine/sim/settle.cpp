@@ -22,9 +22,9 @@ std::string body_key(const scene::Solver& s, double eta, double G, bool gravity,
                      double R, long n, double m_part) {
   std::ostringstream os;
   os.precision(12);
-  os << material << "|R=" << R << "|n=" << n << "|m=" << m_part << "|eta=" << eta << "|scheme="
-     << static_cast<int>(s.scheme) << "|order=" << s.order << "|interp=" << static_cast<int>(s.interpolation)
-     << "|G=" << G << "|grav=" << gravity << "|settle=2";
+  os << material << "|R=" << R << "|n=" << n << "|m=" << m_part << "|eta=" << eta << "|scheme=" << scene::name(s.scheme)
+     << "|order=" << s.order << "|interp=" << scene::name(s.interpolation) << "|G=" << G << "|grav=" << gravity
+     << "|settle=2";
   return os.str();
 }
 

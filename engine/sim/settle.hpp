@@ -90,7 +90,10 @@ class BodyCache {
 
 /// The cache key of a settled body: every parameter that changes the settled particles (material,
 /// radius R in m, count n, particle mass in kg, eta, the solver, G in m^3/(kg s^2), gravity on/off) and
-/// the version of the settling procedure.
+/// the version of the settling procedure ("settle=2"). The scheme and the interpolation go in by name
+/// (scene::name), e.g. "basalt|R=10000|n=2000|m=...|eta=1|scheme=gsph|order=2|interp=linear|G=...|grav=1|settle=2".
+/// Keys written before the names (scheme=0, interp=1: up to commit 95ff8b1) are no longer found: such
+/// a body is settled again once and stored under its new key (the old file stays, unused).
 std::string body_key(const scene::Solver& solver, double eta, double G, bool gravity, const std::string& material,
                      double R, long n, double m_part);
 

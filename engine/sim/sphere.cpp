@@ -61,14 +61,15 @@ Result run_sphere(const Ctx& c, const scene::Sphere& sp) {
     if (rr > rmax0 + 0.5 * b->spacing) ++lifted;
   }
   record_end(r, sim);
-  r.fields["rms_speed_over_escape"] = vrms_max / v_esc;
-  r.fields["radius_change"] = (rrms1 - rrms0) / rrms0;
-  r.fields["outer_radius_change"] = (rmax1 - rmax0) / rmax0;
-  r.fields["lifted_particles"] = static_cast<double>(lifted);
-  r.fields["escape_speed"] = v_esc;
-  r.fields["crossing_time"] = t_cross;
-  r.metrics["central_pressure_model"] = b->central_pressure;
-  r.metrics["settle_seconds"] = b->settle_wall;
+  auto& out = r.as<results::SphereResult>();
+  out.rms_speed_over_escape = vrms_max / v_esc;
+  out.radius_change = (rrms1 - rrms0) / rrms0;
+  out.outer_radius_change = (rmax1 - rmax0) / rmax0;
+  out.lifted_particles = lifted;
+  out.escape_speed = v_esc;
+  out.crossing_time = t_cross;
+  out.central_pressure_model = b->central_pressure;
+  out.settle_seconds = b->settle_wall;
   r.physics.push_back("self-gravity: on (tree, theta " + fmt(c.grav.theta) + ")");
   r.physics.push_back("body: " + std::to_string(p.size()) + " particles, settled for " + fmt(b->settle_time) +
                       " s with damping, then evolved undamped for " + fmt(r.t_end) + " s (" + fmt(r.t_end / t_cross) +

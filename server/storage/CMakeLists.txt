@@ -10,5 +10,5 @@ add_library(qdstar_storage STATIC atomic_file.cpp snapshot_writer.cpp summary.cp
 add_library(qdstar::storage ALIAS qdstar_storage)
 target_include_directories(qdstar_storage PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(qdstar_storage
-  PUBLIC qdstar::options qdstar::sim nlohmann_json::nlohmann_json
+  PUBLIC qdstar::options qdstar::sim qdstar::results_json nlohmann_json::nlohmann_json
   PRIVATE qdstar::warnings hdf5::hdf5 SQLite::SQLite3)

@@ -3,8 +3,9 @@
 // Keys: ok, error (when not ok or when the engine gave a reason), steps, wall_seconds (s), particles,
 // t_end (time reached, s), energy_relative_error, final_snapshot (path, or null when none was
 // written), l1 {density, velocity, pressure} (only when the engine compared against an exact
-// solution), metrics (object of numbers), physics (array of strings), scene (canonical JSON of the
-// input), version (qdstar version). Non-finite numbers are written as null (JSON has no NaN).
+// solution), metrics (object of numbers), physics (array of strings), the scene kind's own fields,
+// runs and history (results/results_json.hpp, the one mapping of sim::Result), scene (canonical JSON
+// of the input), version (qdstar version). Non-finite numbers are written as null (JSON has no NaN).
 #pragma once
 #include <filesystem>
 #include <string>

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "results/results_json.hpp"
 #include "sim/run.hpp"
 
 using namespace qdstar;
@@ -120,6 +121,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const double ps = static_cast<double>(r.steps) * static_cast<double>(r.particles);
+  const qdstar::sim::L1Error l1 = r.l1.value_or(qdstar::sim::L1Error{});
   std::printf("{\"code\":\"qdstar\",\"problem\":\"%s\",\"n\":%d,\"scheme\":\"%s\",\"order\":%d,\"interp\":\"%s\","
               "\"riemann\":\"%s\",\"tillotson\":\"%s\",\"threads\":%d,\"ok\":%s,\"error\":\"%s\",\"particles\":%lld,"
               "\"steps\":%lld,\"t_end\":%g,\"wall_seconds\":%.4f,\"ns_per_particle_step\":%.1f,"
@@ -128,8 +130,10 @@ int main(int argc, char** argv) {
               problem.c_str(), n, get("scheme", "gsph").c_str(), v.order, interp.c_str(), rs.c_str(), tl.c_str(),
               v.threads, r.ok ? "true" : "false", r.error.c_str(), static_cast<long long>(r.particles),
               static_cast<long long>(r.steps), r.t_end, r.wall_seconds, ps > 0 ? 1e9 * r.wall_seconds / ps : 0.0,
-              r.l1.density, r.l1.velocity, r.l1.pressure, r.energy_relative_error, peak_rss_bytes());
-  for (const auto& [k, val] : r.metrics) std::printf(",\"%s\":%.6g", k.c_str(), val);
+              l1.density, l1.velocity, l1.pressure, r.energy_relative_error, peak_rss_bytes());
+  const nlohmann::json summary = r;  // the metrics as summary.json has them
+  for (const auto& [k, val] : summary["metrics"].items())
+    std::printf(",\"%s\":%.6g", k.c_str(), val.is_number() ? val.get<double>() : std::nan(""));
   if (problem == "basalt1d" && !obs.last.m.empty()) {
     // The shocked plateau (0.40 < x < 0.70 holds both shocked slabs at t = 5e-5): mean density, P.
     double rho = 0, p = 0;

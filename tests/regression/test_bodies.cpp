@@ -11,8 +11,15 @@
 
 namespace sc = qdstar::scene;
 namespace sm = qdstar::sim;
+namespace res = qdstar::results;
 
 namespace {
+
+// The parts of a result (std::bad_variant_access or std::bad_optional_access, a failed test, where the
+// run reported none).
+res::CollisionOutcome outcome(const sm::Result& r) { return std::get<res::CollisionResult>(r.problem).outcome.value(); }
+res::SphereResult sphere(const sm::Result& r) { return std::get<res::SphereResult>(r.problem); }
+res::EvrardResult evrard(const sm::Result& r) { return std::get<res::EvrardResult>(r.problem); }
 
 sc::Scene collision(double Rt, int n, const std::string& mt, double Rp, const std::string& mp, double v, double angle,
                     double mass_ratio = 0) {
@@ -30,19 +37,26 @@ sc::Scene collision(double Rt, int n, const std::string& mt, double Rp, const st
 
 void expect_sane(const sm::Result& r) {
   ASSERT_TRUE(r.ok) << r.error;
-  for (const auto& [k, v] : r.fields) EXPECT_TRUE(std::isfinite(v)) << k;
-  const double f = r.fields.at("largest_remnant_mass_fraction");
+  const auto o = outcome(r);
+  for (const double v : {o.largest_remnant_mass_fraction, o.largest_remnant_mass_fraction_total,
+                         o.second_remnant_mass_fraction, o.escaping_mass_fraction, o.vaporised_mass_fraction,
+                         o.specific_impact_energy, o.reduced_specific_impact_energy, o.target_mass, o.impactor_mass,
+                         o.impactor_radius, o.cold_floor_energy_fraction})
+    EXPECT_TRUE(std::isfinite(v));
+  const double f = o.largest_remnant_mass_fraction;
   EXPECT_GT(f, 0.0);
-  EXPECT_LE(f, 1.0 + r.fields.at("impactor_mass") / r.fields.at("target_mass") + 1e-12);
+  EXPECT_LE(f, 1.0 + outcome(r).impactor_mass / outcome(r).target_mass + 1e-12);
   // Energy of the hydro phase (scale: kinetic + |potential| + internal at contact).
   EXPECT_LT(r.energy_relative_error, 1e-3);
   // Energy the cold-state floor added (booked, not in the error above): a known defect, guarded here
   // at its measured size (docs/physics.md section 6).
   std::printf("energy error %.2e, cold floor %.2e of the energy scale\n", r.energy_relative_error,
-              r.fields.at("cold_floor_energy_fraction"));
-  EXPECT_LT(r.fields.at("cold_floor_energy_fraction"), 0.1);
-  for (const auto& h : r.history)
-    for (const auto& [k, v] : h) EXPECT_TRUE(std::isfinite(v)) << k;
+              outcome(r).cold_floor_energy_fraction);
+  EXPECT_LT(outcome(r).cold_floor_energy_fraction, 0.1);
+  for (const auto& h : std::get<res::CollisionResult>(r.problem).history)
+    for (const double v : {h.t, h.largest_remnant_mass_fraction, h.second_remnant_mass_fraction, h.escaping_mass_fraction,
+                           h.vaporised_mass_fraction, h.kinetic_energy_fraction})
+      EXPECT_TRUE(std::isfinite(v));
 }
 
 }  // namespace
@@ -58,18 +72,18 @@ TEST(Bodies, EquilibriumSphereStaysAtRest) {
   sm::Observer obs;
   const auto r = sm::run(s, obs);
   ASSERT_TRUE(r.ok) << r.error;
-  std::printf("rms speed / v_esc %.3e, radius change %.3e, outer %.3e, lifted %g, energy error %.2e\n",
-              r.fields.at("rms_speed_over_escape"), r.fields.at("radius_change"), r.fields.at("outer_radius_change"),
-              r.fields.at("lifted_particles"), r.energy_relative_error);
-  EXPECT_NEAR(r.fields.at("escape_speed"), 123, 3);  // physics.md: 123 m/s at 100 km
+  std::printf("rms speed / v_esc %.3e, radius change %.3e, outer %.3e, lifted %lld, energy error %.2e\n",
+              sphere(r).rms_speed_over_escape, sphere(r).radius_change, sphere(r).outer_radius_change,
+              static_cast<long long>(sphere(r).lifted_particles), r.energy_relative_error);
+  EXPECT_NEAR(sphere(r).escape_speed, 123, 3);  // physics.md: 123 m/s at 100 km
   // The target, 1%. Measured 0.82% at 1500 particles (0.49% at 4000); 1.26% before the settling
   // compacted the tension-free surface layer under raised gravity (sim::settle_schedule).
-  EXPECT_LT(r.fields.at("rms_speed_over_escape"), 0.01);
-  EXPECT_LT(std::abs(r.fields.at("radius_change")), 0.01);
-  EXPECT_LT(std::abs(r.fields.at("outer_radius_change")), 0.02);  // the outermost particle alone (reported)
-  EXPECT_EQ(r.fields.at("lifted_particles"), 0);
+  EXPECT_LT(sphere(r).rms_speed_over_escape, 0.01);
+  EXPECT_LT(std::abs(sphere(r).radius_change), 0.01);
+  EXPECT_LT(std::abs(sphere(r).outer_radius_change), 0.02);  // the outermost particle alone (reported)
+  EXPECT_EQ(sphere(r).lifted_particles, 0);
   // Hydrostatic model: central pressure 1.02e7 Pa (physics.md section 4).
-  EXPECT_NEAR(r.metrics.at("central_pressure_model"), 1.02e7, 0.02e7);
+  EXPECT_NEAR(sphere(r).central_pressure_model, 1.02e7, 0.02e7);
 }
 
 // Evrard (1988) collapse through the bounce (t = 1.2; thermal energy peaks at t = 1.07 in the 1D
@@ -93,22 +107,22 @@ TEST(Bodies, EvrardCollapseConservesEnergyThroughTheBounce) {
   ASSERT_TRUE(r.ok) << r.error;
   std::printf("Evrard: E0 %.4f, max energy error %.2e over %lld steps; L1 log rho %.3f, v_r %.3f, log u %.3f; "
               "K max %.3f (reference %.3f), U max %.3f (%.3f), W min %.3f (%.3f)\n",
-              r.fields.at("initial_total_energy"), r.fields.at("energy_relative_error_max"),
-              static_cast<long long>(r.steps), r.fields.at("profile_l1_log_rho"), r.fields.at("profile_l1_v_r"),
-              r.fields.at("profile_l1_log_u"), r.metrics.at("kinetic_max"), r.metrics.at("reference_kinetic_max"),
-              r.metrics.at("thermal_max"), r.metrics.at("reference_thermal_max"), r.metrics.at("potential_min"),
-              r.metrics.at("reference_potential_min"));
-  EXPECT_NEAR(r.fields.at("initial_total_energy"), -0.6167, 0.02);  // discreteness of 1000 particles
-  EXPECT_LT(r.fields.at("energy_relative_error_max"), 0.01);         // the bound
+              evrard(r).initial_total_energy, evrard(r).energy_relative_error_max,
+              static_cast<long long>(r.steps), evrard(r).profiles.value().l1_log_rho, evrard(r).profiles.value().l1_v_r,
+              evrard(r).profiles.value().l1_log_u, evrard(r).kinetic_max, evrard(r).reference_kinetic_max,
+              evrard(r).thermal_max, evrard(r).reference_thermal_max, evrard(r).potential_min,
+              evrard(r).reference_potential_min);
+  EXPECT_NEAR(evrard(r).initial_total_energy, -0.6167, 0.02);  // discreteness of 1000 particles
+  EXPECT_LT(evrard(r).energy_relative_error_max, 0.01);         // the bound
   // The bounce happened: thermal energy well above its initial 0.05 (reference peak 1.75).
-  EXPECT_GT(r.metrics.at("thermal_max"), 1.0);
+  EXPECT_GT(evrard(r).thermal_max, 1.0);
   // The reference itself (1000 shells, sampled every 0.05) and the profile comparison, within about
   // 1.4x of the measured L1 (a run without pressure or with gravity off lands far outside).
-  EXPECT_NEAR(r.metrics.at("reference_kinetic_max"), 0.444, 0.005);
-  EXPECT_NEAR(r.fields.at("profile_time"), 0.8, 1e-12);
-  EXPECT_LT(r.fields.at("profile_l1_log_rho"), 0.25);
-  EXPECT_LT(r.fields.at("profile_l1_v_r"), 0.5);
-  EXPECT_LT(r.fields.at("profile_l1_log_u"), 0.5);
+  EXPECT_NEAR(evrard(r).reference_kinetic_max, 0.444, 0.005);
+  EXPECT_NEAR(evrard(r).profiles.value().time, 0.8, 1e-12);
+  EXPECT_LT(evrard(r).profiles.value().l1_log_rho, 0.25);
+  EXPECT_LT(evrard(r).profiles.value().l1_v_r, 0.5);
+  EXPECT_LT(evrard(r).profiles.value().l1_log_u, 0.5);
 }
 
 TEST(Bodies, CacheSettlesEachBodyOnce) {
@@ -123,22 +137,23 @@ TEST(Bodies, CacheSettlesEachBodyOnce) {
   ASSERT_TRUE(a.ok && b.ok);
   EXPECT_EQ(cache.size(), bodies);
   // The same scene from the same cached bodies is deterministic for a fixed thread count.
-  EXPECT_EQ(a.fields.at("largest_remnant_mass_fraction"), b.fields.at("largest_remnant_mass_fraction"));
-  EXPECT_LT(b.metrics.at("settle_seconds"), 0.05 * a.metrics.at("settle_seconds") + 0.01);
+  EXPECT_EQ(outcome(a).largest_remnant_mass_fraction, outcome(b).largest_remnant_mass_fraction);
+  EXPECT_LT(std::get<res::CollisionResult>(b.problem).seconds.value().settle,
+            0.05 * std::get<res::CollisionResult>(a.problem).seconds.value().settle + 0.01);
 }
 
 TEST(HardCases, GrazingImpact75Degrees) {
   sm::Observer obs;
   const auto r = sm::run(collision(1e4, 400, "basalt", 3000, "basalt", 3000, 75), obs);
   expect_sane(r);
-  EXPECT_GT(r.fields.at("largest_remnant_mass_fraction"), 0.5);  // a graze leaves most of the target
+  EXPECT_GT(outcome(r).largest_remnant_mass_fraction, 0.5);  // a graze leaves most of the target
 }
 
 TEST(HardCases, VaporisingImpactAt15kms) {
   sm::Observer obs;
   const auto r = sm::run(collision(1e4, 400, "basalt", 2500, "basalt", 15000, 0), obs);
   expect_sane(r);
-  EXPECT_GT(r.metrics.at("vaporised_mass_fraction_peak"), 0.0);  // the hot expanded branch is reached
+  EXPECT_GT(outcome(r).vaporised_mass_fraction_peak, 0.0);  // the hot expanded branch is reached
 }
 
 TEST(HardCases, EqualMassLowSpeedMerger) {
@@ -146,17 +161,17 @@ TEST(HardCases, EqualMassLowSpeedMerger) {
   sm::Observer obs;
   const auto r = sm::run(collision(1e4, 300, "basalt", 0, "basalt", 5, 0, 1.0), obs);
   expect_sane(r);
-  EXPECT_GT(r.fields.at("largest_remnant_mass_fraction"), 1.8);  // M_lr / M_t: both bodies
+  EXPECT_GT(outcome(r).largest_remnant_mass_fraction, 1.8);  // M_lr / M_t: both bodies
 }
 
 TEST(HardCases, ImpactorOfAFewParticles) {
   sm::Observer obs;
   const auto r = sm::run(collision(1e4, 1000, "basalt", 0, "basalt", 3000, 45, 0.003), obs);
   expect_sane(r);
-  EXPECT_EQ(r.fields.at("impactor_particles"), 3);
+  EXPECT_EQ(outcome(r).impactor_particles, 3);
   // Q = 1.35e4 J/kg, near BA99's Q_D* for 10 km: measured M_lr/M_t = 0.77 at 1000 particles.
-  EXPECT_GT(r.fields.at("largest_remnant_mass_fraction"), 0.5);
-  EXPECT_LT(r.fields.at("largest_remnant_mass_fraction"), 0.95);
+  EXPECT_GT(outcome(r).largest_remnant_mass_fraction, 0.5);
+  EXPECT_LT(outcome(r).largest_remnant_mass_fraction, 0.95);
 }
 
 TEST(HardCases, ThousandKilometreTarget) {
@@ -165,10 +180,10 @@ TEST(HardCases, ThousandKilometreTarget) {
   auto s = collision(1e6, 400, "basalt", 1.5e5, "basalt", 5000, 45);
   const auto r = sm::run(s, obs);
   expect_sane(r);
-  EXPECT_GT(r.fields.at("largest_remnant_mass_fraction"), 0.9);  // Q far below Q_D* at this size
+  EXPECT_GT(outcome(r).largest_remnant_mass_fraction, 0.9);  // Q far below Q_D* at this size
   // The hydrostatic body is compressed: its mass exceeds rho0 (4/3) pi R^3 = 1.131e22 kg, by ~1-2%.
-  EXPECT_GT(r.fields.at("target_mass"), 1.131e22);
-  EXPECT_LT(r.fields.at("target_mass"), 1.05 * 1.131e22);
+  EXPECT_GT(outcome(r).target_mass, 1.131e22);
+  EXPECT_LT(outcome(r).target_mass, 1.05 * 1.131e22);
 }
 
 TEST(HardCases, IronOnBasalt) {

@@ -18,13 +18,22 @@ namespace {
 
 struct Quiet : sim::Observer {};
 
+const results::HydroResult* hydro(const sim::Result& r) { return r.get<results::HydroResult>(); }
+
 sim::Result run_scene(const scene::Scene& s) {
   Quiet obs;
   auto r = sim::run(s, obs);
+  const sim::L1Error l1 = r.l1.value_or(sim::L1Error{});
   std::printf("[%s] ok=%d steps=%lld wall=%.2fs N=%lld L1 rho=%.4g v=%.4g p=%.4g dE=%.2e %s\n", s.name.c_str(), r.ok,
-              static_cast<long long>(r.steps), r.wall_seconds, static_cast<long long>(r.particles), r.l1.density,
-              r.l1.velocity, r.l1.pressure, r.energy_relative_error, r.error.c_str());
-  for (const auto& [k, v] : r.metrics) std::printf("    %s = %.6g\n", k.c_str(), v);
+              static_cast<long long>(r.steps), r.wall_seconds, static_cast<long long>(r.particles), l1.density,
+              l1.velocity, l1.pressure, r.energy_relative_error, r.error.c_str());
+  if (const auto* h = hydro(r)) {
+    std::printf("    boundary_work = %.6g, cold_floor_energy = %.6g, neighbour_list_builds = %lld\n", h->boundary_work,
+                h->cold_floor_energy, static_cast<long long>(h->neighbour_list_builds));
+    if (h->shock_radius) std::printf("    shock_radius = %.6g\n", *h->shock_radius);
+    if (h->shock_radius_exact) std::printf("    shock_radius_exact = %.6g\n", *h->shock_radius_exact);
+    if (h->peak_density) std::printf("    peak_density = %.6g\n", *h->peak_density);
+  }
   return r;
 }
 
@@ -62,10 +71,10 @@ scene::Solver gsph_solver(int order) {
 
 void expect_bounds(const sim::Result& r, Bound b) {
   ASSERT_TRUE(r.ok) << r.error;
-  ASSERT_TRUE(r.has_l1);
-  EXPECT_LT(r.l1.density, b.rho);
-  EXPECT_LT(r.l1.velocity, b.v);
-  EXPECT_LT(r.l1.pressure, b.p);
+  ASSERT_TRUE(r.l1.has_value());
+  EXPECT_LT(r.l1->density, b.rho);
+  EXPECT_LT(r.l1->velocity, b.v);
+  EXPECT_LT(r.l1->pressure, b.p);
   EXPECT_LT(r.energy_relative_error, 1e-10);
 }
 
@@ -117,9 +126,10 @@ TEST(Sedov, ThreeD) {
   ASSERT_TRUE(r.ok) << r.error;
   // Measured at 20^3: R = 0.325 (shells 0.025 wide) against 0.3475; peak density 1.39 (exact 4,
   // unresolved at this resolution); L1 rho 0.37.
-  EXPECT_NEAR(r.metrics.at("shock_radius"), r.metrics.at("shock_radius_exact"), 0.1 * r.metrics.at("shock_radius_exact"));
-  EXPECT_GT(r.metrics.at("peak_density"), 1.2);
-  EXPECT_LT(r.l1.density, 0.55);
+  const auto& h = std::get<results::HydroResult>(r.problem);
+  EXPECT_NEAR(h.shock_radius.value(), h.shock_radius_exact.value(), 0.1 * h.shock_radius_exact.value());
+  EXPECT_GT(h.peak_density.value(), 1.2);
+  EXPECT_LT(r.l1.value_or(sim::L1Error{}).density, 0.55);
   EXPECT_LT(r.energy_relative_error, 1e-10);
 }
 
@@ -147,7 +157,7 @@ double sod_order(scene::Solver solver, const char* name, double& l1_800) {
     const auto r = run_scene(s);
     EXPECT_TRUE(r.ok) << r.error;
     x[k] = std::log(ns[k]);
-    y[k] = std::log(r.l1.density);
+    y[k] = std::log(r.l1.value_or(sim::L1Error{}).density);
   }
   const double xm = (x[0] + x[1] + x[2]) / 3, ym = (y[0] + y[1] + y[2]) / 3;
   double sxy = 0, sxx = 0;

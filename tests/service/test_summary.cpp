@@ -22,9 +22,10 @@ sim::Result ok_result() {
   r.particles = 800;
   r.t_end = 0.2;
   r.energy_relative_error = 3e-6;
-  r.has_l1 = true;
-  r.l1 = {0.01, 0.02, 0.03};
-  r.metrics = {{"shock_radius", 0.34}, {"shock_radius_exact", 0.35}};
+  r.l1 = sim::L1Error{0.01, 0.02, 0.03};
+  auto& h = r.as<results::HydroResult>();
+  h.shock_radius = 0.34;
+  h.shock_radius_exact = 0.35;
   r.physics = {"ideal gas", "GSPH order 2"};
   return r;
 }

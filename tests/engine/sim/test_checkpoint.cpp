@@ -99,9 +99,16 @@ void check_resume(const sc::Scene& scene, std::function<bool(const sm::Progress&
   else expect_same_snapshot(full.last, second.last);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(a.energy_relative_error, b.energy_relative_error);
-  EXPECT_EQ(a.fields, b.fields);
-  EXPECT_EQ(a.history.size(), b.history.size());
-  for (std::size_t i = 0; i < std::min(a.history.size(), b.history.size()); ++i) EXPECT_EQ(a.history[i], b.history[i]) << i;
+  using qdstar::results::CollisionResult;
+  ASSERT_EQ(std::holds_alternative<CollisionResult>(a.problem), std::holds_alternative<CollisionResult>(b.problem));
+  if (!std::holds_alternative<CollisionResult>(a.problem)) return;
+  const auto& ca = std::get<CollisionResult>(a.problem);
+  const auto& cb = std::get<CollisionResult>(b.problem);
+  ASSERT_TRUE(ca.outcome.has_value() && cb.outcome.has_value());
+  EXPECT_TRUE(ca.outcome == cb.outcome);  // every field, bit for bit
+  EXPECT_EQ(ca.history.size(), cb.history.size());
+  for (std::size_t i = 0; i < std::min(ca.history.size(), cb.history.size()); ++i)
+    EXPECT_TRUE(ca.history[i] == cb.history[i]) << i;
 }
 
 }  // namespace

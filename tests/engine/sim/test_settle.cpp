@@ -39,3 +39,17 @@ TEST(Settle, ScheduleKeepsTheBoostedCompressionBelowOnePercent) {
   for (const auto& st : sm::settle_schedule(1.07e9, A)) EXPECT_DOUBLE_EQ(st.gravity_factor, 1);
   EXPECT_DOUBLE_EQ(total_time(sm::settle_schedule(1.07e9, A)), 5);
 }
+
+TEST(Settle, BodyKeyNamesTheSchemeAndInterpolation) {
+  qdstar::scene::Solver s;
+  const auto key = sm::body_key(s, 1.0, 6.674e-11, true, "basalt", 1e4, 2000, 1e13);
+  EXPECT_NE(key.find("|scheme=gsph|"), std::string::npos) << key;
+  EXPECT_NE(key.find("|interp=linear|"), std::string::npos) << key;
+  EXPECT_NE(key.find("|settle=2"), std::string::npos) << key;
+  s.scheme = qdstar::scene::Scheme::kSPH;
+  s.interpolation = qdstar::scene::Interpolation::kCubic;
+  const auto sph = sm::body_key(s, 1.0, 6.674e-11, true, "basalt", 1e4, 2000, 1e13);
+  EXPECT_NE(sph.find("|scheme=sph|"), std::string::npos) << sph;
+  EXPECT_NE(sph.find("|interp=cubic|"), std::string::npos) << sph;
+  EXPECT_NE(sph, key);
+}
