@@ -27,10 +27,9 @@ std::string describe_solver(const scene::Solver& s, bool tillotson) {
     os << "hydro: standard SPH, Wendland C2 kernel, Monaghan viscosity alpha = " << s.av_alpha << ", beta = " << s.av_beta;
     return os.str();
   }
-  static const char* interp[] = {"point", "linear", "cubic"};
   static const char* solver[] = {"exact", "van Leer", "acoustic"};
   static const char* till[] = {"effective gamma (arithmetic mean)", "effective gamma (geometric mean)", "acoustic"};
-  os << "hydro: Godunov SPH order " << s.order << ", Gaussian kernel, " << interp[static_cast<int>(s.interpolation)]
+  os << "hydro: Godunov SPH order " << s.order << ", Gaussian kernel, " << scene::name(s.interpolation)
      << " V^2 interpolation, ";
   if (tillotson) os << "Tillotson pairs: " << till[static_cast<int>(s.tillotson)] << " Riemann solver";
   else os << solver[static_cast<int>(s.riemann)] << " Riemann solver";
