@@ -13,6 +13,7 @@
 #include "jobs.hpp"
 #include "observer.hpp"
 #include "records.hpp"
+#include "results/results_json.hpp"
 #include "sim/run.hpp"
 #include "storage/checkpoint_io.hpp"
 #include "storage/disk_body_cache.hpp"
@@ -27,15 +28,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// A search's summary "runs" entry from a trial's stored summary.
-std::map<std::string, double> run_entry(const nlohmann::json& s, bool ok) {
+/// A search's summary "runs" entry from a trial's stored summary (NaN where the trial wrote none).
+results::TrialRecord run_entry(const nlohmann::json& s, bool ok) {
   auto get = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::numeric_limits<double>::quiet_NaN(); };
-  return {{"q", get("specific_impact_energy")}, {"q_r", get("reduced_specific_impact_energy")},
-          {"largest_remnant_mass_fraction", get("largest_remnant_mass_fraction")},
-          {"largest_remnant_mass_fraction_total", get("largest_remnant_mass_fraction_total")},
-          {"second_remnant_mass_fraction", get("second_remnant_mass_fraction")},
-          {"impactor_particles", get("impactor_particles")}, {"ok", ok ? 1.0 : 0.0},
-          {"wall_seconds", get("wall_seconds")}, {"energy_relative_error", get("energy_relative_error")}};
+  return {get("specific_impact_energy"), get("reduced_specific_impact_energy"), get("largest_remnant_mass_fraction"),
+          get("largest_remnant_mass_fraction_total"), get("second_remnant_mass_fraction"), get("impactor_particles"),
+          ok, get("wall_seconds"), get("energy_relative_error")};
 }
 
 }  // namespace
@@ -233,22 +231,16 @@ void JobManager::advance_search(const std::string& id) {
     for (const auto& c : children) {
       if (!storage::is_final_state(c.state)) return;  // a trial is still queued or running
       if (c.state == storage::kCancelled) return;      // the search is being cancelled
+      // The trial's stored summary, read back into the engine's result by the one mapping.
       const auto s = nlohmann::json::parse(c.summary_json.empty() ? "{}" : c.summary_json, nullptr, false);
       const bool ok = c.state == storage::kCompleted;
-      std::map<std::string, double> fields;
-      if (s.is_object())
-        for (const char* k : {"specific_impact_energy", "reduced_specific_impact_energy", "largest_remnant_mass_fraction",
-                              "largest_remnant_mass_fraction_total"})
-          if (s.contains(k) && s[k].is_number()) fields[k] = s[k].get<double>();
-      trials.push_back(sim::trial_of(fields, ok));
-      r.runs.push_back(run_entry(s.is_object() ? s : nlohmann::json::object(), ok));
-      if (s.is_object()) {
-        if (s.contains("steps") && s["steps"].is_number()) r.steps += s["steps"].get<std::int64_t>();
-        if (s.contains("particles") && s["particles"].is_number()) r.particles = std::max(r.particles, s["particles"].get<std::int64_t>());
-        if (s.contains("energy_relative_error") && s["energy_relative_error"].is_number())
-          r.energy_relative_error = std::max(r.energy_relative_error, s["energy_relative_error"].get<double>());
-        if (s.contains("wall_seconds") && s["wall_seconds"].is_number()) r.wall_seconds += s["wall_seconds"].get<double>();
-      }
+      const sim::Result trial = s.is_object() ? s.get<sim::Result>() : sim::Result{};
+      trials.push_back(sim::trial_of(trial, ok));
+      r.as<results::SearchResult>().runs.push_back(run_entry(s.is_object() ? s : nlohmann::json::object(), ok));
+      r.steps += trial.steps;
+      r.particles = std::max(r.particles, trial.particles);
+      if (std::isfinite(trial.energy_relative_error)) r.energy_relative_error = std::max(r.energy_relative_error, trial.energy_relative_error);
+      if (std::isfinite(trial.wall_seconds)) r.wall_seconds += trial.wall_seconds;
       if (!ok) r.physics.push_back("run " + std::to_string(trials.size()) + " failed: " + c.error);
     }
     if (job->state == storage::kQueued) {
@@ -262,7 +254,8 @@ void JobManager::advance_search(const std::string& id) {
     pg.set_fraction(std::min(0.95, static_cast<double>(trials.size()) / std::max(1, plan.spec.max_runs / 2)));
     pg.set_eta_seconds(-1);
     pg.set_wall_seconds(r.wall_seconds);
-    if (!r.runs.empty()) pg.set_largest_remnant_mass_fraction(r.runs.back()["largest_remnant_mass_fraction"]);
+    if (const auto* sr = r.get<results::SearchResult>(); sr && !sr->runs.empty())
+      pg.set_largest_remnant_mass_fraction(sr->runs.back().largest_remnant_mass_fraction);
     if (d.kind == analysis::Decision::Kind::kRun) {
       // The engine's trial scene, stored as the search's scene (its name, solver and physics as the
       // user wrote them) with the trial's collision in place of `qdstar`.

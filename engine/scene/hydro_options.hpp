@@ -55,9 +55,4 @@ inline sph::HydroOptions hydro_options(const Solver& s) {
   return o;
 }
 
-/// The scheme's stable name ("gsph", "sph"), e.g. for cache keys that must not depend on enum order.
-inline const char* scheme_name(Scheme s) {
-  return std::visit([](auto t) { return decltype(t)::kName; }, hydro_scheme(s));
-}
-
 }  // namespace qdstar::scene

@@ -12,5 +12,5 @@ add_library(qdstar_storage STATIC snapshot_writer.cpp summary.cpp checkpoint_io.
 add_library(qdstar::storage ALIAS qdstar_storage)
 target_include_directories(qdstar_storage PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(qdstar_storage
-  PUBLIC qdstar::options qdstar::sim qdstar::files nlohmann_json::nlohmann_json
+  PUBLIC qdstar::options qdstar::sim qdstar::files qdstar::results_json nlohmann_json::nlohmann_json
   PRIVATE qdstar::warnings qdstar::hdf5 SQLite::SQLite3)
