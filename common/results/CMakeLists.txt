@@ -2,7 +2,7 @@
 # qdstar::results_json: its one JSON mapping (summary.json and the store), for the server and the client.
 add_library(qdstar_results INTERFACE)
 add_library(qdstar::results ALIAS qdstar_results)
-target_include_directories(qdstar_results INTERFACE ${PROJECT_SOURCE_DIR}/common)
+target_include_directories(qdstar_results INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(qdstar_results INTERFACE qdstar::options)
 
 find_package(nlohmann_json CONFIG QUIET)

@@ -10,7 +10,7 @@ find_package(SQLite3 REQUIRED)
 add_library(qdstar_storage STATIC snapshot_writer.cpp summary.cpp checkpoint_io.cpp
   disk_body_cache.cpp sha256.cpp sqlite.cpp migrations.cpp store_rows.cpp store.cpp)
 add_library(qdstar::storage ALIAS qdstar_storage)
-target_include_directories(qdstar_storage PUBLIC ${PROJECT_SOURCE_DIR}/server)
+target_include_directories(qdstar_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(qdstar_storage
   PUBLIC qdstar::options qdstar::sim qdstar::files qdstar::results_json nlohmann_json::nlohmann_json
   PRIVATE qdstar::warnings qdstar::hdf5 SQLite::SQLite3)
