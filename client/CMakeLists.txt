@@ -11,5 +11,5 @@ add_executable(qdstar main.cpp commands.cpp image.cpp output.cpp plot.cpp render
 set_target_properties(qdstar PROPERTIES OUTPUT_NAME qdstar)
 target_compile_definitions(qdstar PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstar PRIVATE qdstar::warnings qdstar::options qdstar::proto gRPC::grpc++ CLI11::CLI11
-                                     nlohmann_json::nlohmann_json qdstar::cli qdstar::term qdstar::files qdstar::hdf5
+                                     nlohmann_json::nlohmann_json qdstar::results_json qdstar::cli qdstar::term qdstar::files qdstar::hdf5
                                      ZLIB::ZLIB)

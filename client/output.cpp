@@ -15,7 +15,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "common.hpp"
+#include "results/results_json.hpp"
 #include "term/duration.hpp"
 
 namespace qdstar::client {
@@ -312,20 +315,20 @@ std::string progress_text(const v1::Progress& p) {
   return s;
 }
 
-const pb::Value* summary_value(const v1::Job& job, const std::string& key) {
-  if (!job.has_summary()) return nullptr;
-  const auto& fields = job.summary().fields();
-  const auto it = fields.find(key);
-  return it == fields.end() ? nullptr : &it->second;
+results::Result summary_result(const v1::Job& job) {
+  if (!job.has_summary()) return {};
+  std::string text;
+  if (!pb::util::MessageToJsonString(job.summary(), &text).ok()) return {};
+  return nlohmann::json::parse(text, nullptr, false).get<results::Result>();  // a parse error: discarded, {}
 }
 
 std::string result_text(const v1::Job& job) {
-  if (const auto* q = summary_value(job, "qdstar"); q != nullptr && q->has_number_value()) {
-    return "Q_D*=" + printf_string("%.3g", q->number_value()) + " J/kg";
-  }
-  if (const auto* m = summary_value(job, "largest_remnant_mass_fraction"); m != nullptr && m->has_number_value()) {
-    return "M_lr/M_t=" + printf_string("%.3f", m->number_value());
-  }
+  const results::Result r = summary_result(job);
+  if (const auto* s = r.get<results::SearchResult>(); s && s->estimate && std::isfinite(s->estimate->qdstar))
+    return "Q_D*=" + printf_string("%.3g", s->estimate->qdstar) + " J/kg";
+  if (const auto* c = r.get<results::CollisionResult>();
+      c && c->outcome && std::isfinite(c->outcome->largest_remnant_mass_fraction))
+    return "M_lr/M_t=" + printf_string("%.3f", c->outcome->largest_remnant_mass_fraction);
   if (job.state() == v1::FAILED || job.state() == v1::CANCELLED) {
     std::string e = job.error();
     if (e.size() > 48) e = e.substr(0, 45) + "...";

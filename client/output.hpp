@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "qdstar/v1/service.pb.h"
+#include "results/results.hpp"
 
 namespace qdstar::client {
 
@@ -52,8 +53,9 @@ std::string format_time(const google::protobuf::Timestamp& t);
 /// One line: "42.0% hydro ETA 3m05s M_lr/M_t=0.620 step 120 t=840/2e+03 s dt=1.20e-01 s dE=1.0e-04"
 /// (ETA "?" while unknown).
 std::string progress_text(const v1::Progress& p);
-/// A number of the job's summary, if present.
-const google::protobuf::Value* summary_value(const v1::Job& job, const std::string& key);
+/// The job's summary read back into the engine's typed result by the one mapping (common/results);
+/// an empty Result when the job has none yet.
+results::Result summary_result(const v1::Job& job);
 /// The short result of a job for tables: "Q_D*=1.23e+04 J/kg", "M_lr/M_t=0.523", the error, or "".
 std::string result_text(const v1::Job& job);
 

@@ -139,7 +139,8 @@ std::string curve_svg(const v1::QdstarCurve& curve, const v1::QueryCurveRequest&
        "\" height=\"" + fixed(b - t) + "\"/></clipPath></defs>\n";
 
   // Title.
-  const std::string material = query.material().empty() ? "basalt" : query.material();
+  const std::string material = query.material().empty() && curve.points_size() > 0 ? curve.points(0).material()
+                                                                                    : query.material();
   char numbers[96];
   std::snprintf(numbers, sizeof numbers, "v = %.4g m/s, %.3g&#176; from head-on", query.speed(), query.angle_degrees());
   const std::string title = "Q<tspan dy=\"4\" font-size=\"11\">D</tspan><tspan dy=\"-4\">*</tspan> of " +

@@ -1,10 +1,10 @@
 // qdstar client: the Q_D* curve as a self-contained SVG (like Fig. 1 of Benz & Asphaug 1999): Q_D*
 // (J/kg, erg/g on the right axis) against target radius (km) on log-log axes, the points with 1-sigma
 // error bars (filled: converged, open: resolution-limited), the server's Benz-Asphaug fit, and the
-// reference laws of shared/reference/physics.md section 5 as the server samples them (QdstarCurve.references,
+// reference laws (docs/physics.md section 10b, "Q_D* search") as the server samples them (QdstarCurve.references,
 // from engine/analysis/scaling; the client computes no physics):
 // BA99 basalt at 3 and 5 km/s and LS12 (c* = 1.9 and 5) for the query's speed and angle: see
-// engine/analysis/scaling.hpp for the laws and docs/physics.md for how the server samples them.
+// engine/analysis/scaling.hpp for the laws and engine/analysis/qdstar_curve.hpp for how the server samples them.
 #pragma once
 #include <string>
 

@@ -17,10 +17,13 @@ std::string plural(int n, const char* what) { return std::to_string(n) + " " + w
 std::string point_text(const v1::Scene& scene) {
   if (!scene.has_qdstar()) return scene.name();
   const auto& q = scene.qdstar();
-  std::string s = q.target().material().empty() ? "basalt" : q.target().material();
+  // The material as the scene names it (a sweep always does); an unnamed one is the engine's default,
+  // which the client does not repeat.
+  std::string s = q.target().material();
   if (!q.impactor_material().empty() && q.impactor_material() != s) s += "<-" + q.impactor_material();
+  if (!s.empty()) s += " ";
   char numbers[96];
-  std::snprintf(numbers, sizeof numbers, " R=%.4g km v=%.4g m/s %.3gdeg", q.target().radius() / 1e3, q.speed(),
+  std::snprintf(numbers, sizeof numbers, "R=%.4g km v=%.4g m/s %.3gdeg", q.target().radius() / 1e3, q.speed(),
                 q.angle_degrees());
   s += numbers;
   if (q.target().has_particles()) s += " N=" + std::to_string(q.target().particles());

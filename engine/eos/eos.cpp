@@ -1,7 +1,7 @@
 // qdstar engine: ideal gas and Tillotson (1962) equations of state, exact sound speed, tension policy.
 // Units throughout: rho kg/m^3, u J/kg, P Pa, dP/drho m^2/s^2 (Pa m^3/kg), dP/du kg/m^3, c^2 m^2/s^2.
 //
-// Tillotson notation (docs/physics.md section 3; seed eqs. 5-6):
+// Tillotson notation (docs/physics.md section 8, Tillotson EOS; seed eqs. 5-6):
 //   eta = rho/rho0, mu = eta - 1, z = rho0/rho - 1 = 1/eta - 1, omega = u/(u0 eta^2) + 1.
 //   We carry q = 1/omega = u0 eta^2 / (u0 eta^2 + u), which is in [0, 1] and never overflows
 //   (omega itself overflows to inf when eta^2 underflows).
@@ -109,7 +109,7 @@ PDeriv expanded_branch(const TillotsonParams& t, double rho, double u) {
   return r;
 }
 
-/// All three Tillotson regions (docs/physics.md section 3). rho and u already clamped.
+/// All three Tillotson regions (docs/physics.md section 8, Tillotson EOS, "Regions"). rho and u already clamped.
 /// Blend (u_iv < u < u_cv, rho < rho0): P = w P_e + (1 - w) P_c with w = (u - u_iv)/(u_cv - u_iv), so
 /// dP/du = w dP_e/du + (1 - w) dP_c/du + (P_e - P_c)/(u_cv - u_iv) (the weight's derivative is kept).
 PDeriv tillotson_eval(const TillotsonParams& t, double rho, double u, bool cold_terms) {
@@ -129,7 +129,7 @@ PDeriv tillotson_eval(const TillotsonParams& t, double rho, double u, bool cold_
 /// c^2 = (dP/drho)_u + (P/rho^2)(dP/du)_rho, m^2/s^2 (adiabat du = P/rho^2 drho).
 double c2_from(const PDeriv& d, double rho) { return d.dp_drho + (d.p / rho) * (d.dp_du / rho); }
 
-/// Named parameter sets, docs/physics.md section 3.
+/// Named parameter sets, docs/physics.md section 8 (Tillotson EOS, "Materials").
 struct NamedParams {
   std::string_view name;
   TillotsonParams params;
@@ -141,7 +141,7 @@ constexpr std::array<NamedParams, 4> kNamed{{
     {"basalt", {2700.0, 26.7e9, 26.7e9, 0.5, 1.5, 5.0, 5.0, 487.0e6, 4.72e6, 18.2e6}},
     // Benz et al. 1986.
     {"granite", {2680.0, 18.0e9, 18.0e9, 0.5, 1.3, 5.0, 5.0, 16.0e6, 3.5e6, 18.0e6}},
-    // Sources disagree on u_iv, u_cv (physics.md); these are the first-quoted values.
+    // Sources disagree on u_iv, u_cv (docs/physics.md section 8, "Materials"); these are the first-quoted values.
     {"iron", {7800.0, 128.0e9, 105.0e9, 0.5, 1.5, 5.0, 5.0, 9.5e6, 2.4e6, 8.67e6}},
     // Benz & Asphaug 1999 (alpha = 10, beta = 5; some codes swap them).
     {"ice", {917.0, 9.47e9, 9.47e9, 0.3, 0.1, 10.0, 5.0, 10.0e6, 0.773e6, 3.04e6}},

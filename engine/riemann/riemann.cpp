@@ -1,4 +1,4 @@
-// qdstar engine: one-dimensional Riemann solvers (physics.md section 7).
+// qdstar engine: one-dimensional Riemann solvers (docs/physics.md section 7, Riemann solvers).
 //  - exact_ideal: Toro (2009), "Riemann Solvers and Numerical Methods for Fluid Dynamics", 3rd ed.,
 //    ch. 4: Newton on f_L(p) + f_R(p) + (u_R - u_L) = 0 (eqs. 4.5-4.9, 4.37), started from the
 //    PVRS/TRRS/TSRS guesses of sec. 4.3.2 chosen adaptively as in sec. 9.5 (PVRS window widened),

@@ -1,4 +1,5 @@
-// qdstar engine: body scenes (docs/physics.md, section 10b). Each driver is its own unit:
+// qdstar engine: body scenes (docs/physics.md, section 10b: self-gravity, bodies, collisions and Q_D*).
+// Each driver is its own unit:
 //  settle.cpp     settled bodies and their cache key
 //  collision.cpp  a collision: set-up, the hydro phase (phase 1), then gravity_phase.cpp (phase 2);
 //                 remnant_history.cpp holds its samples and the hydro phase's outcome test

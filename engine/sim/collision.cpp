@@ -131,12 +131,26 @@ class Collision {
   std::unique_ptr<Simulation<3>> sim_;
   double t_cross_ = 0, t_dyn_ = 0, t_end_ = 0;  ///< s
   analysis::RemnantOptions ro_;
-  // Loop state (checkpointed).
-  int phase_ = 1;
-  double p_peak_ = 0, vap_peak_ = 0, next_sample_ = 0, e_scale_ = 0;
-  std::size_t detached_max_ = 0;
-  std::string hydro_end_;
-  double wall_before_ = 0, hydro_before_ = 0, ta_ = 0;  ///< wall time before the checkpoint, s
+  /// The loop state both phases' checkpoints carry (names of layout collision/2; typed state,
+  /// sim/checkpoint.hpp). The two wall times are written at checkpoint time from the timers.
+  struct LoopState {
+    int phase = 1;                ///< 1 hydro, 2 gravity-only
+    double p_peak = 0;            ///< largest pressure so far, Pa
+    double vap_peak = 0;          ///< largest vaporised mass fraction so far
+    double next_sample = 0;       ///< time of the next history sample, s
+    double e_scale = 0;           ///< energy scale of the error, J
+    std::size_t detached_max = 0; ///< most particles at h_max at once
+    double wall_seconds = 0, hydro_seconds = 0, analysis_seconds = 0;  ///< s
+    std::string hydro_end;        ///< why the hydro phase ended
+    template <class S, class V>
+    static void visit(S& s, V&& v) {
+      v("phase", s.phase); v("p_peak", s.p_peak); v("vap_peak", s.vap_peak); v("next_sample", s.next_sample);
+      v("e_scale", s.e_scale); v("detached_max", s.detached_max); v("wall_seconds", s.wall_seconds);
+      v("hydro_seconds", s.hydro_seconds); v("analysis_seconds", s.analysis_seconds); v("hydro_end", s.hydro_end);
+    }
+  };
+  LoopState loop_;
+  double wall_before_ = 0, hydro_before_ = 0;  ///< wall time before the checkpoint, s
   Clock::time_point th0_, tg0_;
   double gravity_before_ = 0;
   GravityPhase g_;
@@ -146,20 +160,19 @@ class Collision {
 analysis::RemnantStats Collision::stats_now(const Particles<3>& pp) {
   const auto a0 = Clock::now();
   auto st = analysis::remnant_stats(pp, ro_);
-  ta_ += since(a0);
+  loop_.analysis_seconds += since(a0);
   return st;
 }
 
 Checkpoint Collision::checkpoint_base(int ph) const {
   Checkpoint cp;
   cp.driver = kCollisionDriver;
-  cp.scalars = {{"phase", ph}, {"p_peak", p_peak_}, {"vap_peak", vap_peak_}, {"next_sample", next_sample_},
-                {"e_scale", e_scale_}, {"detached_max", static_cast<double>(detached_max_)},
-                {"wall_seconds", wall_before_ + since(t0_)},
-                {"hydro_seconds", ph == 1 ? hydro_before_ + since(th0_) : hydro_before_},
-                {"analysis_seconds", ta_}};
+  LoopState saved = loop_;
+  saved.phase = ph;
+  saved.wall_seconds = wall_before_ + since(t0_);
+  saved.hydro_seconds = ph == 1 ? hydro_before_ + since(th0_) : hydro_before_;
+  save_state(cp, "", saved);
   sim_->save(cp, "sim.");
-  cp.strings["hydro_end"] = hydro_end_;
   const auto* cr = out_.r.get<results::CollisionResult>();
   if (cr)
     for (const auto& sample : cr->history) cp.history.push_back(checkpoint_row(sample));
@@ -175,17 +188,14 @@ void Collision::start_hydro() {
     if (resume_->driver != kCollisionDriver)
       throw NumericalFailure("checkpoint of another kind (" + resume_->driver + ") for a collision");
     sim.restore(*resume_, "sim.");
-    const auto S = [&](const char* k) { return checkpoint_scalar(*resume_, k); };
-    phase_ = static_cast<int>(S("phase"));
-    p_peak_ = S("p_peak"); vap_peak_ = S("vap_peak"); next_sample_ = S("next_sample"); e_scale_ = S("e_scale");
-    detached_max_ = static_cast<std::size_t>(S("detached_max")); wall_before_ = S("wall_seconds");
-    hydro_before_ = S("hydro_seconds"); ta_ = S("analysis_seconds");
-    if (const auto it = resume_->strings.find("hydro_end"); it != resume_->strings.end()) hydro_end_ = it->second;
+    restore_state(*resume_, "", loop_);
+    wall_before_ = loop_.wall_seconds;
+    hydro_before_ = loop_.hydro_seconds;
     for (const auto& row : resume_->history) history().push_back(sample_of_row(row));
   } else {
     sim.initialise();
-    e_scale_ = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
-    sim.set_energy_scale(e_scale_);
+    loop_.e_scale = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
+    sim.set_energy_scale(loop_.e_scale);
     c_.obs.on_snapshot(make_snapshot(sim));
   }
 }
@@ -195,27 +205,33 @@ bool Collision::hydro_phase() {
   Result& r = out_.r;
   const double t_min = 2 * t_cross_, t_max = 6 * t_cross_, p_static = s_.tb->central_pressure;
   try {
-    for (; phase_ == 1;) {
+    for (; loop_.phase == 1;) {
       const auto& pp = sim.particles();
       double pmax = 0;
       for (std::size_t i = 0; i < pp.size(); ++i) if (pp.h[i] < ex_.h_max) pmax = std::max(pmax, pp.p[i]);
-      p_peak_ = std::max(p_peak_, pmax);
-      detached_max_ = std::max(detached_max_, sim.detached());
+      loop_.p_peak = std::max(loop_.p_peak, pmax);
+      loop_.detached_max = std::max(loop_.detached_max, sim.detached());
       const double t = sim.time();
-      if (t >= next_sample_) {
+      if (t >= loop_.next_sample) {
         const double vap = vapour_fraction(pp, s_.mats);
-        vap_peak_ = std::max(vap_peak_, vap);
-        history().push_back(collision_sample(t, 1, stats_now(pp), s_.Mt, vap, sim.kinetic_energy() / e_scale_));
-        next_sample_ += 0.25 * t_cross_;
+        loop_.vap_peak = std::max(loop_.vap_peak, vap);
+        history().push_back(collision_sample(t, 1, stats_now(pp), s_.Mt, vap, sim.kinetic_energy() / loop_.e_scale));
+        loop_.next_sample += 0.25 * t_cross_;
       }
-      if (t >= t_end_ * (1 - 1e-12)) { hydro_end_ = "t_end reached"; break; }
-      if (t >= t_min && pmax < 0.01 * p_peak_) { hydro_end_ = "peak pressure below 1% of its maximum"; break; }
-      if (t >= t_min && pmax < 10 * p_static) { hydro_end_ = "peak pressure below 10x the central pressure"; break; }
-      if (t >= t_min && outcome_steady(history(), t, t_cross_, 0.01, 4)) {
-        hydro_end_ = "outcome set: M_lr/M_t, escaping mass and kinetic energy steady to 1% over one crossing time";
+      if (t >= t_end_ * (1 - 1e-12)) { loop_.hydro_end = "t_end reached"; break; }
+      if (t >= t_min && pmax < 0.01 * loop_.p_peak) {
+        loop_.hydro_end = "peak pressure below 1% of its maximum";
         break;
       }
-      if (t >= t_max) { hydro_end_ = "6 crossing times (pressure had not decayed)"; break; }
+      if (t >= t_min && pmax < 10 * p_static) {
+        loop_.hydro_end = "peak pressure below 10x the central pressure";
+        break;
+      }
+      if (t >= t_min && outcome_steady(history(), t, t_cross_, 0.01, 4)) {
+        loop_.hydro_end = "outcome set: M_lr/M_t, escaping mass and kinetic energy steady to 1% over one crossing time";
+        break;
+      }
+      if (t >= t_max) { loop_.hydro_end = "6 crossing times (pressure had not decayed)"; break; }
       const double dt = sim.step(std::min(t_end_, t_max) - t, 1e-9 * t_cross_);
       c_.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end_) ? t_end_ : t_max,
                                   sim.energy_relative_error(), wall_before_ + since(t0_), "hydro",
@@ -230,7 +246,7 @@ bool Collision::hydro_phase() {
     r.wall_seconds = since(t0_);
     return false;
   }
-  out_.hydro_wall = phase_ == 1 ? hydro_before_ + since(th0_) : hydro_before_;
+  out_.hydro_wall = loop_.phase == 1 ? hydro_before_ + since(th0_) : hydro_before_;
   hydro_before_ = out_.hydro_wall;
   return true;
 }
@@ -238,7 +254,7 @@ bool Collision::hydro_phase() {
 bool Collision::gravity_phase(double t_hydro, double vap_end, analysis::RemnantStats& st) {
   Result& r = out_.r;
   const Simulation<3>& sim = *sim_;
-  if (phase_ == 2) {
+  if (loop_.phase == 2) {
     g_ = GravityPhase::restore(*resume_);
     out_.gravity_wall = checkpoint_scalar(*resume_, "gravity_seconds");
     st = clump_stats(g_.cl, ro_);
@@ -251,8 +267,8 @@ bool Collision::gravity_phase(double t_hydro, double vap_end, analysis::RemnantS
   hooks.analyse = [&](const Clumps& cl, double t) {
     const auto a0 = Clock::now();
     auto s = clump_stats(cl, ro_);
-    ta_ += since(a0);
-    history().push_back(collision_sample(t, 2, s, s_.Mt, vap_end, clump_kinetic_energy(cl) / e_scale_));
+    loop_.analysis_seconds += since(a0);
+    history().push_back(collision_sample(t, 2, s, s_.Mt, vap_end, clump_kinetic_energy(cl) / loop_.e_scale));
     return s;
   };
   hooks.report = [&](const GravityPhase& g, const analysis::RemnantStats& s, double dt) {
@@ -299,15 +315,15 @@ void Collision::record_outcome(const analysis::RemnantStats& st, double t_hydro,
   o.impactor_particles = s_.np;
   o.impactor_radius = s_.ib->radius;
   o.largest_remnant_converged = converged;
-  o.cold_floor_energy_fraction = sim.floor_energy() / e_scale_;
-  o.vaporised_mass_fraction_peak = vap_peak_;
+  o.cold_floor_energy_fraction = sim.floor_energy() / loop_.e_scale;
+  o.vaporised_mass_fraction_peak = loop_.vap_peak;
   o.hydro_end_time = t_hydro;
-  o.peak_pressure = p_peak_;
+  o.peak_pressure = loop_.p_peak;
   o.cold_floor_energy = sim.floor_energy();
   auto& cr = r.as<results::CollisionResult>();
   cr.outcome = o;
   cr.seconds = results::PhaseSeconds{out_.settle_wall, out_.hydro_wall, out_.gravity_wall, out_.analysis_wall};
-  r.physics.push_back("cold-state floor: " + fmt(100 * sim.floor_energy() / e_scale_, 2) +
+  r.physics.push_back("cold-state floor: " + fmt(100 * sim.floor_energy() / loop_.e_scale, 2) +
                       "% of the energy scale added where u would fall below 0 (docs/physics.md section 6)");
 }
 
@@ -334,19 +350,20 @@ CollisionRun Collision::run() {
   start_hydro();
   if (!hydro_phase()) return out_;
   const Simulation<3>& sim = *sim_;
-  const bool resumed_in_phase2 = phase_ == 2;
+  const bool resumed_in_phase2 = loop_.phase == 2;
   if (!resumed_in_phase2) c_.obs.on_snapshot(make_snapshot(sim));
   r.steps = sim.steps();
   r.energy_relative_error = sim.energy_relative_error();
   const double t_hydro = sim.time();
   r.physics.push_back("hydro phase: 0 to " + fmt(t_hydro) + " s (" + fmt(t_hydro / t_cross_) +
-                      " crossing times 2R/c), ended: " + hydro_end_ + "; peak pressure " + fmt(p_peak_) + " Pa");
+                      " crossing times 2R/c), ended: " + loop_.hydro_end + "; peak pressure " + fmt(loop_.p_peak) +
+                      " Pa");
   r.physics.push_back("detached particles (h at h_max = " + fmt(ex_.h_max) + " m, no hydro neighbours): at most " +
-                      std::to_string(detached_max_));
+                      std::to_string(loop_.detached_max));
   const double vap_end = vapour_fraction(sim.particles(), s_.mats);
   auto st = resumed_in_phase2 ? analysis::RemnantStats{} : stats_now(sim.particles());
   if (!resumed_in_phase2)
-    history().push_back(collision_sample(t_hydro, 1, st, s_.Mt, vap_end, sim.kinetic_energy() / e_scale_));
+    history().push_back(collision_sample(t_hydro, 1, st, s_.Mt, vap_end, sim.kinetic_energy() / loop_.e_scale));
 
   // Phase 2: gravity only, until the largest remnant's mass is steady.
   tg0_ = Clock::now();
@@ -361,7 +378,7 @@ CollisionRun Collision::run() {
                         (c_.gravity ? "t_end reached in the hydro phase" : "self-gravity off") + ")");
   }
   out_.gravity_wall += since(tg0_);
-  out_.analysis_wall = ta_;
+  out_.analysis_wall = loop_.analysis_seconds;
   r.ok = true;
   r.t_end = t;
   // Outcome: the remnants of the last analysis.

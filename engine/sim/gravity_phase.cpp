@@ -168,12 +168,10 @@ void GravityPhase::save(Checkpoint& cp) const {
   for (const auto& [tt, m] : mlr) { mt_.push_back(tt); mm_.push_back(m); }
   cp.arrays["mlr.t"] = mt_;
   cp.arrays["mlr.m"] = mm_;
-  cp.scalars.insert({{"t2", t}, {"next_an", next_an}, {"clumps0", static_cast<double>(clumps0)},
-                     {"merges", merges}, {"nb_steps", steps}, {"dropped", static_cast<double>(dropped)}});
+  save_state(cp, "", *this);
 }
 
 GravityPhase GravityPhase::restore(const Checkpoint& cp) {
-  const auto S = [&](const char* k) { return checkpoint_scalar(cp, k); };
   GravityPhase g;
   g.cl.p = restore_particles<3>(cp, "clumps.");
   const auto& act = cp.ints.at("clumps.active");
@@ -185,9 +183,7 @@ GravityPhase GravityPhase::restore(const Checkpoint& cp) {
   const auto& mt_ = cp.arrays.at("mlr.t");
   const auto& mm_ = cp.arrays.at("mlr.m");
   for (std::size_t i = 0; i < mt_.size() && i < mm_.size(); ++i) g.mlr.emplace_back(mt_[i], mm_[i]);
-  g.t = S("t2"); g.next_an = S("next_an"); g.clumps0 = static_cast<std::size_t>(S("clumps0"));
-  g.merges = static_cast<int>(S("merges")); g.steps = static_cast<int>(S("nb_steps"));
-  g.dropped = static_cast<std::size_t>(S("dropped"));
+  restore_state(cp, "", g);
   return g;
 }
 

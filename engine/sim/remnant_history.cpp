@@ -1,4 +1,5 @@
-// qdstar engine: the remnant analysis samples of a collision (docs/physics.md, section 10b).
+// qdstar engine: the remnant analysis samples of a collision (docs/physics.md, section 10b,
+// "Fragments and remnants").
 #include "sim/remnant_history.hpp"
 
 #include <algorithm>

@@ -12,11 +12,11 @@ find_package(ZLIB REQUIRED)
 set(client_dir ${PROJECT_SOURCE_DIR}/client)
 
 qdstar_add_test(test_client_output SOURCES test_output.cpp ${client_dir}/output.cpp ${client_dir}/watch.cpp
-  LIBS qdstar::options qdstar::proto qdstar::term qdstar::cli nlohmann_json::nlohmann_json LABELS unit)
+  LIBS qdstar::options qdstar::proto qdstar::results_json qdstar::term qdstar::cli nlohmann_json::nlohmann_json LABELS unit)
 qdstar_add_test(test_client_plot SOURCES test_plot.cpp ${client_dir}/plot.cpp
   LIBS qdstar::options qdstar::proto LABELS unit)
 qdstar_add_test(test_client_image SOURCES test_image.cpp ${client_dir}/image.cpp ${client_dir}/render.cpp
-  ${client_dir}/output.cpp LIBS qdstar::options qdstar::proto qdstar::term qdstar::cli qdstar::files qdstar::hdf5
+  ${client_dir}/output.cpp LIBS qdstar::options qdstar::proto qdstar::results_json qdstar::term qdstar::cli qdstar::files qdstar::hdf5
   nlohmann_json::nlohmann_json ZLIB::ZLIB
   LABELS unit)
 foreach(t test_client_output test_client_plot test_client_image)

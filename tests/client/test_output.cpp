@@ -9,8 +9,12 @@
 #include "output.hpp"
 #include "watch.hpp"
 
+#include <google/protobuf/util/json_util.h>
+
 namespace qdstar::client {
 namespace {
+
+namespace pb = google::protobuf;
 
 v1::Job completed_job() {
   v1::Job job;
@@ -153,6 +157,36 @@ TEST(ClientTables, JobsTableRow) {
             "M_lr/M_t~0.610\n");
 }
 
+TEST(ClientTables, ResultReadThroughTheTypedSummary) {
+  // A list's brief summary and a whole one go through the same mapping (common/results).
+  v1::Job collision;
+  collision.set_state(v1::COMPLETED);
+  ASSERT_TRUE(pb::util::JsonStringToMessage(
+                  R"({"ok": true, "specific_impact_energy": 5175, "largest_remnant_mass_fraction": 0.6324})",
+                  collision.mutable_summary()).ok());
+  EXPECT_EQ(result_text(collision), "M_lr/M_t=0.632");
+  const results::Result r = summary_result(collision);
+  ASSERT_NE(r.get<results::CollisionResult>(), nullptr);
+  EXPECT_EQ(r.get<results::CollisionResult>()->outcome->specific_impact_energy, 5175);
+  v1::Job failed;
+  failed.set_state(v1::FAILED);
+  failed.set_error("time step fell below the minimum");
+  ASSERT_TRUE(pb::util::JsonStringToMessage(R"({"ok": false, "qdstar": null})", failed.mutable_summary()).ok());
+  EXPECT_EQ(result_text(failed), "time step fell below the minimum");  // no estimate: the error
+  EXPECT_EQ(summary_result(v1::Job{}).ok, false);
+}
+
+TEST(ClientProgress, PointTextNamesOnlyAGivenMaterial) {
+  v1::Scene sc;
+  sc.mutable_qdstar()->mutable_target()->set_radius(3e3);
+  sc.mutable_qdstar()->set_speed(5000);
+  sc.mutable_qdstar()->set_angle_degrees(0);
+  EXPECT_EQ(point_text(sc), "R=3 km v=5000 m/s 0deg");
+  sc.mutable_qdstar()->mutable_target()->set_material("ice");
+  sc.mutable_qdstar()->set_impactor_material("iron");
+  EXPECT_EQ(point_text(sc), "ice<-iron R=3 km v=5000 m/s 0deg");
+}
+
 TEST(ClientTables, DetailsAndTimes) {
   setenv("TZ", "UTC", 1);
   tzset();
@@ -211,6 +245,7 @@ TEST(ClientProgress, SweepLinesLimitedToTheTerminal) {
     j->set_state(i == 7 ? v1::RUNNING : i < 3 ? v1::COMPLETED : v1::QUEUED);
     auto* q = j->mutable_scene()->mutable_qdstar();
     q->mutable_target()->set_radius(1e4);
+    q->mutable_target()->set_material("basalt");
     q->set_speed(3000);
     q->set_angle_degrees(45);
   }
@@ -241,6 +276,7 @@ v1::SweepUpdate two_point_sweep(v1::State a, int trials_a, v1::State b, int tria
     j->mutable_progress()->set_fraction(0.1 * jobs[i].second);
     auto* q = j->mutable_scene()->mutable_qdstar();
     q->mutable_target()->set_radius(1e4 * (i + 1));
+    q->mutable_target()->set_material("basalt");
     q->set_speed(3000);
     q->set_angle_degrees(45);
   }

@@ -49,7 +49,7 @@ void expect_sane(const sm::Result& r) {
   // Energy of the hydro phase (scale: kinetic + |potential| + internal at contact).
   EXPECT_LT(r.energy_relative_error, 1e-3);
   // Energy the cold-state floor added (booked, not in the error above): a known defect, guarded here
-  // at its measured size (docs/physics.md section 6).
+  // at its measured size (docs/physics.md section 6, time integration, "Cold-state floor").
   std::printf("energy error %.2e, cold floor %.2e of the energy scale\n", r.energy_relative_error,
               outcome(r).cold_floor_energy_fraction);
   EXPECT_LT(outcome(r).cold_floor_energy_fraction, 0.1);
@@ -75,21 +75,21 @@ TEST(Bodies, EquilibriumSphereStaysAtRest) {
   std::printf("rms speed / v_esc %.3e, radius change %.3e, outer %.3e, lifted %lld, energy error %.2e\n",
               sphere(r).rms_speed_over_escape, sphere(r).radius_change, sphere(r).outer_radius_change,
               static_cast<long long>(sphere(r).lifted_particles), r.energy_relative_error);
-  EXPECT_NEAR(sphere(r).escape_speed, 123, 3);  // physics.md: 123 m/s at 100 km
+  EXPECT_NEAR(sphere(r).escape_speed, 123, 3);  // sqrt(2GM/R) at R = 100 km, rho0 = 2700 kg/m^3: 123 m/s
   // The target, 1%. Measured 0.82% at 1500 particles (0.49% at 4000); 1.26% before the settling
   // compacted the tension-free surface layer under raised gravity (sim::settle_schedule).
   EXPECT_LT(sphere(r).rms_speed_over_escape, 0.01);
   EXPECT_LT(std::abs(sphere(r).radius_change), 0.01);
   EXPECT_LT(std::abs(sphere(r).outer_radius_change), 0.02);  // the outermost particle alone (reported)
   EXPECT_EQ(sphere(r).lifted_particles, 0);
-  // Hydrostatic model: central pressure 1.02e7 Pa (physics.md section 4).
+  // Hydrostatic model: central pressure 1.02e7 Pa (docs/physics.md section 10b, "Bodies").
   EXPECT_NEAR(sphere(r).central_pressure_model, 1.02e7, 0.02e7);
 }
 
 // Evrard (1988) collapse through the bounce (t = 1.2; thermal energy peaks at t = 1.07 in the 1D
 // reference) with standard SPH at 1000 particles, Courant and force factors 0.1 (0.3 loses 1.5% of
 // the energy at the bounce): about 11 s on 2 threads. GSPH runs into the pairing of cold particles at
-// the centre, whose h and time step then shrink without bound (docs/physics.md, Evrard).
+// the centre, whose h and time step then shrink without bound (docs/physics.md section 10b, "Evrard collapse").
 // Measured: max energy error 5.3e-3; profiles at t = 0.8 against the 1D reference (1000 shells):
 // mass-weighted L1 of log10 rho 0.176, of v_r 0.350, of log10 u 0.348; kinetic energy peak 0.216
 // against the reference's 0.444 (at 1000 particles the collapse lags: docs/benchmarks.md).

@@ -1,5 +1,6 @@
-// Regression runs against exact solutions (physics.md section 4): Toro's Riemann problems 1-5 in 1D,
-// Noh in 2D and 3D, Sedov in 3D, Gresho in 2D, and a Tillotson basalt tube against its Hugoniot.
+// Regression runs against exact solutions (docs/physics.md section 9, boundaries and scenes): Toro's
+// Riemann problems 1-5 in 1D, Noh in 2D and 3D, Sedov in 3D, Gresho in 2D, and a Tillotson basalt tube
+// against its Hugoniot.
 // Every run must end cleanly (no NaN, negative density or energy: the engine fails the run on those)
 // and meet an error bound that a wrong scheme would miss (the bounds sit within ~1.5x of the
 // measured errors and far below those of a scheme without the Riemann solver or with a wrong EOS).

@@ -795,7 +795,8 @@ TEST_F(Validation, HugeSceneName) {
 
 TEST_F(Validation, CurveCarriesTheReferenceLaws) {
   // QueryCurve samples BA99 and LS12 for the plot (the client computes no physics): 20 per decade from
-  // 1 cm to 1000 km, BA99 at physics.md's evaluated values, LS12 as the engine's law for the query.
+  // 1 cm to 1000 km, BA99 at the evaluated values of tests/engine/analysis/test_scaling.cpp, LS12 as the
+  // engine's law for the query.
   v1::QueryCurveRequest r;
   r.set_material("basalt");
   r.set_speed(3000);

@@ -1,6 +1,7 @@
-// Tests for engine/analysis/scaling: the evaluated BA99 and LS12 numbers of physics.md section 5, the
-// closed forms at special points (R = 1 cm, g = 1, head-on, Q_R = Q*), the continuity of the
-// universal law, and the consistency of ls12_qdstar_target with the law it inverts.
+// Tests for engine/analysis/scaling: the evaluated BA99 and LS12 numbers (BA99 basalt Q_D* at 1-100 km, an
+// LS12 worked example at 100 km), the closed forms at special points (R = 1 cm, g = 1, head-on,
+// Q_R = Q*), the continuity of the universal law, and the consistency of ls12_qdstar_target with the
+// law it inverts.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +15,7 @@ namespace qdstar::analysis {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kBasaltRho = 2700.0;  // kg/m^3: the density that reproduces physics.md's numbers
+constexpr double kBasaltRho = 2700.0;  // kg/m^3: the density that reproduces the quoted numbers
 
 double sphere_mass(double r, double rho) { return 4.0 / 3.0 * kPi * rho * r * r * r; }
 

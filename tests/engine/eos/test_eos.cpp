@@ -63,7 +63,7 @@ TEST(IdealGas, EvaluateDispatchesAndClampsNegativeEnergy) {
   EXPECT_EQ(ideal_pressure(m.ideal, 1.0, -3.0), 0.0);
 }
 
-// ---- Tillotson raw: physics.md test vectors ---------------------------------------------------------
+// ---- Tillotson raw: basalt test vectors (eta, u, P) (docs/physics.md section 8, Tillotson EOS) ------------
 
 struct Vector {
   double eta, u, p;
@@ -185,8 +185,9 @@ TEST(Tillotson, SoundSpeedMatchesCentredDifferencesInEveryRegion) {
 }
 
 TEST(Tillotson, BlendSoundSpeedIncludesTheWeightDerivative) {
-  // physics.md: at eta = 0.5, u = 10 MJ/kg the (P_e - P_c)/(u_cv - u_iv) term matters. Value from an
-  // independent centred-difference evaluation of the raw EOS: c^2 = 2.20499e7 m^2/s^2.
+  // At eta = 0.5, u = 10 MJ/kg the (P_e - P_c)/(u_cv - u_iv) term of the blend (docs/physics.md section 8,
+  // Tillotson EOS, "In the blend") matters. Value from an independent centred-difference evaluation of
+  // the raw EOS: c^2 = 2.20499e7 m^2/s^2.
   const TillotsonParams t = basalt();
   const double rho = 0.5 * t.rho0, u = 1e7;
   EXPECT_LT(rel(tillotson_c2_raw(t, rho, u), 2.20499e7), 1e-5);
@@ -367,7 +368,7 @@ TEST(Materials, NamedParameterSets) {
   EXPECT_EQ(b.till.u0, 487e6);
   EXPECT_EQ(b.till.u_iv, 4.72e6);
   EXPECT_EQ(b.till.u_cv, 18.2e6);
-  EXPECT_NEAR(std::sqrt(b.till.A / b.till.rho0), 3145.0, 0.5);  // physics.md
+  EXPECT_NEAR(std::sqrt(b.till.A / b.till.rho0), 3145.0, 0.5);  // basalt's bulk sound speed, m/s
 
   const Material g = named("granite");
   EXPECT_EQ(g.till.rho0, 2680.0);

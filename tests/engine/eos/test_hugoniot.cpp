@@ -132,7 +132,8 @@ TEST(Hugoniot, JumpConditionsForAllMaterialsAndStrengths) {
 }
 
 TEST(Hugoniot, HotCompressedInitialState) {
-  // Initial state off the reference: pre-compressed and hot, P0 = 1.00476e11 Pa (physics.md vector).
+  // Initial state off the reference: pre-compressed and hot, P0 = 1.00476e11 Pa (the basalt raw-EOS
+  // test vector eta = 1.5, u = 10 MJ/kg of test_eos.cpp).
   const Material m = named("basalt");
   const double rho0 = 1.5 * m.till.rho0, u0 = 1e7;
   const HugoniotState h = tillotson_hugoniot(m, rho0, u0, 2000.0);

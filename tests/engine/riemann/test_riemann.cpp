@@ -1,5 +1,5 @@
-// Tests for engine/riemann: Toro's five problems (Toro 2009, tables 4.2-4.3; physics.md section 4),
-// mirror symmetry, van Leer accuracy, the acoustic solver's linear formula, and the sampled exact
+// Tests for engine/riemann: Toro's five problems (Toro 2009, tables 4.2-4.3; docs/physics.md section 7,
+// Riemann solvers), mirror symmetry, van Leer accuracy, the acoustic solver's linear formula, and the sampled exact
 // solution (regions, fan, wave positions, conservation including vacuum).
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // 179, 238; the seed's eqs. 8-9; docs/physics.md section 4 "Godunov SPH"). Each number is checked
 // against an evaluation written out here independently of the engine: the kernel normalisation by
 // quadrature, the star pressure by bisection on the shock jump condition (Toro 2009 eq. 4.6), and the
-// pair equations of physics.md section 4.1 written out by hand.
+// pair equations of docs/physics.md section 4.1 (equations) written out by hand.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kGamma = 1.4;
 
-/// (1/r) dW_F/dr of the GSPH force kernel at H = sqrt2 h (physics.md section 2), with the
+/// (1/r) dW_F/dr of the GSPH force kernel at H = sqrt2 h (docs/physics.md section 2, kernels), with the
 /// normalisation of f(q) = exp(-q^2) - exp(-qc^2) (1 + qc^2 - q^2), qc = 2.5, integrated by Simpson's
 /// rule in 1D: W = f(r/H) / (I H), so (1/r) dW/dr = -2 (exp(-q^2) - exp(-qc^2)) / (I H^3).
 double force_kernel_1d(double r, double h) {
@@ -80,7 +80,7 @@ TEST(GsphPairGolden, PairAtRest) {
   EXPECT_GT(out.a_i[0], 0.0);  // i sits on the right: pushed to +x
   EXPECT_NEAR(out.a_i[0], a_expect, 1e-10 * a_expect);
   EXPECT_EQ(out.a_j[0], -out.a_i[0]);
-  // du/dt = -S - xdot* . a with xdot* = v = 0 (physics.md section 4.1): zero on both sides.
+  // du/dt = -S - xdot* . a with xdot* = v = 0 (docs/physics.md section 4.1, equations): zero on both sides.
   EXPECT_EQ(-out.s_i - si.v[0] * out.a_i[0], 0.0);
   EXPECT_EQ(-out.s_j - sj.v[0] * out.a_j[0], 0.0);
   EXPECT_EQ(out.vsig, si.c + sj.c);
@@ -152,7 +152,7 @@ struct Generic3D {
   }
 };
 
-// Conservation by one pair (physics.md section 4.1): sum m a = 0, and a step of dt with the
+// Conservation by one pair (docs/physics.md section 4.1, equations): sum m a = 0, and a step of dt with the
 // time-centred velocities xdot* = v + a dt/2 and du/dt = -s - xdot* . a keeps the pair's total
 // energy sum m (v^2/2 + u) to round-off.
 TEST(GsphPairGolden, MomentumAndEnergyConservedPairwise) {

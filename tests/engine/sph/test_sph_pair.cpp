@@ -20,7 +20,8 @@ sph::SphSide<1> side(double v, double rho, double p, double c, double h) {
   return s;
 }
 
-// Wendland C2 in 1D, (1/r) dW/dr = sigma/h^3 (-3 (1 - q/2)^2) with sigma = 5/8 (physics.md section 2).
+// Wendland C2 in 1D, (1/r) dW/dr = sigma/h^3 (-3 (1 - q/2)^2) with sigma = 5/8
+// (docs/physics.md section 2, kernels).
 double wendland_1d_dw_over_r(double r, double h) {
   const double q = r / h, t = 1 - q / 2;
   return q < 2 ? 5.0 / 8.0 / (h * h * h) * (-3 * t * t) : 0.0;

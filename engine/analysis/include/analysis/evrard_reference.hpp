@@ -1,4 +1,5 @@
-// qdstar engine: a one-dimensional reference for the Evrard (1988) collapse (physics.md section 4).
+// qdstar engine: a one-dimensional reference for the Evrard (1988) collapse (docs/physics.md section 10b,
+// "Evrard collapse").
 // G = M = R = 1, rho = 1/(2 pi r) for r < 1 (M(r) = r^2), u = 0.05, gamma = 5/3, at rest. The flow
 // stays spherical, so a Lagrangian shell code with many shells is the reference that the 3D runs are
 // measured against (as the 1D PPM runs of Steinmetz & Mueller 1993 are in the literature):

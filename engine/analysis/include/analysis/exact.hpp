@@ -1,4 +1,5 @@
-// qdstar engine: exact reference solutions for the verification problems (physics.md section 4).
+// qdstar engine: exact reference solutions for the verification problems (docs/physics.md section 9,
+// boundaries and scenes).
 // Pure functions (and one cached profile) of position and time; every problem here is dimensionless.
 //  - Riemann / shock tube: wraps riemann::ExactSolution at (x - x0)/t.
 //  - Noh (1987) implosion in d = 1, 2, 3 (planar, cylindrical, spherical).

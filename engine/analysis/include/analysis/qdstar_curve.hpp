@@ -1,4 +1,4 @@
-// qdstar engine: what a stored Q_D* curve is compared with (docs/physics.md section 10b):
+// qdstar engine: what a stored Q_D* curve is compared with (docs/physics.md section 10b, "Q_D* search"):
 // the gravity-regime fit of Benz & Asphaug (1999) eq. 6 to the measured points, and the reference
 // laws (BA99 basalt, Leinhardt & Stewart 2012) sampled in radius for a plot. SI in and out.
 #pragma once

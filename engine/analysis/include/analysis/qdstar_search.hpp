@@ -1,6 +1,6 @@
-// qdstar engine: the Q_D* search as a pure function of the runs so far (physics.md section 5), so that
-// a scheduler (the server) can run the same search as jobs: next_step() says which Q to run next, or
-// that the search is done (with the estimate) or has failed.
+// qdstar engine: the Q_D* search as a pure function of the runs so far (docs/physics.md section 10b,
+// "Q_D* search"), so that a scheduler (the server) can run the same search as jobs: next_step() says
+// which Q to run next, or that the search is done (with the estimate) or has failed.
 //  - Q = m_p v^2/(2 M_t) (Benz & Asphaug 1999); Q_D* is the Q with M_lr/M_t = 1/2.
 //  - Q_R = mu v^2/(2 M_tot) (Leinhardt & Stewart 2012); Q*_RD is the Q_R with M_lr/M_tot = 1/2.
 //  - Bracketing uses the LS12 universal law f = 1 - Q/(2 Q*) (and its super-catastrophic branch

@@ -1,4 +1,5 @@
-// qdstar engine: fragments and the largest remnants of a 3D particle set (physics.md section 5).
+// qdstar engine: fragments and the largest remnants of a 3D particle set (docs/physics.md section 10b,
+// "Fragments and remnants").
 //  - Fragments: friends-of-friends with the SPH smoothing length: i and j are linked if
 //    |x_i - x_j| < link (h_i + h_j)/2 (a k-d tree symmetric query, then union-find). Fragment ids are
 //    ordered by mass, descending (0 = the most massive; ties by the lowest particle index).

@@ -1,4 +1,5 @@
-// qdstar engine: reference catastrophic-disruption laws (physics.md section 5), SI in and out.
+// qdstar engine: reference catastrophic-disruption laws (docs/physics.md section 10b, "Q_D* search"), SI in
+// and out.
 //  - Definitions: Q = m_p v^2 / (2 M_t) (Benz & Asphaug 1999, Icarus 142, 5) and
 //    Q_R = mu v^2 / (2 M_tot), mu = m_p M_t / M_tot (Leinhardt & Stewart 2012, ApJ 745, 79, eq. 2).
 //  - Benz & Asphaug 1999 (BA99) fit, cgs with R in cm: Q_D* = Q0 (R/1 cm)^a + B rho (R/1 cm)^b
@@ -32,7 +33,8 @@ inline constexpr Ba99Params kBa99Basalt3kms{3.5e7, -0.38, 0.3, 1.36};
 inline constexpr Ba99Params kBa99Basalt5kms{9.0e7, -0.36, 0.5, 1.36};
 
 /// BA99 Q_D* of a target of radius radius_m (m) and density rho_kg_m3 (kg/m^3), J/kg. The evaluated
-/// values of physics.md (555 J/kg at 1 km, 3 km/s, ...) are for rho = 2700 kg/m^3.
+/// BA99 values (555 J/kg at 1 km, 3 km/s, ...: tests/engine/analysis/test_scaling.cpp) are for
+/// rho = 2700 kg/m^3.
 double ba99_qdstar(double radius_m, double rho_kg_m3, const Ba99Params& p);
 
 // ---------------------------------------------------------------------------------------------

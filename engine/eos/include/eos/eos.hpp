@@ -16,7 +16,7 @@ struct IdealGas {
   double gamma = 1.4;  ///< ratio of specific heats, dimensionless, > 1
 };
 
-/// Tillotson (1962) parameters; see docs/physics.md and the seed's eqs. (5)-(6).
+/// Tillotson (1962) parameters; see docs/physics.md section 8 (Tillotson EOS) and the seed's eqs. (5)-(6).
 struct TillotsonParams {
   double rho0 = 0;   ///< reference density, kg/m^3
   double A = 0;      ///< bulk modulus, Pa
@@ -30,7 +30,8 @@ struct TillotsonParams {
   double u_cv = 0;   ///< energy of complete vaporisation, J/kg
 };
 
-/// How tension and vacuum are treated (documented in docs/physics.md). Applied after the raw EOS.
+/// How tension and vacuum are treated (docs/physics.md section 8, Tillotson EOS, "Tension policy"). Applied
+/// after the raw EOS.
 struct TensionPolicy {
   /// Pressures below this are raised to it, Pa. 0 = strengthless fluid: no tension (default).
   /// -infinity keeps the raw Tillotson tension.
@@ -78,7 +79,8 @@ struct State {
 double ideal_pressure(const IdealGas& g, double rho, double u);
 State ideal_state(const IdealGas& g, double rho, double u);
 
-/// Raw Tillotson pressure, all three regions, no cutoffs (matches physics.md's test vectors).
+/// Raw Tillotson pressure, all three regions, no cutoffs (matches the basalt test vectors of
+/// tests/engine/eos/test_eos.cpp; docs/physics.md section 8, Tillotson EOS).
 double tillotson_pressure_raw(const TillotsonParams& t, double rho, double u);
 /// Raw partial derivatives (dP/drho)_u and (dP/du)_rho, exact also in the blended region.
 void tillotson_derivatives_raw(const TillotsonParams& t, double rho, double u, double& dp_drho, double& dp_du);
@@ -98,7 +100,7 @@ State evaluate(const Material& mat, double rho, double u);
 double effective_gamma(double rho, double p, double c2, double gamma_fallback = 5.0 / 3.0);
 
 // ---- materials -----------------------------------------------------------------------------------
-/// Named Tillotson parameter sets: "basalt", "granite", "iron", "ice" (physics.md section 3).
+/// Named Tillotson parameter sets: "basalt", "granite", "iron", "ice" (docs/physics.md section 8, "Materials").
 /// Returns false if the name is unknown.
 bool named_material(std::string_view name, Material& out);
 /// The names accepted by named_material, for error messages.

@@ -1,4 +1,4 @@
-// qdstar engine: builders for self-gravitating bodies (physics.md sections 4-5).
+// qdstar engine: builders for self-gravitating bodies (docs/physics.md section 10b, "Bodies", "Evrard collapse").
 //  - hcp_ball: a hexagonal close-packed lattice cut to a sphere (low noise, isotropic to second order).
 //  - hydrostatic_profile: rho(r) of a Tillotson sphere at u = 0 in hydrostatic equilibrium,
 //    dP/dr = -G M(r) rho / r^2 with P = A mu + B mu^2 (cold compressed branch), by fixed-point

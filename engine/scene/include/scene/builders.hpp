@@ -1,5 +1,5 @@
-// qdstar engine: initial conditions for the test scenes (physics.md section 9). Each builder returns
-// particles, the domain (periodic axes) and the materials; no physics is computed here.
+// qdstar engine: initial conditions for the test scenes (docs/physics.md section 9, boundaries and scenes).
+// Each builder returns particles, the domain (periodic axes) and the materials; no physics is computed here.
 #pragma once
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 namespace qdstar::scene {
 
 enum class Scheme { kGSPH, kSPH };
-/// V_ij^2 interpolation of the specific volume across the pair (physics.md section 4.2).
+/// V_ij^2 interpolation of the specific volume across the pair (docs/physics.md section 4.2, V^2 interpolation).
 enum class Interpolation { kPoint, kLinear, kCubic };
 enum class RiemannSolver { kExact, kVanLeer, kAcoustic };
 /// How a Tillotson pair is turned into a Riemann problem.
@@ -93,7 +93,7 @@ struct Body {
   bool settle = true;         ///< relax to hydrostatic equilibrium first (false: the hydrostatic lattice as is)
 };
 
-/// Two bodies set up at first contact in the centre-of-mass frame (physics.md section 5).
+/// Two bodies set up at first contact in the centre-of-mass frame (docs/physics.md section 10b, "Collisions").
 struct Collision {
   Body target, impactor;
   double mass_ratio = 0;      ///< M_p / M_t, used instead of impactor.radius when > 0

@@ -1,6 +1,6 @@
 // qdstar engine: the drivers of body scenes (collision, Q_D* search, equilibrium sphere, Evrard
 // collapse), their settled bodies (sim/settle.hpp) and the search as data (sim/search.hpp). See
-// docs/physics.md, section 10b.
+// docs/physics.md, section 10b (self-gravity, bodies, collisions and Q_D*).
 #pragma once
 #include "scene/scene.hpp"
 #include "sim/checkpoint.hpp"

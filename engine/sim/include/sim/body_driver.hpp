@@ -1,7 +1,7 @@
 // qdstar engine, internal to sim/: what the drivers of body scenes share (the scene's settings, the
 // bodies from the cache, small helpers) and the drivers themselves, one file each: settle.cpp,
 // collision.cpp (with gravity_phase.cpp and remnant_history.cpp), search.cpp, sphere.cpp, evrard.cpp.
-// See docs/physics.md, section 10b.
+// See docs/physics.md, section 10b (self-gravity, bodies, collisions and Q_D*).
 #pragma once
 #include <chrono>
 #include <cmath>

@@ -55,8 +55,13 @@ struct GravityPhase {
   int merges = 0, steps = 0;
   std::vector<std::pair<double, double>> mlr;  ///< (t s, M_lr kg) at hand-off and each analysis
 
-  /// Into / from a collision checkpoint (arrays clumps.*, field.*, mlr.*; scalars t2, next_an,
-  /// clumps0, merges, nb_steps, dropped).
+  /// The scalars above by checkpoint name (typed state, sim/checkpoint.hpp).
+  template <class S, class V>
+  static void visit(S& g, V&& v) {
+    v("t2", g.t); v("next_an", g.next_an); v("clumps0", g.clumps0); v("merges", g.merges); v("nb_steps", g.steps);
+    v("dropped", g.dropped);
+  }
+  /// Into / from a collision checkpoint (arrays clumps.*, field.*, mlr.*; the scalars of visit()).
   void save(Checkpoint& cp) const;
   static GravityPhase restore(const Checkpoint& cp);
 };

@@ -62,7 +62,7 @@ struct SettleStage {
 /// 2.5 run under gravity raised by k = min(20, 0.01 A / P_c) (at least 1; the boosted central
 /// compression stays below 1%), stepped down k, k/4, k/10, to compact the tension-free surface layer,
 /// whose particles (SPH density below rho0, P = 0) otherwise creep inward under the true gravity for
-/// tens of crossing times; the last 2.5 under the true gravity (docs/physics.md, "Bodies").
+/// tens of crossing times; the last 2.5 under the true gravity (docs/physics.md section 10b, "Bodies").
 std::vector<SettleStage> settle_schedule(double central_pressure, double bulk_modulus);
 
 /// Settled bodies by their parameters (material, radius, particle mass or count, solver, gravity).

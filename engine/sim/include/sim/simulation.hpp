@@ -1,4 +1,5 @@
-// qdstar engine: one hydro simulation. step() reads like the scheme (physics.md section 6):
+// qdstar engine: one hydro simulation. step() reads like the scheme (docs/physics.md section 6, time
+// integration):
 //   1. dt from the CFL and force criteria (signal speeds and accelerations of the last pass)
 //   2. forces: a_i and du_i/dt at time t with the time-centred velocity xdot* = v + a dt/2
 //   3. update: x += dt xdot*; v += dt a; u += dt du/dt   (conserves total energy to round-off)
@@ -335,9 +336,10 @@ class Simulation {
         de += 0.5 * p_.m[i] * v2 * (1 - f * f);
       }
       p_.u[i] += dt * p_.du[i];
-      // Cold-state floor (docs/physics.md): a Tillotson particle at u ~ 0 (a solid at its reference
-      // state) can dip below zero by a round-off-sized amount; it is set to 0 and the energy added
-      // is booked, so the energy error still measures the scheme. Anything larger fails the run.
+      // Cold-state floor (docs/physics.md section 6, time integration): a Tillotson particle at u ~ 0 (a
+      // solid at its reference state) can dip below zero by a round-off-sized amount; it is set to 0 and
+      // the energy added is booked, so the energy error still measures the scheme. Anything larger fails
+      // the run.
       if (p_.u[i] < 0) {
         const eos::Material& mat = mats_[p_.mat[i]];
         if (mat.kind == eos::Kind::kTillotson && p_.u[i] > -kColdFloor * mat.till.A / mat.till.rho0) {

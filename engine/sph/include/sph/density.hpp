@@ -1,5 +1,6 @@
-// qdstar engine: the density and smoothing-length pass (seed eq. 1; physics.md section 3) and the EOS
-// pass (physics.md section 8). Loops over the particles; the kernels are in sph/kernel.hpp.
+// qdstar engine: the density and smoothing-length pass (seed eq. 1; docs/physics.md section 3, density
+// and smoothing length) and the EOS pass (docs/physics.md section 8, Tillotson EOS). Loops over the
+// particles; the kernels are in sph/kernel.hpp.
 #pragma once
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
-// qdstar engine: linearly exact (matrix-corrected) SPH gradients of rho, P and v (physics.md section
-// 4.4): the correction's DxD inverse as a small pure function, and the gradient loop.
+// qdstar engine: linearly exact (matrix-corrected) SPH gradients of rho, P and v (docs/physics.md
+// section 4.4, gradients): the correction's DxD inverse as a small pure function, and the gradient loop.
 #pragma once
 #include <array>
 #include <cmath>

@@ -1,5 +1,5 @@
-// qdstar engine: the Godunov SPH force loop (physics.md section 4.1). It gathers each pair's two
-// particle states, calls the pure pair function (sph/gsph_pair.hpp) and scatters the result.
+// qdstar engine: the Godunov SPH force loop (docs/physics.md section 4.1, equations). It gathers each
+// pair's two particle states, calls the pure pair function (sph/gsph_pair.hpp) and scatters the result.
 #pragma once
 #include <algorithm>
 #include <array>
@@ -57,7 +57,7 @@ inline GsphSide<D> gsph_side(const Particles<D>& p, const eos::MaterialTable& ma
   return s;
 }
 
-/// Godunov SPH accelerations and du/dt (physics.md section 4.1; seed eqs. 8-9):
+/// Godunov SPH accelerations and du/dt (docs/physics.md section 4.1, equations; seed eqs. 8-9):
 ///   a_i  = - sum_j m_j P*_ij [V2_ij(h_i) gradW(x_ij, sqrt2 h_i) + V2_ij(h_j) gradW(x_ij, sqrt2 h_j)]
 ///   du_i = - sum_j m_j P*_ij (v*_ij - xdot*_i) . [same],  xdot*_i = v_i + a_i dt/2
 /// The second sum is -S_i - xdot*_i . a_i with S_i = sum_j m_j P*_ij v*_ij . [..], so one pass over

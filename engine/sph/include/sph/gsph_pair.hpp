@@ -1,6 +1,6 @@
 // qdstar engine: the Godunov SPH pair interaction as small pure functions (Inutsuka 2002; seed eqs.
-// 8-9; physics.md section 4). gsph_pair() is a function of the two particles' states alone; the loop
-// that gathers them and scatters the result is sph/gsph_force.hpp.
+// 8-9; docs/physics.md section 4, Godunov SPH). gsph_pair() is a function of the two particles' states
+// alone; the loop that gathers them and scatters the result is sph/gsph_force.hpp.
 //
 // Pair geometry: e = (x_i - x_j)/|x_i - x_j|, s runs along e, so j sits on the left (smaller s) and
 // i on the right; ds = |x_i - x_j| (m). V = 1/rho is the specific volume (m^3/kg).
@@ -31,7 +31,7 @@ inline double v2_linear(double Vi, double Vj, double ds, double h) {
 
 /// V_ij^2(h) for cubic (Hermite) interpolation using dV/ds at both ends: particle a = j at -ds/2,
 /// b = i at +ds/2; dVa, dVb are dV/ds (s along e). Gaussian moments <s^2> = h^2/4,
-/// <s^4> = 3 h^4/16, <s^6> = 15 h^6/64 (physics.md section 4.2).
+/// <s^4> = 3 h^4/16, <s^6> = 15 h^6/64 (docs/physics.md section 4.2, V^2 interpolation).
 inline double v2_cubic(double Va, double Vb, double dVa, double dVb, double ds, double h) {
   const double ds2 = ds * ds;
   const double A = -2.0 * (Vb - Va) / (ds2 * ds) + (dVa + dVb) / ds2;
@@ -46,15 +46,17 @@ inline double v2_cubic(double Va, double Vb, double dVa, double dVb, double ds, 
   return std::max(v2, 0.25 * Dm * Dm);
 }
 
-/// Monotonicity-constrained slope along the pair (MUSCL type; physics.md section 4.3): the particle's own slope dq/ds is
-/// kept only if it has the sign of the pair difference (q_i - q_j)/ds, and limited to twice it, so
+/// Monotonicity-constrained slope along the pair (MUSCL type; docs/physics.md section 4.3, Riemann states and
+/// second-order reconstruction): the particle's own slope dq/ds is kept only if it has the sign of the pair
+/// difference (q_i - q_j)/ds, and limited to twice it, so
 /// that a value reconstructed half-way lies between q_j and q_i (no new extrema).
 inline double limited_slope(double own, double pair) {
   if (own * pair <= 0.0) return 0.0;
   return own > 0 ? std::min(own, 2.0 * pair) : std::max(own, 2.0 * pair);
 }
 
-/// Half-step characteristic tracing distance (ds/2 - c dt/2), never negative (physics.md section 4.3).
+/// Half-step characteristic tracing distance (ds/2 - c dt/2), never negative (docs/physics.md section 4.3,
+/// second-order reconstruction).
 inline double trace_distance(double ds, double c, double dt) { return std::max(0.0, 0.5 * (ds - c * dt)); }
 
 struct GsphOptions {
@@ -84,7 +86,7 @@ struct GsphSide {
   std::array<Vec<D>, D> grad_v{};  ///< grad_v[k][l] = d v_k / d x_l, 1/s (order 2)
 };
 
-/// What one pair adds to its two particles (physics.md section 4.1, "one pass"):
+/// What one pair adds to its two particles (docs/physics.md section 4.1, equations, "One pass"):
 ///   a_i = -m_j Q r, a_j = m_i Q r,  s_i = m_j Q u* ds, s_j = -m_i Q u* ds,
 /// with Q = P* [V2(h_i) g_i + V2(h_j) g_j], g = (1/r) dW_F/dr; then du_i/dt = -S_i - xdot*_i . a_i with
 /// S_i the sum of the s_i over the pairs. vsig is the pair's signal speed for the time step.
@@ -98,8 +100,8 @@ struct GsphPairRates {
   double ustar = 0;     ///< u* along e, m/s
 };
 
-/// One GSPH pair (Inutsuka 2002; seed eqs. 8-9; physics.md section 4): i is the right state, j the
-/// left, r = x_i - x_j (m) with r2 = |r|^2 (m^2) > 0; dt is the step (s) of the half-step tracing.
+/// One GSPH pair (Inutsuka 2002; seed eqs. 8-9; docs/physics.md section 4, Godunov SPH): i is the right
+/// state, j the left, r = x_i - x_j (m) with r2 = |r|^2 (m^2) > 0; dt is the step (s) of the half-step tracing.
 /// A pure function of its arguments: swapping i and j with r -> -r gives the swapped result.
 /// Always inlined into the pair loop (the states are gathered there; a call would spill them).
 template <int D>
@@ -127,7 +129,8 @@ template <int D>
   if (second || cubic)
     for (int k = 0; k < D; ++k) { srho_i += si.grad_rho[k] * e[k]; srho_j += sj.grad_rho[k] * e[k]; }
   if (second && std::min(L.c, R.c) >= opt.first_order_factor * (L.u - R.u)) {
-    // MUSCL-type reconstruction at the interface, traced back half a step (physics.md section 4.3).
+    // MUSCL-type reconstruction at the interface, traced back half a step (docs/physics.md section 4.3,
+    // second-order reconstruction).
     double sp_i = 0, sp_j = 0, su_i = 0, su_j = 0;
     for (int k = 0; k < D; ++k) {
       sp_i += si.grad_p[k] * e[k];

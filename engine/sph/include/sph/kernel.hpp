@@ -45,8 +45,8 @@ struct GaussianKernel {
   static double dw_dh(double r2, double h) { double a, b; w_and_dh(r2, h, a, b); return b; }
 };
 
-/// The GSPH force kernel: grad W(x, H) with H = sqrt2 h (physics.md section 4.1), a Gaussian cut at
-/// q = r/H = 2.5 with a C1 taper, f(q) = exp(-q^2) - exp(-qc^2) (1 + qc^2 - q^2), so that the
+/// The GSPH force kernel: grad W(x, H) with H = sqrt2 h (docs/physics.md section 2, kernels), a Gaussian
+/// cut at q = r/H = 2.5 with a C1 taper, f(q) = exp(-q^2) - exp(-qc^2) (1 + qc^2 - q^2), so that the
 /// force goes to zero smoothly at r = 2.5 sqrt2 h = 3.54 h (a plain cut at 3 sqrt2 h would need
 /// 2.2 times as many neighbours in 3D for a 0.2% tail). Normalised so that W integrates to 1.
 template <int D>

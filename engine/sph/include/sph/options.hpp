@@ -4,11 +4,12 @@
 
 namespace qdstar::sph {
 
-/// V_ij^2 interpolation of the specific volume across a GSPH pair (physics.md section 4.2).
+/// V_ij^2 interpolation of the specific volume across a GSPH pair (docs/physics.md section 4.2, V^2 interpolation).
 enum class Interpolation { kPoint, kLinear, kCubic };
-/// Riemann solver of an ideal-gas pair (physics.md section 7).
+/// Riemann solver of an ideal-gas pair (docs/physics.md section 7, Riemann solvers and the pair dispatch).
 enum class IdealSolver { kExact, kVanLeer, kAcoustic };
-/// How a pair with a Tillotson particle is turned into a Riemann problem (physics.md section 7).
+/// How a pair with a Tillotson particle is turned into a Riemann problem (docs/physics.md section 7,
+/// "Pair dispatch").
 enum class TillotsonSolver { kEffectiveGammaArithmetic, kEffectiveGammaGeometric, kAcoustic };
 
 }  // namespace qdstar::sph

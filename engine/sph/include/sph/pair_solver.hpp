@@ -1,6 +1,7 @@
-// qdstar engine: which Riemann problem a pair solves (physics.md section 7). Ideal-gas pairs use the
-// chosen ideal solver; a pair with a Tillotson particle uses the seed's effective-gamma ideal gas
-// (arithmetic or geometric mean of rho c^2/P, seed eqs. 10-11) or the EOS-agnostic acoustic solver.
+// qdstar engine: which Riemann problem a pair solves (docs/physics.md section 7, "Pair dispatch").
+// Ideal-gas pairs use the chosen ideal solver; a pair with a Tillotson particle uses the seed's
+// effective-gamma ideal gas (arithmetic or geometric mean of rho c^2/P, seed eqs. 10-11) or the
+// EOS-agnostic acoustic solver.
 // Guard: the effective gamma is undefined for P <= 0 and blows up near P = 0 (a solid at rest), so
 // such pairs fall back to the acoustic solver, which needs only rho, P and c.
 #pragma once
@@ -19,7 +20,7 @@ struct PairSolver {
   double gamma_guard = 50.0;
   /// Below this relative jump in p and u (|dp| / (p_L + p_R), |du| / (c_L + c_R)) the iterative
   /// solvers are replaced by the acoustic one, whose p* then differs from the exact by O(jump^2),
-  /// i.e. < 1e-8 relative (physics.md section 7, pair dispatch: the small-jump switch). 0 disables it.
+  /// i.e. < 1e-8 relative (docs/physics.md section 7, pair dispatch: the small-jump switch). 0 disables it.
   double small_jump = 1e-4;
 
   static riemann::Star ideal_solve(IdealSolver s, riemann::State L, riemann::State R, double g) {

@@ -1,8 +1,8 @@
 // qdstar engine: the hydro schemes as traits types, so that the code that runs a scheme asks the
 // scheme instead of testing an enum. Each traits type names its density kernel, the support of its
 // force kernel, its default h factor, whether it needs the gradient pass, and its force pass.
-//   GsphScheme  Godunov SPH (physics.md section 4), Gaussian kernels
-//   SphScheme   standard SPH with Monaghan viscosity (physics.md section 5), Wendland C2 kernel
+//   GsphScheme  Godunov SPH (docs/physics.md section 4, Godunov SPH), Gaussian kernels
+//   SphScheme   standard SPH with Monaghan viscosity (docs/physics.md section 5, standard SPH), Wendland C2 kernel
 // scene/hydro_options.hpp maps the scene's choice onto a Scheme, once.
 #pragma once
 #include <array>
@@ -33,7 +33,8 @@ using ExtAcceleration = const std::array<std::vector<double>, D>*;
 
 struct GsphScheme {
   static constexpr const char* kName = "gsph";
-  /// Density (and gradient) kernel: the truncated Gaussian of seed eq. 2 (physics.md section 2).
+  /// Density (and gradient) kernel: the truncated Gaussian of seed eq. 2 (docs/physics.md section 2,
+  /// kernels).
   template <int D>
   using DensityKernel = GaussianKernel<D>;
   /// Neighbour search support in units of h: the force kernel reaches 2.5 sqrt2 h (and the density
@@ -52,7 +53,7 @@ struct GsphScheme {
 
 struct SphScheme {
   static constexpr const char* kName = "sph";
-  /// Density kernel: Wendland C2 (physics.md section 2).
+  /// Density kernel: Wendland C2 (docs/physics.md section 2, kernels).
   template <int D>
   using DensityKernel = WendlandC2Kernel<D>;
   /// Neighbour search support in units of h: the Wendland C2 kernel's 2 h.

@@ -1,5 +1,5 @@
-// qdstar engine: the standard SPH force loops (seed eqs. 3, 4, 7; physics.md section 5). The pair
-// factor and the viscosity are the pure functions of sph/sph_pair.hpp.
+// qdstar engine: the standard SPH force loops (seed eqs. 3, 4, 7; docs/physics.md section 5, standard
+// SPH). The pair factor and the viscosity are the pure functions of sph/sph_pair.hpp.
 #pragma once
 #include <algorithm>
 #include <array>

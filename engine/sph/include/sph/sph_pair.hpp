@@ -1,5 +1,5 @@
-// qdstar engine: the standard SPH pair (seed eqs. 3, 4, 7; physics.md section 5) as small pure
-// functions: the Monaghan (1992) viscosity and the symmetrised pair factor. The loops are in
+// qdstar engine: the standard SPH pair (seed eqs. 3, 4, 7; docs/physics.md section 5, standard SPH) as
+// small pure functions: the Monaghan (1992) viscosity and the symmetrised pair factor. The loops are in
 // sph/sph_force.hpp.
 #pragma once
 #include <cmath>
@@ -32,7 +32,7 @@ struct SphSide {
   double h = 0;      ///< smoothing length, m
 };
 
-/// The pair's scalars (physics.md section 5): a_i = -sum_j m_j F gw r and
+/// The pair's scalars (docs/physics.md section 5, standard SPH): a_i = -sum_j m_j F gw r and
 /// du_i = 1/2 sum_j m_j F (xdot*_i - xdot*_j) . gw r, with r = x_i - x_j.
 struct SphPairTerms {
   double gw = 0;        ///< symmetrised (1/r) dW/dr of the Wendland C2 kernel, m^-(d+2); 0: outside both
