@@ -23,14 +23,6 @@
 namespace qdstar::sim {
 namespace {
 
-const char* describe(sph::Interpolation i) {
-  switch (i) {
-    case sph::Interpolation::kPoint: return "point";
-    case sph::Interpolation::kCubic: return "cubic";
-    case sph::Interpolation::kLinear: break;
-  }
-  return "linear";
-}
 const char* describe(sph::IdealSolver s) {
   switch (s) {
     case sph::IdealSolver::kVanLeer: return "van Leer";
@@ -48,15 +40,15 @@ const char* describe(sph::TillotsonSolver s) {
   return "effective gamma (arithmetic mean)";
 }
 
-std::string describe(sph::SphScheme, const sph::HydroOptions& o, bool /*tillotson*/) {
+std::string describe(sph::SphScheme, const sph::HydroOptions& o, const scene::Solver&, bool /*tillotson*/) {
   std::ostringstream os;
   os << "hydro: standard SPH, Wendland C2 kernel, Monaghan viscosity alpha = " << o.sph.alpha << ", beta = " << o.sph.beta;
   return os.str();
 }
 
-std::string describe(sph::GsphScheme, const sph::HydroOptions& o, bool tillotson) {
+std::string describe(sph::GsphScheme, const sph::HydroOptions& o, const scene::Solver& s, bool tillotson) {
   std::ostringstream os;
-  os << "hydro: Godunov SPH order " << o.gsph.order << ", Gaussian kernel, " << describe(o.gsph.interpolation)
+  os << "hydro: Godunov SPH order " << o.gsph.order << ", Gaussian kernel, " << scene::name(s.interpolation)
      << " V^2 interpolation, ";
   if (tillotson) os << "Tillotson pairs: " << describe(o.gsph.solver.tillotson) << " Riemann solver";
   else os << describe(o.gsph.solver.ideal) << " Riemann solver";
@@ -65,7 +57,7 @@ std::string describe(sph::GsphScheme, const sph::HydroOptions& o, bool tillotson
 
 std::string describe_solver(const scene::Solver& s, bool tillotson) {
   const sph::HydroOptions o = scene::hydro_options(s);
-  return std::visit([&](auto scheme) { return describe(scheme, o, tillotson); }, scene::hydro_scheme(s.scheme));
+  return std::visit([&](auto scheme) { return describe(scheme, o, s, tillotson); }, scene::hydro_scheme(s.scheme));
 }
 
 /// Shock tube: particle-averaged L1 against the exact Riemann solution, over the window
