@@ -234,6 +234,12 @@ scene::Solver to_engine(const v1::Solver& m) {
     case v1::Solver::CUBIC: s.interpolation = scene::Interpolation::kCubic; break;
     default: unknown_enum("solver.interpolation", m.interpolation(), v1::Solver::Interpolation_descriptor());
   }
+  switch (m.kernel()) {
+    case v1::Solver::KERNEL_UNSPECIFIED: break;
+    case v1::Solver::GAUSSIAN: s.kernel = scene::Kernel::kGaussian; break;
+    case v1::Solver::WENDLAND_C2: s.kernel = scene::Kernel::kWendlandC2; break;
+    default: unknown_enum("solver.kernel", m.kernel(), v1::Solver::Kernel_descriptor());
+  }
   switch (m.riemann()) {
     case v1::Solver::RIEMANN_SOLVER_UNSPECIFIED: break;
     case v1::Solver::EXACT: s.riemann = scene::RiemannSolver::kExact; break;

@@ -87,6 +87,8 @@ void validate(const Scene& s) {
   check_range("solver.cfl", v.cfl, 0.0, 1.0, true);
   check_range("solver.force_factor", v.force_factor, 0.0, 1.0, true);
   if (v.eta != 0) check_range("solver.eta", v.eta, 0.5, 3.0);
+  if (v.scheme == Scheme::kSPH && v.kernel == Kernel::kGaussian)
+    throw InvalidInput("solver.kernel", "standard SPH runs the Wendland C2 kernel only: WENDLAND_C2 or unset");
   check_range("solver.av_alpha", v.av_alpha, 0.0, 10.0);
   check_range("solver.av_beta", v.av_beta, 0.0, 20.0);
   check_range("solver.dt_min", v.dt_min, 0.0, s.t_end);

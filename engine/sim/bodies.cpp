@@ -18,7 +18,7 @@ const char* const kCollisionDriver = "collision/2";  // 2: history samples carry
 
 Result run_body_scene(const scene::Scene& sc, Observer& obs, BodyCache& cache, const Checkpoint* resume) {
   detail::Ctx c{sc, obs, cache, 1.0, true, {}};
-  c.eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver.scheme, 3);
+  c.eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver, 3);
   c.gravity = sc.physics.self_gravity != scene::Physics::Gravity::kOff;
   c.grav.theta = sc.physics.theta;
   c.grav.alpha = sc.physics.alpha;

@@ -358,6 +358,7 @@ CollisionRun Collision::run() {
   r.physics.push_back("hydro phase: 0 to " + fmt(t_hydro) + " s (" + fmt(t_hydro / t_cross_) +
                       " crossing times 2R/c), ended: " + loop_.hydro_end + "; peak pressure " + fmt(loop_.p_peak) +
                       " Pa");
+  r.physics.push_back("hydro phase " + sim.phase_times().describe());
   r.physics.push_back("detached particles (h at h_max = " + fmt(ex_.h_max) + " m, no hydro neighbours): at most " +
                       std::to_string(loop_.detached_max));
   const double vap_end = vapour_fraction(sim.particles(), s_.mats);

@@ -46,9 +46,11 @@ std::string describe(sph::SphScheme, const sph::HydroOptions& o, const scene::So
   return os.str();
 }
 
-std::string describe(sph::GsphScheme, const sph::HydroOptions& o, const scene::Solver& s, bool tillotson) {
+template <template <int> class F>
+std::string describe(sph::GsphScheme<F>, const sph::HydroOptions& o, const scene::Solver& s, bool tillotson) {
   std::ostringstream os;
-  os << "hydro: Godunov SPH order " << o.gsph.order << ", Gaussian kernel, " << scene::name(s.interpolation)
+  os << "hydro: Godunov SPH order " << o.gsph.order << ", " << sph::GsphScheme<F>::kKernelName << " kernel, "
+     << scene::name(s.interpolation)
      << " V^2 interpolation, ";
   if (tillotson) os << "Tillotson pairs: " << describe(o.gsph.solver.tillotson) << " Riemann solver";
   else os << describe(o.gsph.solver.ideal) << " Riemann solver";
@@ -57,7 +59,7 @@ std::string describe(sph::GsphScheme, const sph::HydroOptions& o, const scene::S
 
 std::string describe_solver(const scene::Solver& s, bool tillotson) {
   const sph::HydroOptions o = scene::hydro_options(s);
-  return std::visit([&](auto scheme) { return describe(scheme, o, s, tillotson); }, scene::hydro_scheme(s.scheme));
+  return std::visit([&](auto scheme) { return describe(scheme, o, s, tillotson); }, scene::hydro_scheme(s));
 }
 
 /// Shock tube: particle-averaged L1 against the exact Riemann solution, over the window
@@ -205,9 +207,9 @@ template <int D>
 Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) {
   Result r;
   const auto t0 = std::chrono::steady_clock::now();
-  const double eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver.scheme, D);
+  const double eta = sc.solver.eta > 0 ? sc.solver.eta : scene::default_eta(sc.solver, D);
   scene::Setup<D> setup;
-  if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) setup = scene::build_shock_tube<D>(*t, eta, sc.solver.scheme, sc.t_end);
+  if (const auto* t = std::get_if<scene::ShockTube>(&sc.problem)) setup = scene::build_shock_tube<D>(*t, eta, sc.solver, sc.t_end);
   else if (const auto* n = std::get_if<scene::Noh>(&sc.problem)) setup = scene::build_noh<D>(*n, eta);
   else if (const auto* se = std::get_if<scene::Sedov>(&sc.problem)) setup = scene::build_sedov<D>(*se, eta);
   else if (const auto* g = std::get_if<scene::Gresho>(&sc.problem)) {
@@ -266,6 +268,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
     r.error = e.what();
   }
   record_end(r, sim);
+  r.physics.push_back(sim.phase_times().describe());
   auto& hydro = r.as<results::HydroResult>();
   hydro.boundary_work = sim.boundary_work();
   hydro.cold_floor_energy = sim.floor_energy();

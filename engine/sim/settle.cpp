@@ -23,7 +23,8 @@ std::string body_key(const scene::Solver& s, double eta, double G, bool gravity,
   std::ostringstream os;
   os.precision(12);
   os << material << "|R=" << R << "|n=" << n << "|m=" << m_part << "|eta=" << eta << "|scheme=" << scene::name(s.scheme)
-     << "|order=" << s.order << "|interp=" << scene::name(s.interpolation) << "|G=" << G << "|grav=" << gravity
+     << "|order=" << s.order << "|interp=" << scene::name(s.interpolation)
+     << "|kernel=" << scene::name(scene::resolved_kernel(s.scheme, s.kernel)) << "|G=" << G << "|grav=" << gravity
      << "|settle=2";
   return os.str();
 }

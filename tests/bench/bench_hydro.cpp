@@ -2,7 +2,8 @@
 // tests/bench/run_benchmarks.py runs the matrix and writes docs/benchmarks.md.
 //   qdstar_bench PROBLEM N [key=value ...]
 //   PROBLEM: sod1d | sod3d (SWIFT's periodic setup) | noh2d | noh3d | sedov3d | gresho2d | basalt1d
-//   keys: scheme=gsph|sph order=1|2 interp=point|linear|cubic riemann=exact|vanleer|acoustic
+//   keys: scheme=gsph|sph order=1|2 interp=point|linear|cubic kernel=gaussian|wendland_c2
+//         riemann=exact|vanleer|acoustic
 //         tillotson=arith|geom|acoustic threads=N t_end=T eta=H_FACTOR
 #include <sys/resource.h>
 
@@ -55,6 +56,10 @@ int main(int argc, char** argv) {
   v.scheme = get("scheme", "gsph") == "sph" ? scene::Scheme::kSPH : scene::Scheme::kGSPH;
   v.order = std::atoi(get("order", "2").c_str());
   const std::string interp = get("interp", "linear");
+  const std::string kern = get("kernel", "default");
+  v.kernel = kern == "gaussian" ? scene::Kernel::kGaussian
+             : kern == "wendland_c2" ? scene::Kernel::kWendlandC2
+                                     : scene::Kernel::kDefault;
   v.interpolation = interp == "point" ? scene::Interpolation::kPoint
                     : interp == "cubic" ? scene::Interpolation::kCubic
                                         : scene::Interpolation::kLinear;
@@ -132,6 +137,8 @@ int main(int argc, char** argv) {
               static_cast<long long>(r.steps), r.t_end, r.wall_seconds, ps > 0 ? 1e9 * r.wall_seconds / ps : 0.0,
               l1.density, l1.velocity, l1.pressure, r.energy_relative_error, peak_rss_bytes());
   const nlohmann::json summary = r;  // the metrics as summary.json has them
+  for (const auto& line : r.physics)
+    if (line.rfind("time per phase", 0) == 0) std::printf(",\"profile\":\"%s\"", line.c_str());
   for (const auto& [k, val] : summary["metrics"].items())
     std::printf(",\"%s\":%.6g", k.c_str(), val.is_number() ? val.get<double>() : std::nan(""));
   if (problem == "basalt1d" && obs.last.particles() > 0) {

@@ -58,7 +58,7 @@ scene::Setup<D> random_box(int n_per_axis, unsigned seed) {
 template <int D>
 void check_conservation(scene::Solver solver, int n_per_axis, int steps) {
   auto setup = random_box<D>(n_per_axis, 7);
-  const double eta = solver.eta > 0 ? solver.eta : scene::default_eta(solver.scheme, D);
+  const double eta = solver.eta > 0 ? solver.eta : scene::default_eta(solver, D);
   sim::Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), solver, eta);
   sim.initialise();
   // Pair antisymmetry: the sum of m a vanishes to round-off relative to the sum of |m a|.
@@ -96,6 +96,16 @@ TEST(GsphConservation, Order2Cubic3DVanLeer) {
 TEST(GsphConservation, Order2Linear1DAcoustic) {
   check_conservation<1>(gsph(2, scene::Interpolation::kLinear, scene::RiemannSolver::kAcoustic), 200, 50);
 }
+TEST(GsphConservation, Order2LinearWendland3D) {
+  scene::Solver s = gsph(2, scene::Interpolation::kLinear);
+  s.kernel = scene::Kernel::kWendlandC2;
+  check_conservation<3>(s, 10, 10);
+}
+TEST(GsphConservation, Order2CubicWendland2D) {
+  scene::Solver s = gsph(2, scene::Interpolation::kCubic);
+  s.kernel = scene::Kernel::kWendlandC2;
+  check_conservation<2>(s, 24, 30);
+}
 TEST(SphConservation, Monaghan2D) {
   scene::Solver s;
   s.scheme = scene::Scheme::kSPH;
@@ -109,8 +119,8 @@ void check_mirror(scene::Solver solver) {
   t.left = {1.0, 1.0, 1.0, {}};
   t.right = {1.0, -1.0, 1.0, {}};
   t.particles = 200;
-  const double eta = scene::default_eta(solver.scheme, D);
-  auto setup = scene::build_shock_tube<D>(t, eta, solver.scheme, 0.1);
+  const double eta = scene::default_eta(solver, D);
+  auto setup = scene::build_shock_tube<D>(t, eta, solver, 0.1);
   sim::Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), solver, eta);
   sim.initialise();
   while (sim.time() < 0.1) sim.step(0.1 - sim.time(), 1e-9);
@@ -120,7 +130,7 @@ void check_mirror(scene::Solver solver) {
     if (!p.fixed[i]) xs.push_back({p.x[0][i], p.rho[i]});
   std::sort(xs.begin(), xs.end());
   // Mirror images agree to what the scheme's inner solves allow: h from Newton to 1e-10, p* to 1e-12,
-  // the small-jump acoustic switch (p* within 1e-8 of the exact solver), amplified over ~150 steps.
+  // the small-jump acoustic switch (applied to both mirror pairs alike), amplified over ~150 steps.
   const double tol = 1e-8;
   double max_rho = 0;
   for (std::size_t i = 0; i < xs.size(); ++i) {
@@ -135,6 +145,11 @@ void check_mirror(scene::Solver solver) {
 
 TEST(Mirror, GsphOrder2) { check_mirror<1>(gsph(2, scene::Interpolation::kLinear)); }
 TEST(Mirror, GsphCubic) { check_mirror<1>(gsph(2, scene::Interpolation::kCubic)); }
+TEST(Mirror, GsphWendland) {
+  scene::Solver s = gsph(2, scene::Interpolation::kLinear);
+  s.kernel = scene::Kernel::kWendlandC2;
+  check_mirror<1>(s);
+}
 TEST(Mirror, Sph) {
   scene::Solver s;
   s.scheme = scene::Scheme::kSPH;

@@ -155,13 +155,14 @@ struct Generic3D {
 // Conservation by one pair (docs/physics.md section 4.1, equations): sum m a = 0, and a step of dt with the
 // time-centred velocities xdot* = v + a dt/2 and du/dt = -s - xdot* . a keeps the pair's total
 // energy sum m (v^2/2 + u) to round-off.
-TEST(GsphPairGolden, MomentumAndEnergyConservedPairwise) {
+template <class Family>
+void check_pair_conservation() {
   for (auto interp : {sph::Interpolation::kPoint, sph::Interpolation::kLinear, sph::Interpolation::kCubic}) {
     Generic3D g;
     sph::GsphOptions opt;
     opt.interpolation = interp;
     const double dt = 2e-4, r2 = sph::dot<3>(g.r, g.r);
-    const auto out = sph::gsph_pair<3>(g.si, g.sj, g.r, r2, dt, opt);
+    const auto out = sph::gsph_pair<3, Family>(g.si, g.sj, g.r, r2, dt, opt);
     ASSERT_TRUE(out.active);
     double scale = 0;
     for (int k = 0; k < 3; ++k) {
@@ -191,6 +192,35 @@ TEST(GsphPairGolden, MomentumAndEnergyConservedPairwise) {
     EXPECT_NEAR(de, 0.0, 1e-14 * scale_e) << "interpolation " << static_cast<int>(interp);
     EXPECT_NE(out.ustar, 0.0);  // the test exercises the u* term
   }
+}
+
+TEST(GsphPairGolden, MomentumAndEnergyConservedPairwise) { check_pair_conservation<sph::GaussianGsphKernel<3>>(); }
+TEST(GsphPairGolden, MomentumAndEnergyConservedPairwiseWendland) {
+  check_pair_conservation<sph::WendlandC2GsphKernel<3>>();
+}
+
+// The compact family's pair with point interpolation and equal h is standard SPH's pressure term
+// with P* in place of P: a_i = -m_j P* (2/rho_i^2... per side) grad W(r, h) (docs/physics.md section 4.1).
+TEST(GsphPairGolden, WendlandPointPairIsSphWithPstar) {
+  Generic3D g;
+  g.sj.h = g.si.h;
+  sph::GsphOptions opt;
+  opt.order = 1;
+  opt.interpolation = sph::Interpolation::kPoint;
+  const double r2 = sph::dot<3>(g.r, g.r);
+  const auto out = sph::gsph_pair<3, sph::WendlandC2GsphKernel<3>>(g.si, g.sj, g.r, r2, 1e-4, opt);
+  ASSERT_TRUE(out.active);
+  const double gw = sph::WendlandC2Kernel<3>::dw_over_r(r2, g.si.h);
+  ASSERT_LT(gw, 0.0);
+  for (int k = 0; k < 3; ++k) {
+    const double expect = -g.sj.m * out.pstar * (1 / (g.si.rho * g.si.rho) + 1 / (g.sj.rho * g.sj.rho)) * gw * g.r[k];
+    EXPECT_NEAR(out.a_i[k], expect, 1e-13 * std::abs(expect));
+  }
+  // Beyond 2 h the compact pair is inactive (the Gaussian's reaches 3.54 h).
+  const double far = 2.01 * g.si.h / std::sqrt(r2);
+  const Vec<3> rf{g.r[0] * far, g.r[1] * far, g.r[2] * far};
+  EXPECT_FALSE((sph::gsph_pair<3, sph::WendlandC2GsphKernel<3>>(g.si, g.sj, rf, sph::dot<3>(rf, rf), 1e-4, opt).active));
+  EXPECT_TRUE((sph::gsph_pair<3>(g.si, g.sj, rf, sph::dot<3>(rf, rf), 1e-4, opt).active));
 }
 
 /// Reflection through the plane normal to n (unit): v -> v - 2 (v . n) n; tensors T -> R T R.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "sph/gsph_kernel.hpp"
 #include "sph/kernel.hpp"
 
 namespace qdstar::sph {
@@ -65,6 +66,55 @@ TEST(Kernel, WendlandNormalised) {
   EXPECT_NEAR((integral<WendlandC2Kernel<2>, 2>(0.3)), 1.0, 1e-10);
   EXPECT_NEAR((integral<WendlandC2Kernel<3>, 3>(0.3)), 1.0, 1e-10);
 }
+/// Per-axis variance (1/d) int r^2 W d^d r, in units of h^2, by the same radial quadrature.
+template <class K, int D>
+double axis_variance(double h) {
+  const int n = 20000;
+  const double R = K::kSupport * h, dr = R / n;
+  double s = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double r = k * dr;
+    const double wgt = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+    const double shell = D == 1 ? 2.0 : D == 2 ? 2 * std::numbers::pi * r : 4 * std::numbers::pi * r * r;
+    s += wgt * shell * r * r * K::w(r * r, h);
+  }
+  return s * dr / 3 / D / (h * h);
+}
+
+// The V^2 moments of a GSPH kernel family are those of a Gaussian with the variance of the product
+// of two kernels, sigma^2 / 2 (sph/gsph_kernel.hpp): h_V = sqrt(2 sigma^2). For the Gaussian,
+// sigma^2 = h^2 / 2 untruncated, so h_V = h (Inutsuka's moments); the cut at 3 h and the shift by
+// exp(-9) lower the truncated kernel's h_V, by 0.25% in 2D and 0.45% in 3D.
+template <int D>
+void check_moment_scale() {
+  const double h = 0.37;
+  EXPECT_NEAR(WendlandC2GsphKernel<D>::kMomentScale, std::sqrt(2 * axis_variance<WendlandC2Kernel<D>, D>(h)), 1e-9);
+  EXPECT_NEAR(GaussianGsphKernel<D>::kMomentScale, std::sqrt(2 * axis_variance<GaussianKernel<D>, D>(h)), 5e-3);
+}
+TEST(Kernel, GsphMomentScaleIsTheProductVariance) {
+  check_moment_scale<1>();
+  check_moment_scale<2>();
+  check_moment_scale<3>();
+}
+
+// The fused W, dW/dh of the density loop equal the separate functions (Wendland: branch-free form).
+template <class K>
+void check_fused(double h) {
+  for (double q : {0.0, 0.3, 1.1, 1.99, 2.0, 2.5, 3.5}) {
+    const double r2 = q * q * h * h;
+    double wv, dwh;
+    K::w_and_dh(r2, h, wv, dwh);
+    EXPECT_NEAR(wv, K::w(r2, h), 1e-13 * K::w(0, h)) << "q = " << q;
+    EXPECT_NEAR(dwh, K::dw_dh(r2, h), 1e-12 * std::abs(K::dw_dh(0, h))) << "q = " << q;
+  }
+}
+TEST(Kernel, FusedDensityTermsMatch) {
+  check_fused<WendlandC2Kernel<1>>(0.4);
+  check_fused<WendlandC2Kernel<2>>(0.4);
+  check_fused<WendlandC2Kernel<3>>(0.4);
+  check_fused<GaussianKernel<3>>(0.4);
+}
+
 TEST(Kernel, DerivativesMatchFiniteDifferences) {
   check_derivatives<GaussianKernel<1>>(0.5);
   check_derivatives<GaussianKernel<2>>(0.5);

@@ -4,6 +4,8 @@
 // radius, so the "symmetric" query (|r_ij| < max(R_i, R_j)) is exact.
 #pragma once
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <vector>
@@ -52,6 +54,46 @@ class KdTree {
     for (std::size_t i = 0; i < n; ++i) rs_[i] = radius[order_[i]];
   }
 
+  /// The neighbour lists of every particle, j != i with |x_i - x_j| < R_i (gather) or < max(R_i, R_j)
+  /// (symmetric), each sorted by index. One walk per leaf (group walk): the leaf's candidates, every
+  /// particle within reach of the leaf's box, are gathered once and sorted by index once, and each
+  /// member keeps those within its own reach, so its list comes out sorted. Two passes (count, then
+  /// fill in place) so that the lists are held once: they are the largest array in 3D.
+  void lists(bool symmetric, NeighborList& out) const {
+    const std::size_t n = order_.size();
+    out.offset.assign(n + 1, 0);
+    std::vector<std::uint32_t> leaves;
+    for (std::uint32_t k = 0; k < nodes_.size(); ++k)
+      if (nodes_[k].left == 0 && nodes_[k].end > nodes_[k].begin) leaves.push_back(k);
+    for (int pass = 0; pass < 2; ++pass) {
+      if (pass == 1) {
+        for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+        out.index.resize(out.offset[n]);
+        out.index.shrink_to_fit();
+      }
+#pragma omp parallel
+      {
+        Candidates c;
+#pragma omp for schedule(dynamic, 8)
+        for (std::size_t l = 0; l < leaves.size(); ++l) {
+          const Node& leaf = nodes_[leaves[l]];
+          leaf_candidates(leaf, symmetric, pass == 1, c);
+          for (std::uint32_t s = leaf.begin; s < leaf.end; ++s) {
+            const std::uint32_t i = order_[s];
+            const std::size_t count = c.select(xs_, rs_[s], s, symmetric, dom_);
+            if (pass == 0) {
+              out.offset[i + 1] = count;
+            } else {
+              std::uint32_t* dst = out.index.data() + out.offset[i];
+              for (std::size_t m = 0, k = 0; m < c.size() && k < count; ++m)
+                if (c.keep[m]) dst[k++] = c.id[m];
+            }
+          }
+        }
+      }
+    }
+  }
+
   /// Calls f(j, r2) for every particle j with |x - x_j| < R (gather) or < max(R, R_j) (symmetric).
   template <class F>
   void query(const Vec<D>& x, double R, bool symmetric, F&& f) const {
@@ -87,6 +129,94 @@ class KdTree {
   }
 
  private:
+  /// A leaf's candidate neighbours, copied into contiguous arrays so that the distance test of each
+  /// member runs as one branch-free (vectorisable) loop.
+  struct Candidates {
+    std::vector<std::uint32_t> pos, id;    ///< tree position, particle index
+    std::array<std::vector<double>, D> x;  ///< wrapped position, m
+    std::vector<double> r;                 ///< search radius, m
+    std::vector<unsigned char> keep;       ///< select()'s verdict
+    std::vector<std::uint64_t> key;
+    std::size_t size() const { return pos.size(); }
+    /// Marks keep[m] for the candidates within reach of the member at tree position s (radius rs)
+    /// and returns how many: |x_s - x_m| < rs (gather) or < max(rs, r_m) (symmetric), m != s.
+    std::size_t select(const std::array<std::vector<double>, D>& xs, double rs, std::uint32_t s, bool symmetric,
+                       const Domain<D>& dom) {
+      const std::size_t m_end = size();
+      keep.resize(m_end);
+      double xi[D], box[D];
+      const double* xp[D];
+      for (int k = 0; k < D; ++k) { xi[k] = xs[k][s]; box[k] = dom.box[k]; xp[k] = x[k].data(); }
+      std::size_t count = 0;
+      const std::uint32_t* pp = pos.data();
+      const double* rp = r.data();
+      unsigned char* kp = keep.data();
+#pragma omp simd reduction(+ : count)
+      for (std::size_t m = 0; m < m_end; ++m) {
+        double r2 = 0;
+        for (int k = 0; k < D; ++k) {
+          double d = std::abs(xi[k] - xp[k][m]);
+          // Nearest periodic image: the same |d| as folding d by one box length.
+          if (box[k] > 0) d = std::min(d, box[k] - d);
+          r2 += d * d;
+        }
+        const double rr = symmetric ? std::max(rs, rp[m]) : rs;
+        const bool in = r2 < rr * rr && pp[m] != s;
+        kp[m] = in ? 1 : 0;
+        count += in ? 1 : 0;
+      }
+      return count;
+    }
+  };
+
+  /// Every particle that some member of `leaf` may have as a neighbour (within max(R_leaf, R_j) of
+  /// the leaf's box, R_leaf its largest radius); sorted by particle index when `sorted`.
+  template <class Leaf>
+  void leaf_candidates(const Leaf& leaf, bool symmetric, bool sorted, Candidates& c) const {
+    c.key.clear();
+    std::uint32_t stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& nd = nodes_[stack[--top]];
+      const double reach = symmetric ? std::max(leaf.rmax, nd.rmax) : leaf.rmax;
+      if (box_box_dist2(leaf, nd) >= reach * reach) continue;
+      if (nd.left == 0) {
+        for (std::uint32_t s = nd.begin; s < nd.end; ++s)
+          c.key.push_back(static_cast<std::uint64_t>(order_[s]) << 32 | s);
+      } else {
+        stack[top++] = nd.left;
+        stack[top++] = nd.left + 1;
+      }
+    }
+    if (sorted) std::sort(c.key.begin(), c.key.end());
+    const std::size_t m = c.key.size();
+    c.pos.resize(m);
+    c.id.resize(m);
+    c.r.resize(m);
+    for (int k = 0; k < D; ++k) c.x[k].resize(m);
+    for (std::size_t q = 0; q < m; ++q) {
+      const auto s = static_cast<std::uint32_t>(c.key[q] & 0xffffffffu);
+      c.pos[q] = s;
+      c.id[q] = static_cast<std::uint32_t>(c.key[q] >> 32);
+      c.r[q] = rs_[s];
+      for (int k = 0; k < D; ++k) c.x[k][q] = xs_[k][s];
+    }
+  }
+
+  /// Squared distance between two boxes (0 if they overlap), nearest periodic images.
+  template <class A, class B>
+  double box_box_dist2(const A& a, const B& b) const {
+    double d2 = 0;
+    for (int k = 0; k < D; ++k) {
+      auto gap = [&](double shift) { return std::max({0.0, b.lo[k] + shift - a.hi[k], a.lo[k] - (b.hi[k] + shift)}); };
+      double d = gap(0.0);
+      if (dom_.box[k] > 0 && d > 0) d = std::min({d, gap(dom_.box[k]), gap(-dom_.box[k])});
+      d2 += d * d;
+    }
+    return d2;
+  }
+
   struct Node {
     Vec<D> lo, hi;
     double rmax = 0;
@@ -156,31 +286,12 @@ class KdTree {
   std::vector<double> rs_;
 };
 
-/// Build the neighbour lists of all particles (excluding i itself), in parallel, sorted. Two passes
-/// (count, then fill in place) so that the lists are held once: they are the largest array in 3D.
+/// Build the neighbour lists of all particles (excluding i itself), in parallel, sorted by index:
+/// KdTree::lists (one tree walk per leaf). p is not read: the tree holds the positions it was built with.
 template <int D>
-void build_lists(const KdTree<D>& tree, const Particles<D>& p, const std::vector<double>& radius,
+void build_lists(const KdTree<D>& tree, const Particles<D>& /*p*/, const std::vector<double>& /*radius*/,
                  bool symmetric, NeighborList& out) {
-  const std::size_t n = p.size();
-  out.offset.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::size_t count = 0;
-    tree.query(p.pos(i), radius[i], symmetric, [&](std::uint32_t j, double) { count += j != i; });
-    out.offset[i + 1] = count;
-  }
-  for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
-  out.index.resize(out.offset[n]);
-  out.index.shrink_to_fit();
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t* dst = out.index.data() + out.offset[i];
-    std::size_t k = 0;
-    tree.query(p.pos(i), radius[i], symmetric, [&](std::uint32_t j, double) {
-      if (j != i) dst[k++] = j;
-    });
-    std::sort(dst, dst + k);
-  }
+  tree.lists(symmetric, out);
 }
 
 }  // namespace qdstar::neighbors

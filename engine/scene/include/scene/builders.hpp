@@ -25,13 +25,13 @@ struct Setup {
 };
 
 /// Smoothing-length factor h = eta (m/rho)^(1/d) of the scheme in d dimensions (sph/scheme.hpp).
-inline double default_eta(Scheme s, int d) {
+inline double default_eta(const Solver& s, int d) {
   return std::visit([d](auto t) { return decltype(t)::default_eta(d); }, hydro_scheme(s));
 }
 
-/// Support radius of the neighbour search in units of h (sph/scheme.hpp): 2.5 sqrt2 for GSPH's force
-/// kernel, 2 for the Wendland kernel of standard SPH.
-inline double force_support(Scheme s) {
+/// Support radius of the neighbour search in units of h (sph/scheme.hpp): 2.5 sqrt2 for GSPH's
+/// Gaussian force kernel, 2 for the Wendland C2 kernel.
+inline double force_support(const Solver& s) {
   return std::visit([](auto t) { return decltype(t)::kForceSupport; }, hydro_scheme(s));
 }
 
@@ -84,7 +84,7 @@ inline WaveReach tube_wave_reach(const ShockTube& t, const eos::Material& mat) {
 }
 
 template <int D>
-Setup<D> build_shock_tube(const ShockTube& t, double eta, Scheme scheme, double t_end) {
+Setup<D> build_shock_tube(const ShockTube& t, double eta, const Solver& scheme, double t_end) {
   Setup<D> out;
   eos::Material mat;
   if (t.material.empty()) {

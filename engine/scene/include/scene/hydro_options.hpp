@@ -7,12 +7,15 @@
 
 namespace qdstar::scene {
 
-inline sph::Scheme hydro_scheme(Scheme s) {
-  switch (s) {
+/// The scheme and kernel family of a solver block (validate() has refused standard SPH with a
+/// Gaussian kernel).
+inline sph::Scheme hydro_scheme(const Solver& s) {
+  switch (s.scheme) {
     case Scheme::kSPH: return sph::SphScheme{};
     case Scheme::kGSPH: break;
   }
-  return sph::GsphScheme{};
+  if (resolved_kernel(s.scheme, s.kernel) == Kernel::kWendlandC2) return sph::GsphWendlandC2{};
+  return sph::GsphGaussian{};
 }
 
 inline sph::Interpolation hydro_interpolation(Interpolation i) {

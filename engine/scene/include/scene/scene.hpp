@@ -14,6 +14,9 @@ enum class Interpolation { kPoint, kLinear, kCubic };
 enum class RiemannSolver { kExact, kVanLeer, kAcoustic };
 /// How a Tillotson pair is turned into a Riemann problem.
 enum class TillotsonRiemann { kEffectiveGammaArithmetic, kEffectiveGammaGeometric, kAcoustic };
+/// Kernel family (docs/physics.md section 2, kernels): kDefault is the scheme's own (GSPH: Gaussian;
+/// standard SPH: Wendland C2, the only one it runs).
+enum class Kernel { kDefault, kGaussian, kWendlandC2 };
 
 /// Stable lower-case names of the solver choices, for keys that outlive a build (the body cache):
 /// reordering an enum does not change them.
@@ -21,6 +24,14 @@ constexpr const char* name(Scheme s) {
   switch (s) {
     case Scheme::kGSPH: return "gsph";
     case Scheme::kSPH: return "sph";
+  }
+  return "?";
+}
+constexpr const char* name(Kernel k) {
+  switch (k) {
+    case Kernel::kDefault: return "default";
+    case Kernel::kGaussian: return "gaussian";
+    case Kernel::kWendlandC2: return "wendland_c2";
   }
   return "?";
 }
@@ -33,10 +44,18 @@ constexpr const char* name(Interpolation i) {
   return "?";
 }
 
+struct Solver;
+/// The kernel a solver block runs: kDefault resolved for its scheme.
+constexpr Kernel resolved_kernel(Scheme s, Kernel k) {
+  if (k != Kernel::kDefault) return k;
+  return s == Scheme::kSPH ? Kernel::kWendlandC2 : Kernel::kGaussian;
+}
+
 struct Solver {
   Scheme scheme = Scheme::kGSPH;
   int order = 2;                                   ///< 1 or 2 (GSPH only)
   Interpolation interpolation = Interpolation::kLinear;
+  Kernel kernel = Kernel::kDefault;                ///< kernel family; kDefault: the scheme's
   RiemannSolver riemann = RiemannSolver::kExact;   ///< for ideal-gas pairs
   TillotsonRiemann tillotson = TillotsonRiemann::kEffectiveGammaArithmetic;
   double cfl = 0.3;               ///< Courant factor, dimensionless, (0, 1]

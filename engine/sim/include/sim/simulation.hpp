@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
+#include <algorithm>
 #include <sstream>
 #include <string>
 #include <variant>
@@ -27,6 +29,42 @@
 #include "sph/scheme.hpp"
 
 namespace qdstar::sim {
+
+/// Wall time per phase of the steps so far, s (the profile that docs/benchmarks.md tabulates).
+struct PhaseTimes {
+  double lists = 0;      ///< neighbour search (Verlet lists with a skin, rebuilt when needed)
+  double density = 0;    ///< density and h (Newton iteration)
+  double eos = 0;        ///< pressure and sound speed
+  double gradients = 0;  ///< corrected gradients (GSPH second order)
+  double gravity = 0;    ///< tree build and walk
+  double force = 0;      ///< pair forces (Riemann solves)
+  double other = 0;      ///< time step, update, checks
+  double total() const { return lists + density + eos + gradients + gravity + force + other; }
+  /// One line: each phase's share of the total.
+  std::string describe() const {
+    const double t = std::max(total(), 1e-300);
+    std::ostringstream os;
+    os.precision(1);
+    os << std::fixed << "time per phase: lists " << 100 * lists / t << "%, density " << 100 * density / t
+       << "%, EOS " << 100 * eos / t << "%, gradients " << 100 * gradients / t << "%, gravity "
+       << 100 * gravity / t << "%, force " << 100 * force / t << "%, other " << 100 * other / t << "% of "
+       << total() << " s";
+    return os.str();
+  }
+};
+
+/// Adds the wall time from construction to destruction to one phase's seconds.
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& sink) : sink_(sink), t0_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& sink_;
+  std::chrono::steady_clock::time_point t0_;
+};
 
 /// What a scene adds to the hydro: self-gravity, a cap on h, velocity damping (settling bodies).
 struct Extras {
@@ -46,7 +84,7 @@ class Simulation {
   Simulation(Particles<D> p, Domain<D> dom, eos::MaterialTable mats, const scene::Solver& solver, double eta,
              const Extras& extras = {})
       : p_(std::move(p)), dom_(dom), mats_(std::move(mats)), solver_(solver), eta_(eta), extras_(extras),
-        scheme_(scene::hydro_scheme(solver.scheme)), hydro_(scene::hydro_options(solver)) {
+        scheme_(scene::hydro_scheme(solver)), hydro_(scene::hydro_options(solver)) {
     if (extras_.gravity && D != 3) throw InvalidInput("physics.self_gravity", "self-gravity needs dimension 3");
     support_ = std::visit([](auto s) { return decltype(s)::kForceSupport; }, scheme_);
     p_.shrink_to_fit();
@@ -62,7 +100,11 @@ class Simulation {
 
   /// Advance by one step of at most dt_max (s). Returns the dt taken; throws NumericalFailure.
   double step(double dt_max, double dt_min) {
-    double dt = choose_dt(dt_max);
+    double dt;
+    {
+      PhaseTimer pt(times_.other);
+      dt = choose_dt(dt_max);
+    }
     // A step that would drive some internal energy negative (e.g. a cold particle struck by a
     // blast: du = -S - xdot*.a loses a^2 dt/2) is retried with half the dt.
     for (int attempt = 0;; ++attempt) {
@@ -73,13 +115,17 @@ class Simulation {
         throw NumericalFailure(os.str());
       }
       forces(dt);
+      PhaseTimer pt(times_.other);
       const std::size_t bad = energy_goes_negative(dt);
       if (bad == p_.size() || attempt == 20) break;
       dt *= 0.5;
       limiter_ = bad;
       limiter_reason_ = "internal energy would become negative";
     }
-    update(dt);
+    {
+      PhaseTimer pt(times_.other);
+      update(dt);
+    }
     t_ += dt;
     ++steps_;
     dt_prev_ = dt;
@@ -171,12 +217,15 @@ class Simulation {
 
   /// Forces at the current state with step dt (exposed for tests).
   void forces(double dt) {
+    PhaseTimer pt(times_.force);
     const std::array<std::vector<double>, D>* ext = nullptr;
     if constexpr (D == 3)
       if (extras_.gravity) ext = &grav_.a;
     std::visit([&](auto s) { decltype(s)::template force<D>(p_, dom_, nl_, mats_, hydro_, dt, ws_, ext); }, scheme_);
   }
   const neighbors::NeighborList& neighbor_list() const { return nl_; }
+  /// Wall time per phase so far (not saved in checkpoints: a resumed run counts from the resume).
+  const PhaseTimes& phase_times() const { return times_; }
   /// Number of neighbour-list builds so far.
   std::int64_t list_builds() const { return list_builds_; }
 
@@ -185,19 +234,25 @@ class Simulation {
   void prepare() {
     // Verlet lists: built with a skin and reused while every force support plus twice the largest
     // drift since the build still fits inside the radius used for it.
-    double drift = built_ ? max_drift() : 0.0;
-    if (!built_ || !fits(drift)) { build_lists(); drift = 0; }
+    double drift = 0.0;
+    {
+      PhaseTimer pt(times_.lists);
+      drift = built_ ? max_drift() : 0.0;
+      if (!built_ || !fits(drift)) { build_lists(); drift = 0; }
+    }
     // A retry after a rebuild starts h from the same values, so that h (Newton iteration) does not
     // depend on when the lists were built (a resumed run rebuilds at other steps).
     h_start_ = p_.h;
     for (int attempt = 0;; ++attempt) {
       if (attempt > 0) p_.h = h_start_;
+      std::optional<PhaseTimer> pt(std::in_place, times_.density);
       const std::size_t bad = std::visit(
           [&](auto s) {
             using Kernel = typename decltype(s)::template DensityKernel<D>;
             return sph::density_pass<D, Kernel>(p_, dom_, nl_, eta_, extras_.h_max);
           },
           scheme_);
+      pt.reset();
       // An h that grew past its neighbour search (its iteration then finds too few neighbours and
       // does not converge) gets a new search before the run is failed.
       if (fits(drift)) {
@@ -210,14 +265,25 @@ class Simulation {
            << " rebuilds at step " << steps_;
         throw NumericalFailure(os.str());
       }
+      PhaseTimer lt(times_.lists);
       build_lists();  // some h grew: search again with the new h and redo the density
       drift = 0;
     }
-    check_density();
-    detached_ = 0;
-    for (std::size_t i = 0; i < p_.size(); ++i) detached_ += p_.h[i] >= extras_.h_max ? 1 : 0;
-    sph::eos_pass<D>(p_, mats_);
-    if (extras_.gravity) self_gravity();
+    {
+      PhaseTimer pt(times_.other);
+      check_density();
+      detached_ = 0;
+      for (std::size_t i = 0; i < p_.size(); ++i) detached_ += p_.h[i] >= extras_.h_max ? 1 : 0;
+    }
+    {
+      PhaseTimer pt(times_.eos);
+      sph::eos_pass<D>(p_, mats_);
+    }
+    if (extras_.gravity) {
+      PhaseTimer pt(times_.gravity);
+      self_gravity();
+    }
+    PhaseTimer gt(times_.gradients);
     std::visit(
         [&](auto s) {
           using S = decltype(s);
@@ -403,6 +469,7 @@ class Simulation {
   }
   static constexpr std::array<const char*, 3> kGravityNames = {"g.a0", "g.a1", "g.a2"};
   std::size_t detached_ = 0;
+  PhaseTimes times_;
   double damped_energy_ = 0, energy_scale_ = 0;
   double support_ = 3;
   neighbors::KdTree<D> tree_;

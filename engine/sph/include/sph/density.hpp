@@ -24,29 +24,34 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
   std::size_t unconverged = n;
 #pragma omp parallel
   {
-    std::vector<double> r2s;
+    std::vector<double> r2s, ms;
 #pragma omp for schedule(dynamic, 64) reduction(min : unconverged)
     for (std::size_t i = 0; i < n; ++i) {
       if (p.fixed[i]) continue;
       const Vec<D> xi = p.pos(i);
       r2s.clear();
+      ms.clear();
       for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
         const auto j = nl.index[s];
         const Vec<D> d = dom.separation(xi, p.pos(j));
         r2s.push_back(dot<D>(d, d));
+        ms.push_back(p.m[j]);
       }
+      const std::size_t nn = r2s.size();
+      const double* r2p = r2s.data();
+      const double* mp = ms.data();
       double h = p.h[i];
       const double mi = p.m[i];
       double rho = 0, residual = 0;
       for (int it = 0; it < 30; ++it) {
         double sum = mi * K::w(0.0, h), dsum = mi * K::dw_dh(0.0, h);
-        std::size_t s = nl.offset[i];
-        for (double r2 : r2s) {
-          const double mj = p.m[nl.index[s++]];
+        // Branch-free kernels (Wendland) vectorise here; the Gaussian's exp keeps it scalar.
+#pragma omp simd reduction(+ : sum, dsum)
+        for (std::size_t s = 0; s < nn; ++s) {
           double wv, dwh;
-          K::w_and_dh(r2, h, wv, dwh);
-          sum += mj * wv;
-          dsum += mj * dwh;
+          K::w_and_dh(r2p[s], h, wv, dwh);
+          sum += mp[s] * wv;
+          dsum += mp[s] * dwh;
         }
         double eh = eta / h, target = mi;
         for (int k = 0; k < D; ++k) target *= eh;

@@ -65,16 +65,15 @@ inline GsphSide<D> gsph_side(const Particles<D>& p, const eos::MaterialTable& ma
 /// per-thread accumulators (static schedule: deterministic for a given thread count).
 /// Fixed particles get a and du too (not applied): they measure the boundary work.
 /// ext: an external acceleration (self-gravity) added to a, m/s^2.
-template <int D>
+template <int D, class K = GaussianGsphKernel<D>>
 void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
                 const eos::MaterialTable& mats, const GsphOptions& opt, double dt, PairWorkspace<D>& ws,
                 const std::array<std::vector<double>, D>* ext = nullptr) {
   const std::size_t n = p.size();
   const bool gradients = opt.needs_gradients();
-  // r^2 / h_max^2 above which both force kernels vanish (support 2.5 sqrt2 h), with a margin so that
+  // r^2 / h_max^2 above which both force kernels vanish (K::kSupport h), with a margin so that
   // gsph_pair's own test decides every pair near the edge: a shortcut only, the results are the same.
-  constexpr double kCut = GaussianForceKernel<D>::kCut;
-  constexpr double kOutside = 1.0001 * 2.0 * kCut * kCut;
+  constexpr double kOutside = 1.0001 * K::kSupport * K::kSupport;
   int threads = 1;
 #ifdef _OPENMP
   threads = omp_get_max_threads();
@@ -97,7 +96,7 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
         const Vec<D> r = dom.separation(xi, p.pos(j));  // x_i - x_j
         const double r2 = dot<D>(r, r), hmax = std::max(si.h, p.h[j]);
         if (r2 > kOutside * hmax * hmax) continue;  // beyond both force kernels: skip the gather
-        const GsphPairRates<D> pr = gsph_pair<D>(si, gsph_side<D>(p, mats, j, gradients), r, r2, dt, opt);
+        const GsphPairRates<D> pr = gsph_pair<D, K>(si, gsph_side<D>(p, mats, j, gradients), r, r2, dt, opt);
         if (!pr.active) continue;
         for (int k = 0; k < D; ++k) {
           A.a[k][i] += pr.a_i[k];

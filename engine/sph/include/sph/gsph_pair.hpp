@@ -12,7 +12,7 @@
 
 #include "core/particles.hpp"
 #include "riemann/riemann.hpp"
-#include "sph/kernel.hpp"
+#include "sph/gsph_kernel.hpp"
 #include "sph/options.hpp"
 #include "sph/pair_solver.hpp"
 
@@ -22,7 +22,8 @@ namespace qdstar::sph {
 inline double v2_point(double rho_own) { return 1.0 / (rho_own * rho_own); }
 
 /// V_ij^2(h) for linear interpolation of V between the pair (Inutsuka 2002 eq. 64 form):
-/// C = (V_i - V_j)/ds, D = (V_i + V_j)/2, V^2 = h^2 C^2 / 4 + D^2.
+/// C = (V_i - V_j)/ds, D = (V_i + V_j)/2, V^2 = h^2 C^2 / 4 + D^2. h here is the family's h_V
+/// (sph/gsph_kernel.hpp): the smoothing length for the Gaussian.
 inline double v2_linear(double Vi, double Vj, double ds, double h) {
   const double C = (Vi - Vj) / ds;
   const double Dm = 0.5 * (Vi + Vj);
@@ -103,16 +104,15 @@ struct GsphPairRates {
 /// One GSPH pair (Inutsuka 2002; seed eqs. 8-9; docs/physics.md section 4, Godunov SPH): i is the right
 /// state, j the left, r = x_i - x_j (m) with r2 = |r|^2 (m^2) > 0; dt is the step (s) of the half-step tracing.
 /// A pure function of its arguments: swapping i and j with r -> -r gives the swapped result.
-/// Always inlined into the pair loop (the states are gathered there; a call would spill them).
-template <int D>
+/// K: the kernel family (sph/gsph_kernel.hpp). Always inlined into the pair loop (the states are
+/// gathered there; a call would spill them).
+template <int D, class K = GaussianGsphKernel<D>>
 [[gnu::always_inline]] inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
                                   double dt, const GsphOptions& opt) {
-  using K = GaussianForceKernel<D>;
-  constexpr double kSqrt2 = std::numbers::sqrt2;
   GsphPairRates<D> out;
   const double hi = si.h, hj = sj.h;
-  const double gwi = K::dw_over_r(r2, kSqrt2 * hi);
-  const double gwj = hj == hi ? gwi : K::dw_over_r(r2, kSqrt2 * hj);
+  const double gwi = K::force_dw_over_r(r2, hi);
+  const double gwj = hj == hi ? gwi : K::force_dw_over_r(r2, hj);
   if (gwi == 0.0 && gwj == 0.0) return out;
   const bool second = opt.order >= 2;
   const bool cubic = opt.interpolation == Interpolation::kCubic;
@@ -163,14 +163,14 @@ template <int D>
       break;
     case Interpolation::kCubic: {
       const double dVa = -srho_j * Vj * Vj, dVb = -srho_i * Vi * Vi;
-      v2i = v2_cubic(Vj, Vi, dVa, dVb, ds, hi);
-      v2j = hj == hi ? v2i : v2_cubic(Vj, Vi, dVa, dVb, ds, hj);
+      v2i = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hi);
+      v2j = hj == hi ? v2i : v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hj);
       break;
     }
     case Interpolation::kLinear:
     default:
-      v2i = v2_linear(Vi, Vj, ds, hi);
-      v2j = hj == hi ? v2i : v2_linear(Vi, Vj, ds, hj);
+      v2i = v2_linear(Vi, Vj, ds, K::kMomentScale * hi);
+      v2j = hj == hi ? v2i : v2_linear(Vi, Vj, ds, K::kMomentScale * hj);
       break;
   }
   const double Q = st.p * (v2i * gwi + v2j * gwj);

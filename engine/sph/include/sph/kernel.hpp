@@ -108,9 +108,19 @@ struct WendlandC2Kernel {
     // W = sigma h^-d f(r/h): dW/dh = -(d W + r dW/dr)/h.
     return -(D * w(r2, h) + r2 * dw_over_r(r2, h)) / h;
   }
+  /// W and dW/dh = -(d W + q dW/dq)/h with one square root and no branch (t = 0 outside the
+  /// support makes both vanish), so that the density loop vectorises.
   static void w_and_dh(double r2, double h, double& wv, double& dwh) {
-    wv = w(r2, h);
-    dwh = dw_dh(r2, h);
+    const double ih = 1.0 / h, q = std::sqrt(r2) * ih;
+    const double t = std::max(0.0, 1.0 - 0.5 * q), t2 = t * t;
+    const double s = kSigma / hd(h);
+    if constexpr (D == 1) {
+      wv = s * t2 * t * (1.0 + 1.5 * q);
+      dwh = -(D * wv - 3.0 * s * q * q * t2) * ih;  // q df/dq = -3 q^2 t^2
+    } else {
+      wv = s * t2 * t2 * (1.0 + 2.0 * q);
+      dwh = -(D * wv - 5.0 * s * q * q * t2 * t) * ih;  // q df/dq = -5 q^2 t^3
+    }
   }
 };
 

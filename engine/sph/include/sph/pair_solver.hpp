@@ -20,8 +20,9 @@ struct PairSolver {
   double gamma_guard = 50.0;
   /// Below this relative jump in p and u (|dp| / (p_L + p_R), |du| / (c_L + c_R)) the iterative
   /// solvers are replaced by the acoustic one, whose p* then differs from the exact by O(jump^2),
-  /// i.e. < 1e-8 relative (docs/physics.md section 7, pair dispatch: the small-jump switch). 0 disables it.
-  double small_jump = 1e-4;
+  /// about 1e-4 relative at the threshold (docs/physics.md section 7, pair dispatch: the small-jump
+  /// switch; it moved 1D Sod's L1 by 2e-5 of itself). 0 disables it.
+  double small_jump = 1e-2;
 
   static riemann::Star ideal_solve(IdealSolver s, riemann::State L, riemann::State R, double g) {
     switch (s) {
