@@ -6,12 +6,14 @@
 //   the boxes are at least 3 (h_i + h_j)/2 apart (every pair in the exact Newtonian range),
 // else opened; leaves that are not accepted interact particle by particle with the softened law.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
 
 #include "gravity/gravity.hpp"
 #include "gravity/softening.hpp"
+#include "interactions.hpp"
 
 namespace qdstar::gravity {
 namespace {
@@ -57,20 +59,6 @@ inline void add_pair(const SofteningTable& tab, double G, double m, double hij, 
   }
   for (int k = 0; k < 3; ++k) a[k] -= G * m * g * d[k];
   phi -= G * m * p;
-}
-
-/// Monopole + quadrupole of a node at separation d = x_target - com (m):
-///   phi = -G [M/r + (d.Q.d)/(2 r^5)],  a = -G M d/r^3 + G [Q d/r^5 - (5/2)(d.Q.d) d/r^7].
-inline void add_node(double G, const Tree::Node& nd, const double d[3], double a[3], double& phi) {
-  const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-  const double ir2 = 1.0 / r2, ir = std::sqrt(ir2);
-  const double ir3 = ir * ir2, ir5 = ir3 * ir2, ir7 = ir5 * ir2;
-  const double* Q = nd.quad;
-  const double Qd[3] = {Q[0] * d[0] + Q[3] * d[1] + Q[4] * d[2], Q[3] * d[0] + Q[1] * d[1] + Q[5] * d[2],
-                        Q[4] * d[0] + Q[5] * d[1] + Q[2] * d[2]};
-  const double dQd = d[0] * Qd[0] + d[1] * Qd[1] + d[2] * Qd[2];
-  for (int k = 0; k < 3; ++k) a[k] += G * (-nd.mass * ir3 * d[k] + Qd[k] * ir5 - 2.5 * dQd * ir7 * d[k]);
-  phi -= G * (nd.mass * ir + 0.5 * dQd * ir5);
 }
 
 void prepare_field(std::size_t n, Field& out) {
@@ -161,62 +149,128 @@ std::uint32_t Tree::build_node(std::uint32_t begin, std::uint32_t end, int leaf_
   return idx;
 }
 
-void Tree::walk(const PointSet& t, const std::vector<std::uint32_t>& order, std::uint32_t tb, std::uint32_t te,
-                const std::vector<std::int64_t>* self, const std::vector<double>* a_ref, const Options& opt,
-                Field& out, std::vector<std::uint32_t>& cells, std::vector<std::uint32_t>& parts) const {
-  // The target group's box, largest softening and smallest reference acceleration.
-  double lo[3], hi[3], ht = 0, amin = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) { lo[k] = t.x[k][order[tb]]; hi[k] = lo[k]; }
-  for (std::uint32_t s = tb; s < te; ++s) {
-    const std::uint32_t i = order[s];
-    for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], t.x[k][i]); hi[k] = std::max(hi[k], t.x[k][i]); }
-    ht = std::max(ht, t.h[i]);
-    if (a_ref) amin = std::min(amin, (*a_ref)[i]);
-  }
-  const double rel = a_ref && opt.alpha > 0 ? opt.alpha * amin / opt.G : -1;  // kg/m^2
-  cells.clear();
-  parts.clear();
-  std::vector<std::uint32_t> stack{0};
+namespace {
+
+using detail::CellList;
+using detail::PartList;
+using detail::Targets;
+
+/// Per-thread scratch of the walk.
+struct Scratch {
+  CellList cells;
+  PartList parts;
+  Targets tg;
+  std::vector<std::int64_t> self;   ///< per target: tree position of its own source, or -1
+  std::vector<double> aref;         ///< per target: |a| of a previous pass (relative criterion), m/s^2
+  std::vector<std::uint32_t> stack;
+  std::vector<std::array<std::uint32_t, 3>> ranges;  ///< leaves met particle by particle: begin, end, list offset
+};
+
+/// The nodes that are walked for: the largest nodes with at most group_size members (leaves if
+/// smaller nodes are not there), in tree order.
+std::vector<std::uint32_t> groups_of(const std::vector<Tree::Node>& nodes, int group_size) {
+  std::vector<std::uint32_t> out, stack{0};
+  const auto gs = static_cast<std::uint32_t>(std::max(1, group_size));
   while (!stack.empty()) {
-    const Node& nd = nodes_[stack.back()];
+    const std::uint32_t c = stack.back();
     stack.pop_back();
+    const Tree::Node& nd = nodes[c];
+    if (nd.left == 0 || nd.end - nd.begin <= gs) { out.push_back(c); continue; }
+    stack.push_back(nd.right);
+    stack.push_back(nd.left);
+  }
+  return out;
+}
+
+/// The interaction list of the targets in w.tg (their box, largest h and smallest |a|): a node is used
+/// whole when b_max < theta d_min, every pair is beyond the softening, and (relative criterion)
+/// G M b_max^3 / d^5 <= alpha |a|_min; else opened, leaves particle by particle.
+void gather(const std::vector<Tree::Node>& nodes, const PointSet& src, const Options& opt, Scratch& w) {
+  const Targets& t = w.tg;
+  double lo[3] = {t.x[0], t.y[0], t.z[0]}, hi[3] = {lo[0], lo[1], lo[2]};
+  double ht = 0, amin = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double p[3] = {t.x[i], t.y[i], t.z[i]};
+    for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], p[k]); hi[k] = std::max(hi[k], p[k]); }
+    ht = std::max(ht, t.h[i]);
+    if (!w.aref.empty()) amin = std::min(amin, w.aref[i]);
+  }
+  const double rel = !w.aref.empty() && opt.alpha > 0 ? opt.alpha * amin / opt.G : -1;  // kg/m^2
+  w.cells.clear();
+  w.parts.clear();
+  w.ranges.clear();
+  w.stack.assign(1, 0);
+  while (!w.stack.empty()) {
+    const Tree::Node& nd = nodes[w.stack.back()];
+    w.stack.pop_back();
     const double dcom = point_box_dist(nd.com, lo, hi);
-    bool far = nd.bmax < opt.theta * dcom &&
-               box_box_dist(lo, hi, nd.lo, nd.hi) >= 0.5 * kSoftSupport * (ht + nd.hmax);
+    bool far = nd.bmax < opt.theta * dcom && box_box_dist(lo, hi, nd.lo, nd.hi) >= 0.5 * kSoftSupport * (ht + nd.hmax);
     if (far && rel >= 0) {
       const double d2 = dcom * dcom;
       far = nd.mass * nd.bmax * nd.bmax * nd.bmax <= rel * d2 * d2 * dcom;
     }
-    if (far) { cells.push_back(static_cast<std::uint32_t>(&nd - nodes_.data())); continue; }
-    if (nd.left == 0) {
-      for (std::uint32_t s = nd.begin; s < nd.end; ++s) parts.push_back(s);
+    if (far) {
+      CellList& c = w.cells;
+      c.x.push_back(nd.com[0]); c.y.push_back(nd.com[1]); c.z.push_back(nd.com[2]); c.m.push_back(nd.mass);
+      c.qxx.push_back(nd.quad[0]); c.qyy.push_back(nd.quad[1]); c.qzz.push_back(nd.quad[2]);
+      c.qxy.push_back(nd.quad[3]); c.qxz.push_back(nd.quad[4]); c.qyz.push_back(nd.quad[5]);
       continue;
     }
-    stack.push_back(nd.left);
-    stack.push_back(nd.right);
+    if (nd.left == 0) {
+      PartList& p = w.parts;
+      w.ranges.push_back({nd.begin, nd.end, static_cast<std::uint32_t>(p.size())});
+      p.x.insert(p.x.end(), src.x[0].begin() + nd.begin, src.x[0].begin() + nd.end);
+      p.y.insert(p.y.end(), src.x[1].begin() + nd.begin, src.x[1].begin() + nd.end);
+      p.z.insert(p.z.end(), src.x[2].begin() + nd.begin, src.x[2].begin() + nd.end);
+      p.m.insert(p.m.end(), src.m.begin() + nd.begin, src.m.begin() + nd.end);
+      p.h.insert(p.h.end(), src.h.begin() + nd.begin, src.h.begin() + nd.end);
+      continue;
+    }
+    w.stack.push_back(nd.left);
+    w.stack.push_back(nd.right);
   }
-  const double G = opt.G;
-  const SofteningTable& tab = SofteningTable::get();
-  for (std::uint32_t s = tb; s < te; ++s) {
-    const std::uint32_t i = order[s];
-    const double xi[3] = {t.x[0][i], t.x[1][i], t.x[2][i]};
-    const std::int64_t me = self ? (*self)[i] : -1;
-    double a[3] = {0, 0, 0}, phi = 0;
-    for (const std::uint32_t c : cells) {
-      const Node& nd = nodes_[c];
-      const double d[3] = {xi[0] - nd.com[0], xi[1] - nd.com[1], xi[2] - nd.com[2]};
-      add_node(G, nd, d, a, phi);
-    }
-    for (const std::uint32_t j : parts) {
-      if (static_cast<std::int64_t>(order_[j]) == me) continue;
-      const double d[3] = {xi[0] - src_.x[0][j], xi[1] - src_.x[1][j], xi[2] - src_.x[2][j]};
-      const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      add_pair(tab, G, src_.m[j], 0.5 * (t.h[i] + src_.h[j]), d, r2, a, phi);
-    }
-    for (int k = 0; k < 3; ++k) out.a[k][i] = a[k];
-    out.phi[i] = phi;
+  // Each target's own source, where it is in the particle list, is skipped.
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    w.tg.skip[i] = -1;
+    const std::int64_t sp = w.self[i];
+    if (sp < 0) continue;
+    for (const auto& r : w.ranges)
+      if (sp >= r[0] && sp < r[1]) { w.tg.skip[i] = r[2] + (sp - r[0]); break; }
   }
 }
+
+/// Loads targets [tb, te) of t in the given order into w (self: tree position of each one's own source).
+template <class Self>
+void load_targets(const PointSet& t, const std::uint32_t* order, std::uint32_t tb, std::uint32_t te,
+                  const std::vector<double>* aref, Self self, Scratch& w) {
+  const std::size_t n = te - tb;
+  w.tg.resize(n);
+  w.self.resize(n);
+  w.aref.resize(aref ? n : 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = order[tb + k];
+    w.tg.x[k] = t.x[0][i]; w.tg.y[k] = t.x[1][i]; w.tg.z[k] = t.x[2][i]; w.tg.h[k] = t.h[i];
+    w.self[k] = self(i);
+    if (aref) w.aref[k] = (*aref)[i];
+  }
+}
+
+/// Interaction list and sums for the targets loaded in w; writes G * sums to out at the targets' indices.
+void eval_group(const std::vector<Tree::Node>& nodes, const PointSet& src, const Options& opt,
+                const std::uint32_t* order, std::uint32_t tb, Scratch& w, Field& out) {
+  gather(nodes, src, opt, w);
+  detail::add_cells(w.cells, w.tg);
+  detail::add_particles(w.parts, w.tg);
+  for (std::size_t k = 0; k < w.tg.size(); ++k) {
+    const std::uint32_t i = order[tb + k];
+    out.a[0][i] = opt.G * w.tg.ax[k];
+    out.a[1][i] = opt.G * w.tg.ay[k];
+    out.a[2][i] = opt.G * w.tg.az[k];
+    out.phi[i] = opt.G * w.tg.phi[k];
+  }
+}
+
+}  // namespace
 
 void Tree::field_at_sources(const Options& opt, Field& out, const std::vector<double>* a_ref) const {
   const std::size_t n = size();
@@ -238,22 +292,21 @@ void Tree::field_at_sources(const Options& opt, Field& out, const std::vector<do
       aref = std::move(t);
     }
   }
-  // Targets are the sources themselves, in tree order; the groups are the leaves.
+  // Targets are the sources themselves, in tree order; target s is source s.
+  const std::vector<std::uint32_t> groups = groups_of(nodes_, opt.group_size);
   std::vector<std::uint32_t> ident(n);
   std::iota(ident.begin(), ident.end(), 0u);
-  std::vector<std::int64_t> self(order_.begin(), order_.end());  // target s is source order_[s]
-  std::vector<std::uint32_t> leaves;
-  for (std::uint32_t c = 0; c < nodes_.size(); ++c)
-    if (nodes_[c].left == 0) leaves.push_back(c);
   Field tmp;
   prepare_field(n, tmp);
 #pragma omp parallel
   {
-    std::vector<std::uint32_t> cells, parts;
-#pragma omp for schedule(dynamic, 4)
-    for (std::size_t l = 0; l < leaves.size(); ++l) {
-      const Node& nd = nodes_[leaves[l]];
-      walk(src_, ident, nd.begin, nd.end, &self, aref.empty() ? nullptr : &aref, opt, tmp, cells, parts);
+    Scratch w;
+#pragma omp for schedule(dynamic, 2)
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const Node& nd = nodes_[groups[g]];
+      load_targets(src_, ident.data(), nd.begin, nd.end, aref.empty() ? nullptr : &aref,
+                   [](std::uint32_t s) { return static_cast<std::int64_t>(s); }, w);
+      eval_group(nodes_, src_, opt, ident.data(), nd.begin, w, tmp);
     }
   }
   // Back to source order.
@@ -277,19 +330,26 @@ void Tree::field_at(const PointSet& targets, const std::vector<std::int64_t>* se
     field_at(targets, self, geo, f0);
     aref = magnitudes(f0);
   }
-  // Group the targets spatially with a tree of their own; its leaves share interaction lists.
+  // Group the targets spatially with a tree of their own; its groups share interaction lists.
   Tree groups;
   groups.build(targets, opt.leaf_size);
-  std::vector<std::uint32_t> leaves;
-  for (std::uint32_t c = 0; c < groups.nodes_.size(); ++c)
-    if (groups.nodes_[c].left == 0) leaves.push_back(c);
+  const std::vector<std::uint32_t> gl = groups_of(groups.nodes_, opt.group_size);
+  // Tree position of each source index (for the self exclusion).
+  std::vector<std::int64_t> rank(self ? size() : 0);
+  for (std::size_t s = 0; s < rank.size(); ++s) rank[order_[s]] = static_cast<std::int64_t>(s);
+  const auto self_pos = [&](std::uint32_t i) -> std::int64_t {
+    if (!self) return -1;
+    const std::int64_t j = (*self)[i];
+    return j >= 0 && static_cast<std::size_t>(j) < rank.size() ? rank[static_cast<std::size_t>(j)] : -1;
+  };
 #pragma omp parallel
   {
-    std::vector<std::uint32_t> cells, parts;
-#pragma omp for schedule(dynamic, 4)
-    for (std::size_t l = 0; l < leaves.size(); ++l) {
-      const Node& nd = groups.nodes_[leaves[l]];
-      walk(targets, groups.order_, nd.begin, nd.end, self, aref.empty() ? nullptr : &aref, opt, out, cells, parts);
+    Scratch w;
+#pragma omp for schedule(dynamic, 2)
+    for (std::size_t g = 0; g < gl.size(); ++g) {
+      const Node& nd = groups.nodes_[gl[g]];
+      load_targets(targets, groups.order_.data(), nd.begin, nd.end, aref.empty() ? nullptr : &aref, self_pos, w);
+      eval_group(nodes_, src_, opt, groups.order_.data(), nd.begin, w, out);
     }
   }
 }

@@ -1,6 +1,6 @@
 // Gravity benchmark: tree cost per particle and force error against the direct sum (on a random
 // subsample of targets), for a uniform ball or a Plummer sphere. Prints one JSON line.
-//   qdstar_bench_gravity N [uniform|plummer] [theta] [alpha]
+//   qdstar_bench_gravity N [uniform|plummer] [theta] [alpha] [leaf_size] [group_size]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,13 +15,15 @@
 namespace qg = qdstar::gravity;
 
 int main(int argc, char** argv) {
-  if (argc < 2) { std::fprintf(stderr, "usage: %s N [uniform|plummer] [theta] [alpha]\n", argv[0]); return 2; }
+  if (argc < 2) { std::fprintf(stderr, "usage: %s N [uniform|plummer] [theta] [alpha] [leaf_size] [group_size]\n", argv[0]); return 2; }
   const auto n = static_cast<std::size_t>(std::atol(argv[1]));
   const std::string dist = argc > 2 ? argv[2] : "uniform";
   qg::Options opt;
   opt.G = 1;
   if (argc > 3) opt.theta = std::atof(argv[3]);
   if (argc > 4) opt.alpha = std::atof(argv[4]);
+  if (argc > 5) opt.leaf_size = std::atoi(argv[5]);
+  if (argc > 6) opt.group_size = std::atoi(argv[6]);
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(0, 1);
   qg::PointSet s;
@@ -75,10 +77,10 @@ int main(int argc, char** argv) {
   }
   std::sort(e.begin(), e.end());
   auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  std::printf("{\"n\": %zu, \"distribution\": \"%s\", \"theta\": %g, \"alpha\": %g, \"build_s\": %.4f, "
+  std::printf("{\"n\": %zu, \"distribution\": \"%s\", \"theta\": %g, \"alpha\": %g, \"leaf\": %d, \"group\": %d, \"build_s\": %.4f, "
               "\"first_field_s\": %.4f, \"field_s\": %.4f, \"ns_per_particle\": %.1f, \"err_median\": %.3e, "
               "\"err_p99\": %.3e, \"err_max\": %.3e}\n",
-              n, dist.c_str(), opt.theta, opt.alpha, sec(t0, t1), sec(t1, t2), sec(t2, t3),
+              n, dist.c_str(), opt.theta, opt.alpha, opt.leaf_size, opt.group_size, sec(t0, t1), sec(t1, t2), sec(t2, t3),
               1e9 * (sec(t0, t1) + sec(t2, t3)) / static_cast<double>(n), e[e.size() / 2], e[e.size() * 99 / 100], e.back());
   return 0;
 }

@@ -29,7 +29,8 @@ struct Options {
   /// Relative criterion (cf. Springel 2005): a node is used whole only if its first neglected term,
   /// G M b_max^3 / d^5, is below alpha |a| of the target (|a| from a previous evaluation); 0 = off.
   double alpha = 2e-4;
-  int leaf_size = 16;   /// particles per leaf (and per shared interaction list)
+  int leaf_size = 16;   ///< particles per leaf (met particle by particle when opened)
+  int group_size = 64;  ///< targets per shared interaction list (the largest nodes with at most this many)
 };
 
 /// Acceleration and potential at a set of targets.
@@ -62,9 +63,6 @@ class Tree {
 
  private:
   std::uint32_t build_node(std::uint32_t begin, std::uint32_t end, int leaf_size);
-  void walk(const PointSet& targets, const std::vector<std::uint32_t>& order, std::uint32_t tb, std::uint32_t te,
-            const std::vector<std::int64_t>* self, const std::vector<double>* a_ref, const Options& opt, Field& out,
-            std::vector<std::uint32_t>& cells, std::vector<std::uint32_t>& parts) const;
 
   std::vector<Node> nodes_;
   PointSet src_;                          ///< the sources in tree order

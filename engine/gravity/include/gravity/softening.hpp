@@ -60,9 +60,12 @@ class SofteningTable {
     g = g_[i] + w * (g_[i + 1] - g_[i]);
     p = p_[i] + w * (p_[i + 1] - p_[i]);
   }
+  /// q -> table position; the tables at nodes 0..kN (for vectorised loops that interpolate themselves).
+  static constexpr double kScale = kN / kSoftSupport;
+  const double* g_nodes() const { return g_; }
+  const double* p_nodes() const { return p_; }
 
  private:
-  static constexpr double kScale = kN / kSoftSupport;
   SofteningTable() {
     for (int i = 0; i <= kN; ++i) {
       const double q = std::min(i / kScale, kSoftSupport * (1 - 1e-15));

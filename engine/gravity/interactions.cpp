@@ -1,0 +1,99 @@
+// qdstar engine: the vectorised interaction loops of the gravity walk (interactions.hpp). Each loop
+// body is straight-line code (selects, no branches), so the compiler vectorises it over the list;
+// target_clones picks AVX-512, AVX2+FMA or baseline code at run time.
+#include "interactions.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gravity/softening.hpp"
+
+namespace qdstar::gravity::detail {
+
+#define QDSTAR_GRAVITY_CLONES [[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+
+QDSTAR_GRAVITY_CLONES
+void add_cells(const CellList& c, Targets& t) {
+  const std::size_t n = c.size();
+  const double *cx = c.x.data(), *cy = c.y.data(), *cz = c.z.data(), *cm = c.m.data();
+  const double *qxx = c.qxx.data(), *qyy = c.qyy.data(), *qzz = c.qzz.data();
+  const double *qxy = c.qxy.data(), *qxz = c.qxz.data(), *qyz = c.qyz.data();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double xi = t.x[i], yi = t.y[i], zi = t.z[i];
+    double ax = 0, ay = 0, az = 0, ph = 0;
+#pragma omp simd reduction(+ : ax, ay, az, ph)
+    for (std::size_t j = 0; j < n; ++j) {
+      const double dx = xi - cx[j], dy = yi - cy[j], dz = zi - cz[j];
+      const double ir2 = 1.0 / (dx * dx + dy * dy + dz * dz), ir = std::sqrt(ir2);
+      const double ir3 = ir * ir2, ir5 = ir3 * ir2, ir7 = ir5 * ir2;
+      const double qx = qxx[j] * dx + qxy[j] * dy + qxz[j] * dz;
+      const double qy = qxy[j] * dx + qyy[j] * dy + qyz[j] * dz;
+      const double qz = qxz[j] * dx + qyz[j] * dy + qzz[j] * dz;
+      const double dqd = dx * qx + dy * qy + dz * qz;
+      const double radial = -cm[j] * ir3 - 2.5 * dqd * ir7;
+      ax += radial * dx + qx * ir5;
+      ay += radial * dy + qy * ir5;
+      az += radial * dz + qz * ir5;
+      ph -= cm[j] * ir + 0.5 * dqd * ir5;
+    }
+    t.ax[i] += ax;
+    t.ay[i] += ay;
+    t.az[i] += az;
+    t.phi[i] += ph;
+  }
+}
+
+namespace {
+
+/// Softened pull of particles [j0, j1) on one target (sums divided by G). One form for both ranges:
+/// with h_e = max(h_ij, r/3), q = r/h_e is 3 beyond the softening, where the tabulated g(3) = 1/27 and
+/// p(3) = 1/3 give exactly the Newtonian 1/r^3 and 1/r.
+[[gnu::always_inline]] inline void particle_sums(const PartList& p, std::size_t j0, std::size_t j1, const double* G,
+                                                 const double* P, double xi, double yi, double zi, double hi,
+                                                 double& ax, double& ay, double& az, double& ph) {
+  const double *px = p.x.data(), *py = p.y.data(), *pz = p.z.data(), *pm = p.m.data(), *phs = p.h.data();
+  constexpr double kScale = SofteningTable::kScale;
+  constexpr int kTop = SofteningTable::kN;
+#pragma omp simd reduction(+ : ax, ay, az, ph)
+  for (std::size_t j = j0; j < j1; ++j) {
+    const double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double he = std::max(0.5 * (hi + phs[j]), r * (1.0 / kSoftSupport));
+    const double ih = 1.0 / he;
+    double s = r * ih * kScale;
+    s = s < kTop ? s : kTop;  // q = 3 (and NaN) read the end of the last interval
+    const int k = std::min(static_cast<int>(s), kTop - 1);
+    const double w = s - k;
+    const double mg = pm[j] * (G[k] + w * (G[k + 1] - G[k])) * ih * ih * ih;
+    const double mp = pm[j] * (P[k] + w * (P[k + 1] - P[k])) * ih;
+    ax -= mg * dx;
+    ay -= mg * dy;
+    az -= mg * dz;
+    ph -= mp;
+  }
+}
+
+}  // namespace
+
+QDSTAR_GRAVITY_CLONES
+void add_particles(const PartList& p, Targets& t) {
+  const SofteningTable& tab = SofteningTable::get();
+  const double *G = tab.g_nodes(), *P = tab.p_nodes();
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double xi = t.x[i], yi = t.y[i], zi = t.z[i], hi = t.h[i];
+    // The target's own source (if in the list) is left out by splitting the loop around it.
+    const std::size_t own = t.skip[i] >= 0 ? static_cast<std::size_t>(t.skip[i]) : n;
+    double ax = 0, ay = 0, az = 0, ph = 0;
+    particle_sums(p, 0, own, G, P, xi, yi, zi, hi, ax, ay, az, ph);
+    if (own < n) particle_sums(p, own + 1, n, G, P, xi, yi, zi, hi, ax, ay, az, ph);
+    t.ax[i] += ax;
+    t.ay[i] += ay;
+    t.az[i] += az;
+    t.phi[i] += ph;
+  }
+}
+
+#undef QDSTAR_GRAVITY_CLONES
+
+}  // namespace qdstar::gravity::detail
