@@ -43,6 +43,30 @@ void add_cells(const CellList& c, Targets& t) {
   }
 }
 
+QDSTAR_GRAVITY_CLONES
+void add_points(const PartList& p, Targets& t) {
+  const std::size_t n = p.size();
+  const double *px = p.x.data(), *py = p.y.data(), *pz = p.z.data(), *pm = p.m.data();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double xi = t.x[i], yi = t.y[i], zi = t.z[i];
+    double ax = 0, ay = 0, az = 0, ph = 0;
+#pragma omp simd reduction(+ : ax, ay, az, ph)
+    for (std::size_t j = 0; j < n; ++j) {
+      const double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
+      const double ir = 1.0 / std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double mir = pm[j] * ir, mir3 = mir * ir * ir;
+      ax -= mir3 * dx;
+      ay -= mir3 * dy;
+      az -= mir3 * dz;
+      ph -= mir;
+    }
+    t.ax[i] += ax;
+    t.ay[i] += ay;
+    t.az[i] += az;
+    t.phi[i] += ph;
+  }
+}
+
 namespace {
 
 /// Softened pull of particles [j0, j1) on one target (sums divided by G). One form for both ranges:

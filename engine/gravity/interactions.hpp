@@ -19,7 +19,8 @@ struct CellList {
   }
 };
 
-/// Source particles met one by one (softened law): position, mass, softening length.
+/// Source particles met one by one: position, mass, softening length (for points beyond every
+/// target's softening range, h is not read).
 struct PartList {
   std::vector<double> x, y, z, m, h;
   std::size_t size() const { return m.size(); }
@@ -43,6 +44,10 @@ struct Targets {
 /// Adds monopole + quadrupole of every cell to every target:
 ///   phi += M/r + (d.Q.d)/(2 r^5),  a += -M d/r^3 + Q d/r^5 - (5/2)(d.Q.d) d/r^7,  d = x_target - com.
 void add_cells(const CellList& c, Targets& t);
+
+/// Adds the Newtonian pull of every point mass (all beyond 3 h_ij of every target): phi += m/r,
+/// a += -m d/r^3.
+void add_points(const PartList& p, Targets& t);
 
 /// Adds the softened pull of every particle (softening.hpp, pair length h_ij = (h_i + h_j)/2) to every
 /// target, except each target's own source (skip).

@@ -22,24 +22,24 @@ struct Box {
   double lo[3], hi[3];
 };
 
-/// Distance from a point to a box (0 inside), m.
-double point_box_dist(const double p[3], const double lo[3], const double hi[3]) {
+/// Squared distance from a point to a box (0 inside), m^2.
+inline double point_box_dist2(const double p[3], const double lo[3], const double hi[3]) {
   double d2 = 0;
   for (int k = 0; k < 3; ++k) {
-    const double d = std::max({lo[k] - p[k], 0.0, p[k] - hi[k]});
+    const double d = std::max(std::max(lo[k] - p[k], 0.0), p[k] - hi[k]);
     d2 += d * d;
   }
-  return std::sqrt(d2);
+  return d2;
 }
 
-/// Distance between two boxes (0 if they overlap), m.
-double box_box_dist(const double alo[3], const double ahi[3], const double blo[3], const double bhi[3]) {
+/// Squared distance between two boxes (0 if they overlap), m^2.
+inline double box_box_dist2(const double alo[3], const double ahi[3], const double blo[3], const double bhi[3]) {
   double d2 = 0;
   for (int k = 0; k < 3; ++k) {
-    const double d = std::max({blo[k] - ahi[k], 0.0, alo[k] - bhi[k]});
+    const double d = std::max(std::max(blo[k] - ahi[k], 0.0), alo[k] - bhi[k]);
     d2 += d * d;
   }
-  return std::sqrt(d2);
+  return d2;
 }
 
 /// Softened pair: adds the pull of mass m at separation d = x_target - x_source (m) to a and phi.
@@ -158,12 +158,12 @@ using detail::Targets;
 /// Per-thread scratch of the walk.
 struct Scratch {
   CellList cells;
-  PartList parts;
+  PartList points, parts;  ///< particles beyond every target's softening range; the others
   Targets tg;
   std::vector<std::int64_t> self;   ///< per target: tree position of its own source, or -1
   std::vector<double> aref;         ///< per target: |a| of a previous pass (relative criterion), m/s^2
   std::vector<std::uint32_t> stack;
-  std::vector<std::array<std::uint32_t, 3>> ranges;  ///< leaves met particle by particle: begin, end, list offset
+  std::vector<std::array<std::uint32_t, 3>> ranges;  ///< runs of tree positions in parts: begin, end, list offset
 };
 
 /// The nodes that are walked for: the largest nodes with at most group_size members (leaves if
@@ -197,18 +197,19 @@ void gather(const std::vector<Tree::Node>& nodes, const PointSet& src, const Opt
   }
   const double rel = !w.aref.empty() && opt.alpha > 0 ? opt.alpha * amin / opt.G : -1;  // kg/m^2
   w.cells.clear();
+  w.points.clear();
   w.parts.clear();
   w.ranges.clear();
   w.stack.assign(1, 0);
+  const double th2 = opt.theta * opt.theta;
   while (!w.stack.empty()) {
     const Tree::Node& nd = nodes[w.stack.back()];
     w.stack.pop_back();
-    const double dcom = point_box_dist(nd.com, lo, hi);
-    bool far = nd.bmax < opt.theta * dcom && box_box_dist(lo, hi, nd.lo, nd.hi) >= 0.5 * kSoftSupport * (ht + nd.hmax);
-    if (far && rel >= 0) {
-      const double d2 = dcom * dcom;
-      far = nd.mass * nd.bmax * nd.bmax * nd.bmax <= rel * d2 * d2 * dcom;
-    }
+    // Squared distances: com to the targets' box (d), box to box (for the softening range).
+    const double d2 = point_box_dist2(nd.com, lo, hi);
+    const double s = 0.5 * kSoftSupport * (ht + nd.hmax);
+    bool far = nd.bmax * nd.bmax < th2 * d2 && box_box_dist2(lo, hi, nd.lo, nd.hi) >= s * s;
+    if (far && rel >= 0) far = nd.mass * nd.bmax * nd.bmax * nd.bmax <= rel * d2 * d2 * std::sqrt(d2);
     if (far) {
       CellList& c = w.cells;
       c.x.push_back(nd.com[0]); c.y.push_back(nd.com[1]); c.z.push_back(nd.com[2]); c.m.push_back(nd.mass);
@@ -217,13 +218,19 @@ void gather(const std::vector<Tree::Node>& nodes, const PointSet& src, const Opt
       continue;
     }
     if (nd.left == 0) {
-      PartList& p = w.parts;
-      w.ranges.push_back({nd.begin, nd.end, static_cast<std::uint32_t>(p.size())});
-      p.x.insert(p.x.end(), src.x[0].begin() + nd.begin, src.x[0].begin() + nd.end);
-      p.y.insert(p.y.end(), src.x[1].begin() + nd.begin, src.x[1].begin() + nd.end);
-      p.z.insert(p.z.end(), src.x[2].begin() + nd.begin, src.x[2].begin() + nd.end);
-      p.m.insert(p.m.end(), src.m.begin() + nd.begin, src.m.begin() + nd.end);
-      p.h.insert(p.h.end(), src.h.begin() + nd.begin, src.h.begin() + nd.end);
+      // Particle by particle: softened only if within 3 (h_max + h_j)/2 of the targets' box.
+      const bool all_far = box_box_dist2(lo, hi, nd.lo, nd.hi) > s * s;
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
+        const double xj[3] = {src.x[0][j], src.x[1][j], src.x[2][j]};
+        const double sj = 0.5 * kSoftSupport * (ht + src.h[j]);
+        const bool soft = !all_far && point_box_dist2(xj, lo, hi) <= sj * sj;
+        PartList& p = soft ? w.parts : w.points;
+        if (soft && (w.ranges.empty() || w.ranges.back()[1] != j))
+          w.ranges.push_back({j, j, static_cast<std::uint32_t>(p.size())});
+        if (soft) w.ranges.back()[1] = j + 1;
+        p.x.push_back(xj[0]); p.y.push_back(xj[1]); p.z.push_back(xj[2]); p.m.push_back(src.m[j]);
+        if (soft) p.h.push_back(src.h[j]);
+      }
       continue;
     }
     w.stack.push_back(nd.left);
@@ -260,6 +267,7 @@ void eval_group(const std::vector<Tree::Node>& nodes, const PointSet& src, const
                 const std::uint32_t* order, std::uint32_t tb, Scratch& w, Field& out) {
   gather(nodes, src, opt, w);
   detail::add_cells(w.cells, w.tg);
+  detail::add_points(w.points, w.tg);
   detail::add_particles(w.parts, w.tg);
   for (std::size_t k = 0; k < w.tg.size(); ++k) {
     const std::uint32_t i = order[tb + k];

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <ctime>
 
 #include "gravity/gravity.hpp"
 
@@ -43,6 +44,12 @@ int main(int argc, char** argv) {
     s.h.push_back(std::cbrt(1.0 / (static_cast<double>(n) * rho)));
   }
   using clk = std::chrono::steady_clock;
+  // Process CPU time (all threads), s: less sensitive than wall time to other jobs on a shared machine.
+  const auto cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
   qg::Tree t;
   const auto t0 = clk::now();
   t.build(s, opt.leaf_size);
@@ -51,8 +58,10 @@ int main(int argc, char** argv) {
   t.field_at_sources(opt, f0);  // first call: geometric pass + relative pass
   const auto aref = qg::magnitudes(f0);
   const auto t2 = clk::now();
+  const double c2 = cpu();
   t.field_at_sources(opt, f, &aref);  // as in a simulation step: |a| of the previous step
   const auto t3 = clk::now();
+  const double c3 = cpu();
   // Direct sum on 1000 random targets.
   const std::size_t m = std::min<std::size_t>(n, 1000);
   qg::PointSet tg;
@@ -78,9 +87,9 @@ int main(int argc, char** argv) {
   std::sort(e.begin(), e.end());
   auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   std::printf("{\"n\": %zu, \"distribution\": \"%s\", \"theta\": %g, \"alpha\": %g, \"leaf\": %d, \"group\": %d, \"build_s\": %.4f, "
-              "\"first_field_s\": %.4f, \"field_s\": %.4f, \"ns_per_particle\": %.1f, \"err_median\": %.3e, "
+              "\"first_field_s\": %.4f, \"field_s\": %.4f, \"field_cpu_s\": %.4f, \"ns_per_particle\": %.1f, \"err_median\": %.3e, "
               "\"err_p99\": %.3e, \"err_max\": %.3e}\n",
-              n, dist.c_str(), opt.theta, opt.alpha, opt.leaf_size, opt.group_size, sec(t0, t1), sec(t1, t2), sec(t2, t3),
+              n, dist.c_str(), opt.theta, opt.alpha, opt.leaf_size, opt.group_size, sec(t0, t1), sec(t1, t2), sec(t2, t3), c3 - c2,
               1e9 * (sec(t0, t1) + sec(t2, t3)) / static_cast<double>(n), e[e.size() / 2], e[e.size() * 99 / 100], e.back());
   return 0;
 }

@@ -54,11 +54,12 @@ class Tree {
   std::size_t size() const { return src_.size(); }
   std::size_t nodes() const { return nodes_.size(); }
 
-  struct Node {
-    double com[3], quad[6];  ///< centre of mass (m); traceless quadrupole sum m (3 d d - d^2 I) (kg m^2): xx yy zz xy xz yz
+  struct Node {  // what the walk's opening test reads first (two cache lines), the quadrupole last
+    double com[3];           ///< centre of mass, m
     double lo[3], hi[3];     ///< bounding box, m
     double mass, bmax, hmax; ///< kg; largest distance of a member from com (m); largest h (m)
     std::uint32_t begin, end, left, right;  ///< members [begin, end) in tree order; children (0 = leaf)
+    double quad[6];          ///< traceless quadrupole sum m (3 d d - d^2 I) about com, kg m^2: xx yy zz xy xz yz
   };
 
  private:
