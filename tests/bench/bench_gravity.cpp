@@ -51,9 +51,11 @@ int main(int argc, char** argv) {
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
   };
   qg::Tree t;
+  const double c0 = cpu();
   const auto t0 = clk::now();
   t.build(s, opt.leaf_size);
   const auto t1 = clk::now();
+  const double c1 = cpu();
   qg::Field f0, f;
   t.field_at_sources(opt, f0);  // first call: geometric pass + relative pass
   const auto aref = qg::magnitudes(f0);
@@ -86,10 +88,10 @@ int main(int argc, char** argv) {
   }
   std::sort(e.begin(), e.end());
   auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  std::printf("{\"n\": %zu, \"distribution\": \"%s\", \"theta\": %g, \"alpha\": %g, \"leaf\": %d, \"group\": %d, \"build_s\": %.4f, "
+  std::printf("{\"n\": %zu, \"distribution\": \"%s\", \"theta\": %g, \"alpha\": %g, \"leaf\": %d, \"group\": %d, \"build_s\": %.4f, \"build_cpu_s\": %.4f, "
               "\"first_field_s\": %.4f, \"field_s\": %.4f, \"field_cpu_s\": %.4f, \"ns_per_particle\": %.1f, \"err_median\": %.3e, "
               "\"err_p99\": %.3e, \"err_max\": %.3e}\n",
-              n, dist.c_str(), opt.theta, opt.alpha, opt.leaf_size, opt.group_size, sec(t0, t1), sec(t1, t2), sec(t2, t3), c3 - c2,
+              n, dist.c_str(), opt.theta, opt.alpha, opt.leaf_size, opt.group_size, sec(t0, t1), c1 - c0, sec(t1, t2), sec(t2, t3), c3 - c2,
               1e9 * (sec(t0, t1) + sec(t2, t3)) / static_cast<double>(n), e[e.size() / 2], e[e.size() * 99 / 100], e.back());
   return 0;
 }

@@ -63,11 +63,10 @@ class Tree {
   };
 
  private:
-  std::uint32_t build_node(std::uint32_t begin, std::uint32_t end, int leaf_size);
-
   std::vector<Node> nodes_;
   PointSet src_;                          ///< the sources in tree order
   std::vector<std::uint32_t> order_;      ///< tree position -> source index
+  std::vector<std::vector<Node>> sub_;    ///< build scratch: the subtrees built in parallel
 };
 
 /// O(N^2) oracle with the same softened pair law; self as in Tree::field_at (null: no exclusions).
