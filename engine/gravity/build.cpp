@@ -184,11 +184,12 @@ void Tree::build(const PointSet& s, int leaf_size) {
     const Node& root = nodes_[pending[p]];
     sub[p].clear();
     build_range(ws, root.begin, root.end, sub[p], nullptr);
-    for (std::uint32_t i = root.begin; i < root.end; ++i) { src_.m[i] = s.m[order_[i]]; src_.h[i] = s.h[order_[i]]; }
-    moments(src_, sub[p], sub[p].size(), {});
   }
-  if (pending.empty())
-    for (std::size_t i = 0; i < n; ++i) { src_.m[i] = s.m[order_[i]]; src_.h[i] = s.h[order_[i]]; }
+  // Masses and softening lengths in tree order (now final), then the subtrees' moments.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) { src_.m[i] = s.m[order_[i]]; src_.h[i] = s.h[order_[i]]; }
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t p = 0; p < pending.size(); ++p) moments(src_, sub[p], sub[p].size(), {});
   // Join: subtree root -> its pending slot, the rest appended (children keep larger indices).
   for (std::size_t p = 0; p < pending.size(); ++p) {
     const auto offset = static_cast<std::uint32_t>(nodes_.size()) - 1;  // local k >= 1 -> offset + k

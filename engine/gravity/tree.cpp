@@ -152,6 +152,10 @@ void gather(const std::vector<Tree::Node>& nodes, const PointSet& src, const Opt
       }
       continue;
     }
+    // The walk waits on memory (nodes far apart in a large tree): fetch both children ahead.
+    __builtin_prefetch(&nodes[nd.left]);
+    __builtin_prefetch(&nodes[nd.right]);
+    __builtin_prefetch(reinterpret_cast<const char*>(&nodes[nd.right]) + 64);
     w.stack.push_back(nd.left);
     w.stack.push_back(nd.right);
   }
