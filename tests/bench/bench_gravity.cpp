@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
   };
   qg::Tree t;
+  const auto tb = clk::now();
+  t.build(s, opt.leaf_size);  // first build: allocates (a simulation rebuilds the same Tree each step)
   const double c0 = cpu();
   const auto t0 = clk::now();
   t.build(s, opt.leaf_size);
@@ -77,8 +79,9 @@ int main(int argc, char** argv) {
   }
   qg::Field fd;
   qg::direct_sum(s, tg, &self, opt, fd);
-  std::vector<double> e;
+  std::vector<double> e, ep;
   for (std::size_t k = 0; k < m; ++k) {
+    ep.push_back(std::abs(f.phi[pick[k]] - fd.phi[k]) / std::abs(fd.phi[k]));
     double d2 = 0, a2 = 0;
     for (int c = 0; c < 3; ++c) {
       d2 += std::pow(f.a[c][pick[k]] - fd.a[c][k], 2);
@@ -87,11 +90,13 @@ int main(int argc, char** argv) {
     e.push_back(std::sqrt(d2 / a2));
   }
   std::sort(e.begin(), e.end());
+  std::sort(ep.begin(), ep.end());
   auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  std::printf("{\"n\": %zu, \"distribution\": \"%s\", \"theta\": %g, \"alpha\": %g, \"leaf\": %d, \"group\": %d, \"build_s\": %.4f, \"build_cpu_s\": %.4f, "
+  std::printf("{\"n\": %zu, \"distribution\": \"%s\", \"theta\": %g, \"alpha\": %g, \"leaf\": %d, \"group\": %d, \"first_build_s\": %.4f, \"build_s\": %.4f, \"build_cpu_s\": %.4f, "
               "\"first_field_s\": %.4f, \"field_s\": %.4f, \"field_cpu_s\": %.4f, \"ns_per_particle\": %.1f, \"err_median\": %.3e, "
-              "\"err_p99\": %.3e, \"err_max\": %.3e}\n",
-              n, dist.c_str(), opt.theta, opt.alpha, opt.leaf_size, opt.group_size, sec(t0, t1), c1 - c0, sec(t1, t2), sec(t2, t3), c3 - c2,
-              1e9 * (sec(t0, t1) + sec(t2, t3)) / static_cast<double>(n), e[e.size() / 2], e[e.size() * 99 / 100], e.back());
+              "\"err_p99\": %.3e, \"err_max\": %.3e, \"phi_err_p99\": %.3e, \"phi_err_max\": %.3e}\n",
+              n, dist.c_str(), opt.theta, opt.alpha, opt.leaf_size, opt.group_size, sec(tb, t0), sec(t0, t1), c1 - c0, sec(t1, t2), sec(t2, t3), c3 - c2,
+              1e9 * (sec(t0, t1) + sec(t2, t3)) / static_cast<double>(n), e[e.size() / 2], e[e.size() * 99 / 100], e.back(),
+              ep[ep.size() * 99 / 100], ep.back());
   return 0;
 }
