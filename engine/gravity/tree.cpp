@@ -1,10 +1,13 @@
-// qdstar engine: the gravity tree (gravity.hpp). Build: recursive split at the midpoint of the
-// longest side of the bounding box; moments about each node's centre of mass. Walk: one interaction
-// list per leaf of targets; a node is used whole (monopole + quadrupole) when
+// qdstar engine: the gravity walk (gravity.hpp; the build is in build.cpp). One interaction list per
+// group of targets (the largest nodes with at most group_size members); a node is used whole
+// (monopole + quadrupole) when
 //   b_max < theta * d_min   (Salmon & Warren 1994, with d_min the distance from the node's centre of
 //                            mass to the target group's box), and
-//   the boxes are at least 3 (h_i + h_j)/2 apart (every pair in the exact Newtonian range),
-// else opened; leaves that are not accepted interact particle by particle with the softened law.
+//   the boxes are at least 3 (h_i + h_j)/2 apart (every pair in the exact Newtonian range), and
+//   G M b_max^3 / d_min^5 <= alpha |a|_min (relative criterion, when |a| of a previous pass is given),
+// else opened; the particles of leaves that are not accepted are met one by one: Newtonian point
+// masses if beyond the softening range of the whole group's box, else with the softened law. The lists
+// are gathered into contiguous arrays and applied by the vectorised loops of interactions.cpp.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,10 +20,6 @@
 
 namespace qdstar::gravity {
 namespace {
-
-struct Box {
-  double lo[3], hi[3];
-};
 
 /// Squared distance from a point to a box (0 inside), m^2.
 inline double point_box_dist2(const double p[3], const double lo[3], const double hi[3]) {

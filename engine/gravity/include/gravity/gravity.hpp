@@ -1,7 +1,8 @@
 // qdstar engine: self-gravity. A tree (binary, split at the midpoint of the longest side) with
 // monopole + quadrupole moments about each node's centre of mass, the Salmon-Warren opening test
-// b_max / d < theta, and the kernel-consistent softening of softening.hpp; walked once per leaf
-// (the leaf's particles share one interaction list). direct_sum() is the O(N^2) oracle.
+// b_max / d < theta, and the kernel-consistent softening of softening.hpp; walked once per group
+// (the largest nodes of at most group_size targets share one interaction list), the list gathered into
+// contiguous arrays and applied by vectorised loops. direct_sum() is the O(N^2) oracle.
 // Units: SI (positions m, masses kg, h m, G m^3 kg^-1 s^-2, accelerations m/s^2, potentials J/kg).
 #pragma once
 #include <array>
