@@ -1,7 +1,7 @@
 // qdstar engine: the vectorised interaction loops of the gravity walk (interactions.hpp). Each loop
 // body is straight-line code (selects, no branches), so the compiler vectorises it over the list;
 // target_clones picks AVX-512, AVX2+FMA or baseline code at run time.
-#include "interactions.hpp"
+#include "gravity/interactions.hpp"
 
 #include <algorithm>
 #include <cmath>

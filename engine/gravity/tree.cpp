@@ -16,7 +16,7 @@
 
 #include "gravity/gravity.hpp"
 #include "gravity/softening.hpp"
-#include "interactions.hpp"
+#include "gravity/interactions.hpp"
 
 namespace qdstar::gravity {
 namespace {

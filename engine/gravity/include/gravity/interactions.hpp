@@ -1,4 +1,4 @@
-// qdstar engine (private to gravity/): the interaction list of one target group, gathered into
+// qdstar engine (used inside gravity/ only): the interaction list of one target group, gathered into
 // contiguous arrays (structure of arrays), and the branch-free loops that apply it to the group's
 // targets (docs/physics.md, section 10b). The loops are compiled for AVX-512, AVX2+FMA and baseline
 // x86-64 and picked at run time (GCC target_clones), so one binary uses the widest vectors there are.
