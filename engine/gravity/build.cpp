@@ -171,25 +171,33 @@ void Tree::build(const PointSet& s, int leaf_size) {
   if (n == 0) return;
   Work w{{src_.x[0].data(), src_.x[1].data(), src_.x[2].data()}, order_.data(),
          static_cast<std::uint32_t>(std::max(1, leaf_size)), 0};
-  // Top levels here; subtrees of at most n/64 members in parallel (small sets: all here).
-  if (n >= 8192) w.pending_below = static_cast<std::uint32_t>(n / 64);
+  // Top levels here; subtrees of at most n/64 members in parallel (small sets: all here, as the start
+  // of a parallel region costs more than the work).
+  if (n >= (1u << 17)) w.pending_below = static_cast<std::uint32_t>(n / 64);
   std::vector<std::uint32_t> pending;
   build_range(w, 0, static_cast<std::uint32_t>(n), nodes_, &pending);
   const std::size_t top = nodes_.size();
+  // Masses and softening lengths in tree order, where the order is final: the top part's leaves here,
+  // each subtree's members once it is built.
+  const auto gather_mh = [&](std::uint32_t b, std::uint32_t e) {
+    for (std::uint32_t i = b; i < e; ++i) { src_.m[i] = s.m[order_[i]]; src_.h[i] = s.h[order_[i]]; }
+  };
+  for (std::size_t c = 0; c < top; ++c) {
+    const Node& nd = nodes_[c];
+    if (nd.left == 0 && !std::binary_search(pending.begin(), pending.end(), static_cast<std::uint32_t>(c)))
+      gather_mh(nd.begin, nd.end);
+  }
   std::vector<std::vector<Node>>& sub = sub_;  // kept between builds (no new pages each step)
   if (sub.size() < pending.size()) sub.resize(pending.size());
   const Work ws{w.x, w.ord, w.leaf, 0};
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (pending.size() > 1)
   for (std::size_t p = 0; p < pending.size(); ++p) {
     const Node& root = nodes_[pending[p]];
     sub[p].clear();
     build_range(ws, root.begin, root.end, sub[p], nullptr);
+    gather_mh(root.begin, root.end);
+    moments(src_, sub[p], sub[p].size(), {});
   }
-  // Masses and softening lengths in tree order (now final), then the subtrees' moments.
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) { src_.m[i] = s.m[order_[i]]; src_.h[i] = s.h[order_[i]]; }
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t p = 0; p < pending.size(); ++p) moments(src_, sub[p], sub[p].size(), {});
   // Join: subtree root -> its pending slot, the rest appended (children keep larger indices).
   for (std::size_t p = 0; p < pending.size(); ++p) {
     const auto offset = static_cast<std::uint32_t>(nodes_.size()) - 1;  // local k >= 1 -> offset + k
@@ -198,7 +206,6 @@ void Tree::build(const PointSet& s, int leaf_size) {
     nodes_[pending[p]] = sub[p][0];
     nodes_.insert(nodes_.end(), sub[p].begin() + 1, sub[p].end());
   }
-  std::sort(pending.begin(), pending.end());
   moments(src_, nodes_, top, pending);
 }
 

@@ -1,6 +1,6 @@
 // The vectorised walk (engine/gravity/interactions.cpp) against the direct sum: force and potential
-// errors on uniform and Plummer sets for several leaf and group sizes (with the parallel build, n >
-// 8192), and the softened short-range part, pairs within 3 h_ij, exact to rounding.
+// errors on uniform and Plummer sets for several leaf and group sizes (at n >=
+// 2^17 also the parallel build), and the softened short-range part, pairs within 3 h_ij, exact to rounding.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -75,7 +75,7 @@ double pct(const std::vector<double>& e, double p) { return e[static_cast<std::s
 
 TEST(GroupWalk, AgreesWithDirectSumForLeafAndGroupSizes) {
   // The stated accuracy (99th percentile force error <= 1e-3) at the default opening criteria, for
-  // any leaf and group size; the potential to 1e-4 (99th percentile).
+  // any leaf and group size; the potential to 1e-4 (99th percentile). Serial build (n < 2^17).
   for (const bool plummer : {false, true}) {
     const auto s = sample(10000, plummer, plummer ? 21 : 22);
     qg::Options def;
@@ -152,4 +152,50 @@ TEST(GroupWalk, SoftenedPairAtAndAcrossTheSupport) {
       EXPECT_NEAR(ft.a[0][0], 2.0 / (0.75 * q * 0.75 * q), 1e-13) << q;
     }
   }
+}
+
+TEST(GroupWalk, ParallelBuildAgreesWithDirectSum) {
+  // n >= 2^17: the tree's subtrees are built in parallel and joined (build.cpp). Plummer with a few
+  // isolated outliers, which make leaves among the top levels; direct sum on 400 random targets and on
+  // the outliers.
+  auto s = sample(140000, true, 31);
+  for (int k = 0; k < 6; ++k) {  // isolated outliers: leaves among the top levels
+    s.x[0].push_back(40.0 + 7 * k); s.x[1].push_back(-30.0 * (k % 2)); s.x[2].push_back(5.0 * k);
+    s.m.push_back(0.01); s.h.push_back(0.5);
+  }
+  const std::size_t n = s.size();
+  qg::Options opt;
+  opt.G = 1;
+  qg::Tree t;
+  t.build(s, opt.leaf_size);
+  qg::Field ft;
+  t.field_at_sources(opt, ft);
+  std::mt19937_64 rng(8);
+  qg::PointSet tg;
+  std::vector<std::int64_t> self;
+  std::vector<std::size_t> pick;
+  for (int k = 0; k < 400; ++k) pick.push_back(static_cast<std::size_t>(rng() % n));
+  for (std::size_t i = n - 6; i < n; ++i) pick.push_back(i);
+  for (const std::size_t i : pick) {
+    for (int k = 0; k < 3; ++k) tg.x[k].push_back(s.x[k][i]);
+    tg.m.push_back(s.m[i]);
+    tg.h.push_back(s.h[i]);
+    self.push_back(static_cast<std::int64_t>(i));
+  }
+  qg::Field fd;
+  qg::direct_sum(s, tg, &self, opt, fd);
+  std::vector<double> e, ep;
+  for (std::size_t k = 0; k < pick.size(); ++k) {
+    double d2 = 0, a2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      d2 += (ft.a[c][pick[k]] - fd.a[c][k]) * (ft.a[c][pick[k]] - fd.a[c][k]);
+      a2 += fd.a[c][k] * fd.a[c][k];
+    }
+    e.push_back(std::sqrt(d2 / a2));
+    ep.push_back(std::abs(ft.phi[pick[k]] - fd.phi[k]) / std::abs(fd.phi[k]));
+  }
+  std::sort(e.begin(), e.end());
+  std::sort(ep.begin(), ep.end());
+  EXPECT_LT(pct(e, 0.99), 1e-3);
+  EXPECT_LT(pct(ep, 0.99), 1e-4);
 }
