@@ -70,26 +70,30 @@ void add_points(const PartList& p, Targets& t) {
 namespace {
 
 /// Softened pull of particles [j0, j1) on one target (sums divided by G). One form for both ranges:
-/// with h_e = max(h_ij, r/3), q = r/h_e is 3 beyond the softening, where the tabulated g(3) = 1/27 and
-/// p(3) = 1/3 give exactly the Newtonian 1/r^3 and 1/r.
-[[gnu::always_inline]] inline void particle_sums(const PartList& p, std::size_t j0, std::size_t j1, const double* G,
-                                                 const double* P, double xi, double yi, double zi, double hi,
+/// with h_e = max(h_ij, r/3), q = r/h_e is 3 beyond the softening, where g(3) = 1/27 and p(3) = 1/3
+/// give the Newtonian 1/r^3 and 1/r.
+[[gnu::always_inline]] inline void particle_sums(const PartList& p, std::size_t j0, std::size_t j1, const double* cg,
+                                                 const double* cp, double xi, double yi, double zi, double hi,
                                                  double& ax, double& ay, double& az, double& ph) {
   const double *px = p.x.data(), *py = p.y.data(), *pz = p.z.data(), *pm = p.m.data(), *phs = p.h.data();
-  constexpr double kScale = SofteningTable::kScale;
-  constexpr int kTop = SofteningTable::kN;
+  constexpr int kDeg = SofteningSeries::kDeg;
 #pragma omp simd reduction(+ : ax, ay, az, ph)
   for (std::size_t j = j0; j < j1; ++j) {
     const double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double he = std::max(0.5 * (hi + phs[j]), r * (1.0 / kSoftSupport));
+    const double r2 = dx * dx + dy * dy + dz * dz, r = std::sqrt(r2);
+    const double hij = 0.5 * (hi + phs[j]), he = std::max(hij, r * (1.0 / kSoftSupport));
     const double ih = 1.0 / he;
-    double s = r * ih * kScale;
-    s = s < kTop ? s : kTop;  // q = 3 (and NaN) read the end of the last interval
-    const int k = std::min(static_cast<int>(s), kTop - 1);
-    const double w = s - k;
-    const double mg = pm[j] * (G[k] + w * (G[k + 1] - G[k])) * ih * ih * ih;
-    const double mp = pm[j] * (P[k] + w * (P[k + 1] - P[k])) * ih;
+    const double u = r2 * ih * ih * (1.0 / 4.5) - 1.0;  // q^2 / 4.5 - 1 in [-1, 1]
+    // Horner's rule for both polynomials (softening.hpp), unrolled.
+    double gq = cg[kDeg], pq = cp[kDeg];
+    for (int k = kDeg - 1; k >= 0; --k) {
+      gq = gq * u + cg[k];
+      pq = pq * u + cp[k];
+    }
+    // Beyond the support (h_e = r/3), the exact Newtonian values g(3) = 1/27, p(3) = 1/3.
+    const bool newtonian = r >= kSoftSupport * hij;  // as in the direct sum (tree.cpp)
+    const double mg = pm[j] * (newtonian ? 1.0 / 27 : gq) * ih * ih * ih;
+    const double mp = pm[j] * (newtonian ? 1.0 / 3 : pq) * ih;
     ax -= mg * dx;
     ay -= mg * dy;
     az -= mg * dz;
@@ -101,16 +105,16 @@ namespace {
 
 QDSTAR_GRAVITY_CLONES
 void add_particles(const PartList& p, Targets& t) {
-  const SofteningTable& tab = SofteningTable::get();
-  const double *G = tab.g_nodes(), *P = tab.p_nodes();
+  const SofteningSeries& ser = SofteningSeries::get();
+  const double *cg = ser.g_coefficients(), *cp = ser.p_coefficients();
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < t.size(); ++i) {
     const double xi = t.x[i], yi = t.y[i], zi = t.z[i], hi = t.h[i];
     // The target's own source (if in the list) is left out by splitting the loop around it.
     const std::size_t own = t.skip[i] >= 0 ? static_cast<std::size_t>(t.skip[i]) : n;
     double ax = 0, ay = 0, az = 0, ph = 0;
-    particle_sums(p, 0, own, G, P, xi, yi, zi, hi, ax, ay, az, ph);
-    if (own < n) particle_sums(p, own + 1, n, G, P, xi, yi, zi, hi, ax, ay, az, ph);
+    particle_sums(p, 0, own, cg, cp, xi, yi, zi, hi, ax, ay, az, ph);
+    if (own < n) particle_sums(p, own + 1, n, cg, cp, xi, yi, zi, hi, ax, ay, az, ph);
     t.ax[i] += ax;
     t.ay[i] += ay;
     t.az[i] += az;

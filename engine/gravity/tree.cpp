@@ -42,7 +42,7 @@ inline double box_box_dist2(const double alo[3], const double ahi[3], const doub
 }
 
 /// Softened pair: adds the pull of mass m at separation d = x_target - x_source (m) to a and phi.
-inline void add_pair(const SofteningTable& tab, double G, double m, double hij, const double d[3], double r2,
+inline void add_pair(const SofteningSeries& ser, double G, double m, double hij, const double d[3], double r2,
                      double a[3], double& phi) {
   const double r = std::sqrt(r2);
   double g, p;
@@ -51,8 +51,8 @@ inline void add_pair(const SofteningTable& tab, double G, double m, double hij, 
     g = ir * ir * ir;
     p = ir;
   } else {
-    tab.factors(r / hij, g, p);
     const double ih = 1.0 / hij;
+    ser.factors_q2(r2 * ih * ih, g, p);
     g *= ih * ih * ih;
     p *= ih;
   }
@@ -137,11 +137,18 @@ void gather(const std::vector<Tree::Node>& nodes, const PointSet& src, const Opt
     }
     if (nd.left == 0) {
       // Particle by particle: softened only if within 3 (h_max + h_j)/2 of the targets' box.
-      const bool all_far = box_box_dist2(lo, hi, nd.lo, nd.hi) > s * s;
+      if (box_box_dist2(lo, hi, nd.lo, nd.hi) > s * s) {  // the whole leaf beyond: point masses
+        PartList& p = w.points;
+        p.x.insert(p.x.end(), src.x[0].begin() + nd.begin, src.x[0].begin() + nd.end);
+        p.y.insert(p.y.end(), src.x[1].begin() + nd.begin, src.x[1].begin() + nd.end);
+        p.z.insert(p.z.end(), src.x[2].begin() + nd.begin, src.x[2].begin() + nd.end);
+        p.m.insert(p.m.end(), src.m.begin() + nd.begin, src.m.begin() + nd.end);
+        continue;
+      }
       for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
         const double xj[3] = {src.x[0][j], src.x[1][j], src.x[2][j]};
         const double sj = 0.5 * kSoftSupport * (ht + src.h[j]);
-        const bool soft = !all_far && point_box_dist2(xj, lo, hi) <= sj * sj;
+        const bool soft = point_box_dist2(xj, lo, hi) <= sj * sj;
         PartList& p = soft ? w.parts : w.points;
         if (soft && (w.ranges.empty() || w.ranges.back()[1] != j))
           w.ranges.push_back({j, j, static_cast<std::uint32_t>(p.size())});
@@ -288,7 +295,7 @@ void direct_sum(const PointSet& s, const PointSet& t, const std::vector<std::int
                 Field& out) {
   const std::size_t n = t.size();
   prepare_field(n, out);
-  const SofteningTable& tab = SofteningTable::get();
+  const SofteningSeries& ser = SofteningSeries::get();
 #pragma omp parallel for schedule(dynamic, 16)
   for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t me = self ? (*self)[i] : -1;
@@ -297,7 +304,7 @@ void direct_sum(const PointSet& s, const PointSet& t, const std::vector<std::int
       if (static_cast<std::int64_t>(j) == me) continue;
       const double d[3] = {t.x[0][i] - s.x[0][j], t.x[1][i] - s.x[1][j], t.x[2][i] - s.x[2][j]};
       const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      add_pair(tab, opt.G, s.m[j], 0.5 * (t.h[i] + s.h[j]), d, r2, a, phi);
+      add_pair(ser, opt.G, s.m[j], 0.5 * (t.h[i] + s.h[j]), d, r2, a, phi);
     }
     for (int k = 0; k < 3; ++k) out.a[k][i] = a[k];
     out.phi[i] = phi;

@@ -42,6 +42,23 @@ TEST(Softening, TableMatchesClosedForm) {
   }
 }
 
+TEST(Softening, SeriesMatchesClosedForm) {
+  // The polynomials of the particle loops: relative error below 1e-8 on [0, 3], and at q = 3 the
+  // Newtonian values (the loops reach the Newtonian range through q = 3).
+  const auto& ser = qg::SofteningSeries::get();
+  for (int i = 0; i <= 3000; ++i) {
+    const double q = 3.0 * i / 3000 * (1 - 1e-15);
+    double g, p;
+    ser.factors_q2(q * q, g, p);
+    EXPECT_NEAR(g, qg::force_factor(q), 1e-8 * qg::force_factor(q)) << q;
+    EXPECT_NEAR(p, qg::potential_factor(q), 1e-8 * qg::potential_factor(q)) << q;
+  }
+  double g3, p3;
+  ser.factors_q2(9.0, g3, p3);
+  EXPECT_NEAR(g3 * 27, 1.0, 1e-8);
+  EXPECT_NEAR(p3 * 3, 1.0, 1e-8);
+}
+
 namespace {
 
 qg::PointSet uniform_ball(std::size_t n, double R, unsigned seed) {

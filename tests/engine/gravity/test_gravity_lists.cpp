@@ -127,7 +127,7 @@ TEST(GroupWalk, SoftenedShortRangeMatchesDirectSum) {
 
 TEST(GroupWalk, SoftenedPairAtAndAcrossTheSupport) {
   // Two particles at r / h_ij from 0.05 to 4: the softened loop's one form (h_e = max(h_ij, r/3))
-  // gives the tabulated law inside and exactly Newtonian 1/r^2, 1/r outside.
+  // gives the softened law (SofteningSeries) inside and exactly Newtonian 1/r^2, 1/r outside.
   for (const double q : {0.05, 0.5, 1.5, 2.9, 3.0, 3.1, 4.0}) {
     qg::PointSet s;
     s.resize(2);

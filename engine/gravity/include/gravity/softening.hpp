@@ -43,8 +43,9 @@ inline double potential_factor(double q) {
   return F_over_q + c * (0.5 * (std::exp(-q2) - K::kE9) - 0.5 * K::kE9 * (9.0 - q2));
 }
 
-/// The two factors tabulated on q in [0, 3] for the particle loops (erf and exp cost ~30 ns each);
-/// linear interpolation on 8192 intervals: relative error below 1e-7 (tests/engine/gravity).
+/// The two factors tabulated on q in [0, 3] (erf and exp cost ~30 ns each); linear interpolation on
+/// 8192 intervals: relative error below 1e-7 (tests/engine/gravity). The particle loops now use
+/// SofteningSeries below (more accurate, and no memory reads in the vectorised loop).
 class SofteningTable {
  public:
   static constexpr int kN = 8192;
@@ -74,6 +75,67 @@ class SofteningTable {
     }
   }
   double g_[kN + 1], p_[kN + 1];
+};
+
+/// The two factors as polynomials in u = q^2 / 4.5 - 1 (q in [0, 3] -> u in [-1, 1]) of degree 14:
+/// Chebyshev interpolation of the closed forms, then power form for Horner's rule (the coefficients
+/// sum to 0.75 in magnitude, so no cancellation). Relative error below 1e-8 on [0, 3] (tests/engine/
+/// gravity), without the table's memory reads, so vectorised loops evaluate it in registers.
+class SofteningSeries {
+ public:
+  static constexpr int kDeg = 14;
+  static const SofteningSeries& get() {
+    static const SofteningSeries s;  // immutable after construction (thread-safe initialisation)
+    return s;
+  }
+  /// Horner's rule for the polynomial with coefficients c[0..kDeg] (power form) at u.
+  static double horner(const double* c, double u) {
+    double v = c[kDeg];
+    for (int j = kDeg - 1; j >= 0; --j) v = v * u + c[j];
+    return v;
+  }
+  /// g(q) and p(q) for q <= 3, from q^2.
+  void factors_q2(double q2, double& g, double& p) const {
+    const double u = q2 * (1.0 / 4.5) - 1.0;
+    g = horner(ag_, u);
+    p = horner(ap_, u);
+  }
+  const double* g_coefficients() const { return ag_; }
+  const double* p_coefficients() const { return ap_; }
+
+ private:
+  SofteningSeries() {
+    constexpr int N = kDeg;
+    double cg[N + 1], cp[N + 1];  // Chebyshev coefficients from the values at the N + 1 Chebyshev nodes
+    for (int j = 0; j <= N; ++j) {
+      double sg = 0, sp = 0;
+      for (int k = 0; k <= N; ++k) {
+        const double t = std::numbers::pi * (k + 0.5) / (N + 1), u = std::cos(t);
+        const double q = std::min(std::sqrt(std::max(0.0, 4.5 * (u + 1))), kSoftSupport * (1 - 1e-15));
+        sg += force_factor(q) * std::cos(j * t);
+        sp += potential_factor(q) * std::cos(j * t);
+      }
+      cg[j] = (j == 0 ? 1.0 : 2.0) / (N + 1) * sg;
+      cp[j] = (j == 0 ? 1.0 : 2.0) / (N + 1) * sp;
+    }
+    // Power form: T_0 = 1, T_1 = u, T_{k+1} = 2 u T_k - T_{k-1}.
+    double T[N + 1][N + 1] = {}, next[N + 1];
+    T[0][0] = 1;
+    T[1][1] = 1;
+    for (int k = 1; k < N; ++k) {
+      for (int i = 0; i <= N; ++i) next[i] = (i > 0 ? 2 * T[k][i - 1] : 0.0) - T[k - 1][i];
+      for (int i = 0; i <= N; ++i) T[k + 1][i] = next[i];
+    }
+    for (int i = 0; i <= N; ++i) {
+      ag_[i] = 0;
+      ap_[i] = 0;
+      for (int k = 0; k <= N; ++k) {
+        ag_[i] += cg[k] * T[k][i];
+        ap_[i] += cp[k] * T[k][i];
+      }
+    }
+  }
+  double ag_[kDeg + 1], ap_[kDeg + 1];
 };
 
 }  // namespace qdstar::gravity
