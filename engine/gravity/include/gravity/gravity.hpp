@@ -1,7 +1,8 @@
 // qdstar engine: self-gravity. A tree (binary, split at the midpoint of the longest side) with
 // monopole + quadrupole moments about each node's centre of mass, the Salmon-Warren opening test
-// b_max / d < theta, and the kernel-consistent softening of softening.hpp; walked once per leaf
-// (the leaf's particles share one interaction list). direct_sum() is the O(N^2) oracle.
+// b_max / d < theta, and the kernel-consistent softening of softening.hpp; walked once per group
+// (the largest nodes of at most group_size targets share one interaction list), the list gathered into
+// contiguous arrays and applied by vectorised loops. direct_sum() is the O(N^2) oracle.
 // Units: SI (positions m, masses kg, h m, G m^3 kg^-1 s^-2, accelerations m/s^2, potentials J/kg).
 #pragma once
 #include <array>
@@ -29,7 +30,8 @@ struct Options {
   /// Relative criterion (cf. Springel 2005): a node is used whole only if its first neglected term,
   /// G M b_max^3 / d^5, is below alpha |a| of the target (|a| from a previous evaluation); 0 = off.
   double alpha = 2e-4;
-  int leaf_size = 16;   /// particles per leaf (and per shared interaction list)
+  int leaf_size = 16;   ///< particles per leaf (met particle by particle when opened)
+  int group_size = 64;  ///< targets per shared interaction list (the largest nodes with at most this many)
 };
 
 /// Acceleration and potential at a set of targets.
@@ -53,22 +55,19 @@ class Tree {
   std::size_t size() const { return src_.size(); }
   std::size_t nodes() const { return nodes_.size(); }
 
-  struct Node {
-    double com[3], quad[6];  ///< centre of mass (m); traceless quadrupole sum m (3 d d - d^2 I) (kg m^2): xx yy zz xy xz yz
+  struct Node {  // what the walk's opening test reads first (two cache lines), the quadrupole last
+    double com[3];           ///< centre of mass, m
     double lo[3], hi[3];     ///< bounding box, m
     double mass, bmax, hmax; ///< kg; largest distance of a member from com (m); largest h (m)
     std::uint32_t begin, end, left, right;  ///< members [begin, end) in tree order; children (0 = leaf)
+    double quad[6];          ///< traceless quadrupole sum m (3 d d - d^2 I) about com, kg m^2: xx yy zz xy xz yz
   };
 
  private:
-  std::uint32_t build_node(std::uint32_t begin, std::uint32_t end, int leaf_size);
-  void walk(const PointSet& targets, const std::vector<std::uint32_t>& order, std::uint32_t tb, std::uint32_t te,
-            const std::vector<std::int64_t>* self, const std::vector<double>* a_ref, const Options& opt, Field& out,
-            std::vector<std::uint32_t>& cells, std::vector<std::uint32_t>& parts) const;
-
   std::vector<Node> nodes_;
   PointSet src_;                          ///< the sources in tree order
   std::vector<std::uint32_t> order_;      ///< tree position -> source index
+  std::vector<std::vector<Node>> sub_;    ///< build scratch: the subtrees built in parallel
 };
 
 /// O(N^2) oracle with the same softened pair law; self as in Tree::field_at (null: no exclusions).
