@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "analysis/exact.hpp"
+#include "analysis/line_fit.hpp"
 #include "riemann/riemann.hpp"
 #include "scene/builders.hpp"
 #include "scene/hydro_options.hpp"
@@ -166,7 +167,13 @@ void sedov_errors(const Simulation<D>& s, const scene::Sedov& se, Result& r) {
   for (std::size_t b = 0; b < mass.size(); ++b)
     if (mass[b] > 0 && rho[b] / mass[b] > (mass[best] > 0 ? rho[best] / mass[best] : 0.0)) best = b;
   auto& h = r.as<results::HydroResult>();
-  h.shock_radius = (static_cast<double>(best) + 0.5) * 0.5 / nb;
+  // The peak of the mass-weighted radial profile, fitted by a parabola through the peak bin and its
+  // two neighbours (docs/physics.md section 9).
+  double off = 0;
+  if (best > 0 && best + 1 < mass.size() && mass[best - 1] > 0 && mass[best + 1] > 0)
+    off = analysis::parabola_peak_offset(rho[best - 1] / mass[best - 1], rho[best] / mass[best],
+                                         rho[best + 1] / mass[best + 1]);
+  h.shock_radius = (static_cast<double>(best) + 0.5 + off) * 0.5 / nb;
   h.shock_radius_exact = R;
   h.peak_density = mass[best] > 0 ? rho[best] / mass[best] : 0.0;
   h.peak_density_exact = (se.gamma + 1) / (se.gamma - 1);

@@ -14,6 +14,16 @@
 namespace qdstar::analysis {
 namespace {
 
+TEST(ParabolaPeak, RecoversTheVertexOfAParabola) {
+  // y = 3 - 2 (x - 0.3)^2 sampled at -1, 0, 1: vertex at 0.3.
+  auto y = [](double x) { return 3.0 - 2.0 * (x - 0.3) * (x - 0.3); };
+  EXPECT_NEAR(analysis::parabola_peak_offset(y(-1), y(0), y(1)), 0.3, 1e-14);
+  EXPECT_NEAR(analysis::parabola_peak_offset(y(1), y(0), y(-1)), -0.3, 1e-14);
+  EXPECT_EQ(analysis::parabola_peak_offset(1, 2, 1), 0.0);
+  EXPECT_EQ(analysis::parabola_peak_offset(1, 1, 5), 0.0);   // not a maximum
+  EXPECT_EQ(analysis::parabola_peak_offset(0, 1, 1.5), 0.5);  // vertex outside: clamped
+}
+
 TEST(LineFit, RecoversAnExactLine) {
   const Line L = least_squares({1, 2, 4, 7}, {1.5, 3.5, 7.5, 13.5});  // y = 2 x - 0.5
   ASSERT_TRUE(L.valid);

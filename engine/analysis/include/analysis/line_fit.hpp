@@ -22,4 +22,15 @@ struct Line {
 /// The ordinary least-squares line through (x_i, y_i): b = sum dx dy / sum dx^2 about the means.
 Line least_squares(const std::vector<double>& x, const std::vector<double>& y);
 
+/// The vertex of the parabola through three equally spaced samples (y_minus, y_0, y_plus) at offsets
+/// -1, 0, +1: its offset from the middle sample, in sample spacings, clamped to [-1/2, 1/2] (0 where
+/// the samples do not curve down). The Sedov shock radius is read from the peak of the radial
+/// density profile this way, not as a bin centre.
+inline double parabola_peak_offset(double y_minus, double y0, double y_plus) {
+  const double curvature = y_minus - 2.0 * y0 + y_plus;
+  if (!(curvature < 0)) return 0.0;
+  const double off = 0.5 * (y_minus - y_plus) / curvature;
+  return off < -0.5 ? -0.5 : off > 0.5 ? 0.5 : off;
+}
+
 }  // namespace qdstar::analysis

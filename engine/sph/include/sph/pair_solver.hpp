@@ -36,13 +36,17 @@ struct PairSolver {
   /// L, R: reconstructed states (rho, u, p) with c set from the particles. gL, gR: each particle's
   /// gamma (the ideal-gas gamma, or the effective gamma of a Tillotson particle). tillotson_pair:
   /// at least one of the two is a Tillotson material.
+  /// The jump between L and R is small enough for the acoustic solver (see small_jump).
+  bool small(const riemann::State& L, const riemann::State& R) const {
+    return std::abs(L.p - R.p) <= small_jump * (L.p + R.p) && std::abs(L.u - R.u) <= small_jump * (L.c + R.c);
+  }
+
   riemann::Star solve(riemann::State L, riemann::State R, double gL, double gR, bool tillotson_pair) const {
     if (!tillotson_pair) {
       const double g = 0.5 * (gL + gR);
       L.c = std::sqrt(g * L.p / L.rho);
       R.c = std::sqrt(g * R.p / R.rho);
-      if (std::abs(L.p - R.p) <= small_jump * (L.p + R.p) && std::abs(L.u - R.u) <= small_jump * (L.c + R.c))
-        return riemann::acoustic(L, R);
+      if (small(L, R)) return riemann::acoustic(L, R);
       return ideal_solve(ideal, L, R, g);
     }
     if (tillotson == TillotsonSolver::kAcoustic || L.p <= 0 || R.p <= 0 || gL > gamma_guard ||
@@ -52,6 +56,7 @@ struct PairSolver {
                                                                                    : 0.5 * (gL + gR);
     L.c = std::sqrt(g * L.p / L.rho);
     R.c = std::sqrt(g * R.p / R.rho);
+    if (small(L, R)) return riemann::acoustic(L, R);
     return riemann::exact_ideal(L, R, g, 1e-12, 30);
   }
 };
