@@ -1,9 +1,12 @@
 // qdstar hydro benchmark: runs one configuration and prints one JSON line with speed and error.
 // tests/bench/run_benchmarks.py runs the matrix and writes docs/benchmarks.md.
 //   qdstar_bench PROBLEM N [key=value ...]
-//   PROBLEM: sod1d | sod3d (SWIFT's periodic setup) | noh2d | noh3d | sedov3d | gresho2d | basalt1d
+//   PROBLEM: sod1d | sod3d (SWIFT's periodic setup) | toro3 (Toro's test 3, pressure ratio 1e5) | noh2d |
+//            noh3d | sedov3d | gresho2d | basalt1d
 //   keys: scheme=gsph|sph order=1|2 interp=point|linear|cubic riemann=exact|vanleer|acoustic
-//         tillotson=arith|geom|acoustic threads=N t_end=T eta=H_FACTOR
+//         tillotson=arith|geom|acoustic threads=N t_end=T eta=H_FACTOR cfl=C
+//         SPH: av_alpha=A av_beta=B av_alpha_min=A_MIN av_decay=SIGMA cond=ALPHA_U symwork=0|1 (scene.hpp Solver;
+//         old Monaghan scheme: av_alpha_min=1 cond=0)  profile=1: the last snapshot's x, rho, v_x, P
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -68,6 +71,14 @@ int main(int argc, char** argv) {
                                    : scene::TillotsonRiemann::kEffectiveGammaArithmetic;
   v.threads = std::atoi(get("threads", "0").c_str());
   v.eta = std::atof(get("eta", "0").c_str());
+  auto num = [&](const char* k, double& f) { if (kv.count(k)) f = std::atof(kv[k].c_str()); };
+  num("av_alpha", v.av_alpha);
+  num("av_beta", v.av_beta);
+  num("av_alpha_min", v.av_alpha_min);
+  num("av_decay", v.av_decay);
+  num("cond", v.conductivity_alpha);
+  num("cfl", v.cfl);
+  if (kv.count("symwork")) v.sph_symmetric_work = kv["symwork"] == "1";
   if (problem == "sod1d" || problem == "sod3d") {
     scene::ShockTube t;
     t.left = {1.0, 0.0, 1.0, {}};
@@ -76,6 +87,7 @@ int main(int argc, char** argv) {
     if (problem == "sod1d") {
       s.dimension = 1;
       s.t_end = 0.2;
+      if (kv.count("rest")) t.right = t.left;  // diagnostics: a tube at rest (uniform state)
     } else {  // SWIFT's 3D Sod: x in [0, 2], periodic, gamma 5/3, L1 over 0.5 < x < 1.5
       s.dimension = 3;
       s.t_end = 0.2;
@@ -84,6 +96,14 @@ int main(int argc, char** argv) {
       t.interface = 1.0;
       t.periodic = true;
     }
+    s.problem = t;
+  } else if (problem == "toro3") {  // Toro (2009) test 3: the left half of the blast wave problem
+    s.dimension = 1;
+    s.t_end = 0.012;
+    scene::ShockTube t;
+    t.left = {1.0, 0.0, 1000.0, {}};
+    t.right = {1.0, 0.0, 0.01, {}};
+    t.particles = n;
     s.problem = t;
   } else if (problem == "noh2d" || problem == "noh3d") {
     s.dimension = problem == "noh2d" ? 2 : 3;
@@ -112,7 +132,7 @@ int main(int argc, char** argv) {
   }
   if (kv.count("t_end")) s.t_end = std::atof(kv["t_end"].c_str());
   Capture obs;
-  obs.keep = problem == "basalt1d";
+  obs.keep = problem == "basalt1d" || kv.count("profile");
   sim::Result r;
   try {
     r = sim::run(s, obs);
@@ -149,6 +169,18 @@ int main(int argc, char** argv) {
     std::printf(",\"profile_density\":[");
     for (std::size_t i = 0; i < obs.last.particles(); ++i) std::printf("%s%.8g", i ? "," : "", rhos[i]);
     std::printf("]");
+  }
+  if (kv.count("profile") && obs.last.particles() > 0) {
+    const auto& xs = obs.last.values<double>("Coordinates");
+    const auto& vs = obs.last.values<double>("Velocities");
+    const char* names[] = {"x", "density", "velocity", "pressure"};
+    for (int f = 0; f < 4; ++f) {
+      std::printf(",\"profile_%s\":[", names[f]);
+      const auto& d = f == 2 ? vs : f == 0 ? xs : obs.last.values<double>(f == 1 ? "Density" : "Pressure");
+      const std::size_t stride = f == 0 || f == 2 ? 3 : 1;  // vectors are padded to 3
+      for (std::size_t i = 0; i < obs.last.particles(); ++i) std::printf("%s%.8g", i ? "," : "", d[stride * i]);
+      std::printf("]");
+    }
   }
   std::printf("}\n");
   return r.ok ? 0 : 3;

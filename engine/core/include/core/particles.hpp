@@ -102,6 +102,7 @@ struct Particles : Extra<D> {
   std::vector<double> h;           ///< smoothing length, m
   std::vector<double> vsig;        ///< maximum signal speed over the neighbours (last force pass), m/s
   std::vector<double> gamma;       ///< effective adiabatic index rho c^2 / P (seed eq. 10), dimensionless
+  std::vector<double> alpha;       ///< viscosity alpha of standard SPH's switch (docs/physics.md section 5), dimensionless
   VecField grad_rho;               ///< density gradient, kg/m^4 (second order / cubic V^2)
   VecField grad_p;                 ///< pressure gradient, Pa/m
   std::array<VecField, D> grad_v;  ///< grad_v[k][l] = d v_k / d x_l, 1/s
@@ -128,6 +129,7 @@ struct Particles : Extra<D> {
     f(FieldInfo{"c", "m/s", Saved::kCheckpoint}, q.c);
     f(FieldInfo{"vsig", "m/s", Saved::kCheckpoint}, q.vsig);
     f(FieldInfo{"gamma", "1", Saved::kCheckpoint}, q.gamma);
+    f(FieldInfo{"alpha", "1", Saved::kCheckpoint}, q.alpha);
     f(FieldInfo{"grad_rho", "kg/m^4", Saved::kCheckpoint}, q.grad_rho);
     f(FieldInfo{"grad_p", "Pa/m", Saved::kCheckpoint}, q.grad_p);
     f(FieldInfo{"grad_v", "1/s", Saved::kCheckpoint}, q.grad_v);

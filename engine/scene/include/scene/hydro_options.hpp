@@ -52,6 +52,10 @@ inline sph::HydroOptions hydro_options(const Solver& s) {
   o.gsph.solver.tillotson = hydro_tillotson_solver(s.tillotson);
   o.sph.alpha = s.av_alpha;
   o.sph.beta = s.av_beta;
+  o.sph.alpha_min = s.av_alpha_min;
+  o.sph.decay = s.av_decay;
+  o.sph.alpha_u = s.conductivity_alpha;
+  o.sph.symmetric_work = s.sph_symmetric_work;
   return o;
 }
 
