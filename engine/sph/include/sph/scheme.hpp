@@ -2,7 +2,8 @@
 // scheme instead of testing an enum. Each traits type names its density kernel, the support of its
 // force kernel, its default h factor, whether it needs the gradient pass, and its force pass.
 //   GsphScheme  Godunov SPH (docs/physics.md section 4, Godunov SPH), Gaussian kernels
-//   SphScheme   standard SPH with Monaghan viscosity (docs/physics.md section 5, standard SPH), Wendland C2 kernel
+//   SphScheme   standard SPH with a switched Monaghan viscosity and artificial conductivity (docs/physics.md
+//               section 5, standard SPH), Wendland C2 kernel
 // scene/hydro_options.hpp maps the scene's choice onto a Scheme, once.
 #pragma once
 #include <array>
@@ -58,9 +59,11 @@ struct SphScheme {
   using DensityKernel = WendlandC2Kernel<D>;
   /// Neighbour search support in units of h: the Wendland C2 kernel's 2 h.
   static constexpr double kForceSupport = WendlandC2Kernel<1>::kSupport;
-  /// h = eta (m/rho)^(1/d): about 2.6 (1D), 2.9 (2D), 3.1 (3D) spacings inside the support.
+  /// h = eta (m/rho)^(1/d): about 3.5 (1D), 2.9 (2D), 3.1 (3D) spacings inside the support. 1D: 1.75
+  /// is a minimum of the Wendland C2 density bias on a lattice (6e-4 against 2.5e-3 at eta = 1.3;
+  /// docs/physics.md section 5, standard SPH).
   static constexpr double default_eta(int dimension) {
-    return dimension == 1 ? 1.3 : dimension == 2 ? 1.45 : 1.55;
+    return dimension == 1 ? 1.75 : dimension == 2 ? 1.45 : 1.55;
   }
   static bool needs_gradients(const HydroOptions& /*o*/) { return false; }
   template <int D>
