@@ -261,6 +261,7 @@ scene::Solver to_engine(const v1::Solver& m) {
   if (m.has_av_alpha_min()) s.av_alpha_min = m.av_alpha_min();
   if (m.has_av_decay()) s.av_decay = m.av_decay();
   if (m.has_conductivity_alpha()) s.conductivity_alpha = m.conductivity_alpha();
+  if (m.has_sph_symmetric_work()) s.sph_symmetric_work = m.sph_symmetric_work();
   if (m.has_dt_min()) s.dt_min = m.dt_min();
   if (m.has_threads()) s.threads = m.threads();
   return s;

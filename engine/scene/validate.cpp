@@ -89,7 +89,7 @@ void validate(const Scene& s) {
   if (v.eta != 0) check_range("solver.eta", v.eta, 0.5, 3.0);
   check_range("solver.av_alpha", v.av_alpha, 0.0, 10.0);
   check_range("solver.av_beta", v.av_beta, 0.0, 20.0);
-  check_range("solver.av_alpha_min", v.av_alpha_min, 0.0, v.av_alpha);
+  check_range("solver.av_alpha_min", v.av_alpha_min, 0.0, 10.0);
   check_range("solver.av_decay", v.av_decay, 0.0, 1.0, true);
   check_range("solver.conductivity_alpha", v.conductivity_alpha, 0.0, 10.0);
   check_range("solver.dt_min", v.dt_min, 0.0, s.t_end);

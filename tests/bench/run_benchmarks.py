@@ -30,7 +30,9 @@ SCHEMES = [
     ("GSPH 2nd, cubic V2, exact", dict(scheme="gsph", order=2, interp="cubic", riemann="exact")),
     ("GSPH 2nd, point V2, exact", dict(scheme="gsph", order=2, interp="point", riemann="exact")),
     ("GSPH 1st, linear V2, exact", dict(scheme="gsph", order=1, interp="linear", riemann="exact")),
-    ("SPH (Wendland C2, Monaghan AV)", dict(scheme="sph")),
+    # The old standard SPH (its 1D eta was 1.3, now 1.75): SCHEMES[-1] stays the SPH default.
+    ("SPH old (constant alpha 1, no conductivity, symmetric work)", dict(scheme="sph", av_alpha_min=1, cond=0, symwork=1)),
+    ("SPH (Wendland C2, switched Monaghan AV, conductivity)", dict(scheme="sph")),
 ]
 
 

@@ -443,6 +443,11 @@ Rows bad_input_table() {
   submit(t, "solver.force_factor 0", collision_with([](S& s) { s.mutable_solver()->set_force_factor(0); }),
          {"solver.force_factor"});
   submit(t, "solver.av_alpha -1", collision_with([](S& s) { s.mutable_solver()->set_av_alpha(-1); }), {"solver.av_alpha"});
+  submit(t, "solver.av_alpha_min -1", collision_with([](S& s) { s.mutable_solver()->set_av_alpha_min(-1); }),
+         {"solver.av_alpha_min"});
+  submit(t, "solver.av_decay 0", collision_with([](S& s) { s.mutable_solver()->set_av_decay(0); }), {"solver.av_decay"});
+  submit(t, "solver.conductivity_alpha 11",
+         collision_with([](S& s) { s.mutable_solver()->set_conductivity_alpha(11); }), {"solver.conductivity_alpha"});
   submit(t, "solver.dt_min -1", collision_with([](S& s) { s.mutable_solver()->set_dt_min(-1); }), {"solver.dt_min"});
 
   // -- scene-wide fields

@@ -78,6 +78,10 @@ TEST(Convert, OmittedFieldsKeepEngineDefaults) {
   EXPECT_DOUBLE_EQ(s.solver.eta, ds.eta);
   EXPECT_DOUBLE_EQ(s.solver.av_alpha, ds.av_alpha);
   EXPECT_DOUBLE_EQ(s.solver.av_beta, ds.av_beta);
+  EXPECT_DOUBLE_EQ(s.solver.av_alpha_min, ds.av_alpha_min);
+  EXPECT_DOUBLE_EQ(s.solver.av_decay, ds.av_decay);
+  EXPECT_DOUBLE_EQ(s.solver.conductivity_alpha, ds.conductivity_alpha);
+  EXPECT_EQ(s.solver.sph_symmetric_work, ds.sph_symmetric_work);
   EXPECT_DOUBLE_EQ(s.solver.dt_min, ds.dt_min);
   EXPECT_EQ(s.solver.threads, ds.threads);
 
@@ -108,7 +112,8 @@ TEST(Convert, EveryEnumAndScalarMaps) {
       "name": "x", "dimension": 2, "t_end": 1.5, "snapshots": 7,
       "solver": {"scheme": "SPH", "order": 1, "interpolation": "CUBIC", "riemann": "VAN_LEER",
                  "tillotson": "EFFECTIVE_GAMMA_GEOMETRIC", "cfl": 0.2, "force_factor": 0.1, "eta": 1.3,
-                 "av_alpha": 0.5, "av_beta": 1.0, "dt_min": 1e-12, "threads": 3},
+                 "av_alpha": 0.5, "av_beta": 1.0, "av_alpha_min": 0.2, "av_decay": 0.15,
+                 "conductivity_alpha": 0.7, "sph_symmetric_work": true, "dt_min": 1e-12, "threads": 3},
       "gresho": {"particles": 40}})"));
   EXPECT_EQ(s.name, "x");
   EXPECT_EQ(s.dimension, 2);
@@ -124,6 +129,10 @@ TEST(Convert, EveryEnumAndScalarMaps) {
   EXPECT_DOUBLE_EQ(s.solver.eta, 1.3);
   EXPECT_DOUBLE_EQ(s.solver.av_alpha, 0.5);
   EXPECT_DOUBLE_EQ(s.solver.av_beta, 1.0);
+  EXPECT_DOUBLE_EQ(s.solver.av_alpha_min, 0.2);
+  EXPECT_DOUBLE_EQ(s.solver.av_decay, 0.15);
+  EXPECT_DOUBLE_EQ(s.solver.conductivity_alpha, 0.7);
+  EXPECT_TRUE(s.solver.sph_symmetric_work);
   EXPECT_DOUBLE_EQ(s.solver.dt_min, 1e-12);
   EXPECT_EQ(s.solver.threads, 3);
   EXPECT_EQ(std::get<scene::Gresho>(s.problem).particles, 40);

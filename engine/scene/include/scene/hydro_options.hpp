@@ -2,6 +2,8 @@
 // hydro's own types (sph/options.hpp, sph/scheme.hpp). Each enum value is mapped by name, so that
 // the two sides may be reordered independently.
 #pragma once
+#include <algorithm>
+
 #include "scene/scene.hpp"
 #include "sph/scheme.hpp"
 
@@ -52,7 +54,7 @@ inline sph::HydroOptions hydro_options(const Solver& s) {
   o.gsph.solver.tillotson = hydro_tillotson_solver(s.tillotson);
   o.sph.alpha = s.av_alpha;
   o.sph.beta = s.av_beta;
-  o.sph.alpha_min = s.av_alpha_min;
+  o.sph.alpha_min = std::min(s.av_alpha_min, s.av_alpha);  // the floor is capped at the ceiling
   o.sph.decay = s.av_decay;
   o.sph.alpha_u = s.conductivity_alpha;
   o.sph.symmetric_work = s.sph_symmetric_work;

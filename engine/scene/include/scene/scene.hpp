@@ -44,8 +44,8 @@ struct Solver {
   double eta = 0;                 ///< h = eta (m/rho)^(1/d); 0 = the scheme's default
   double av_alpha = 1.0;          ///< Monaghan AV alpha (SPH only), >= 0; the switch's ceiling
   double av_beta = 2.0;           ///< Monaghan AV beta (SPH only), >= 0
-  double av_alpha_min = 0.5;      ///< floor of the Morris-Monaghan switch (SPH only), [0, av_alpha];
-                                  ///< av_alpha_min = av_alpha: constant alpha (no switch)
+  double av_alpha_min = 0.5;      ///< floor of the Morris-Monaghan switch (SPH only), [0, 10], capped at
+                                  ///< av_alpha; >= av_alpha: constant alpha (no switch)
   double av_decay = 0.1;          ///< switch decay, tau = h/(av_decay c) (SPH only), (0, 1]
   double conductivity_alpha = 0.5;  ///< artificial conductivity alpha_u (SPH only, Price 2008), [0, 10]; 0 = none
   bool sph_symmetric_work = false;  ///< SPH du_i with half of P_i/rho_i^2 + P_j/rho_j^2 (seed eq. 4; the old
