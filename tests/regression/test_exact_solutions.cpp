@@ -103,15 +103,15 @@ scene::Solver sph_solver() {
   s.scheme = scene::Scheme::kSPH;
   return s;
 }
-// Standard SPH at its defaults (switched alpha in [0.5, 1], conductivity 0.5, adiabatic work, eta =
-// 1.75): measured 4.1e-3, 6.2e-3, 4.2e-3; the old scheme (below) 4.4e-3, 7.7e-3, 5.2e-3.
-TEST(Toro, Test1SodStandardSph) { expect_bounds(run_scene(toro(1, 400, sph_solver())), {6.1e-3, 9.3e-3, 6.3e-3}); }
+// Standard SPH at its defaults (switched alpha in [0.5, 1], conductivity 0.1, adiabatic work, eta =
+// 1.75): measured 3.8e-3, 6.0e-3, 4.3e-3; the old scheme (below) 4.4e-3, 7.7e-3, 5.2e-3.
+TEST(Toro, Test1SodStandardSph) { expect_bounds(run_scene(toro(1, 400, sph_solver())), {5.7e-3, 9.0e-3, 6.4e-3}); }
 TEST(Toro, Test1SodStandardSphOldScheme) {
   expect_bounds(run_scene(toro(1, 400, old_sph())), {6.6e-3, 1.16e-2, 7.8e-3});
 }
 // Toro 3 (pressure ratio 1e5): the old scheme's time step collapses within ten steps (u would turn
 // negative at the cold side of the interface). At the defaults it runs; the bounds are GSPH's (1.5x
-// GSPH's measured 6.8e-2, 0.23, 6.6, above); measured 8.7e-2, 0.16, 4.9.
+// GSPH's measured 6.8e-2, 0.23, 6.6, above); measured 6.5e-2, 0.16, 5.7.
 TEST(Toro, Test3StrongBlastStandardSph) {
   expect_bounds(run_scene(toro(3, 400, sph_solver())), {0.1, 0.35, 9.9});
 }
@@ -169,7 +169,7 @@ TEST(Gresho, TwoD) {
 
 /// Convergence on Sod (t = 0.2): L1(rho) at 200, 400, 800 particles and the fitted order.
 /// Measured: GSPH order 2: 7.6e-3, 4.1e-3, 2.2e-3 (order 0.90); order 1: 1.17e-2, 7.2e-3, 4.3e-3
-/// (0.72); standard SPH: 8.0e-3, 4.3e-3, 2.5e-3 (0.83; the old scheme 7.2e-3, 4.6e-3, 3.3e-3, 0.56).
+/// (0.72); standard SPH: 7.6e-3, 4.0e-3, 2.4e-3 (0.83; the old scheme 7.2e-3, 4.6e-3, 3.3e-3, 0.56).
 double sod_order(scene::Solver solver, const char* name, double& l1_800) {
   double x[3], y[3];
   const int ns[3] = {200, 400, 800};
@@ -206,8 +206,8 @@ TEST(Convergence, SodStandardSph) {
   EXPECT_LT(l1, 3.6e-3);
 }
 
-/// Sod (t = 0.2) at 1600 particles with standard SPH: measured L1(rho) 2.27e-3 at the defaults, 2.95e-3
-/// with the old scheme. Where the time step is halved (cfl 0.15) it falls to 1.38e-3: at cfl 0.3 the
+/// Sod (t = 0.2) at 1600 particles with standard SPH: measured L1(rho) 2.23e-3 at the defaults, 2.95e-3
+/// with the old scheme. Where the time step is halved (cfl 0.15) it falls to 1.26e-3: at cfl 0.3 the
 /// time integration amplifies the noise that standard SPH does not damp in rarefactions (receding
 /// pairs have no viscosity; docs/physics.md section 5).
 double sod_1600(scene::Solver solver, const char* name) {
@@ -223,7 +223,7 @@ TEST(Convergence, Sod1600StandardSph) { EXPECT_LT(sod_1600(sph_solver(), "sod_sp
 TEST(Convergence, Sod1600StandardSphHalfCourant) {
   scene::Solver s = sph_solver();
   s.cfl = 0.15;
-  EXPECT_LT(sod_1600(s, "sod_sph_1600_cfl0.15"), 1.6e-3);
+  EXPECT_LT(sod_1600(s, "sod_sph_1600_cfl0.15"), 1.5e-3);  // the issue's bound
 }
 
 }  // namespace

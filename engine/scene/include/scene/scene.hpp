@@ -47,7 +47,7 @@ struct Solver {
   double av_alpha_min = 0.5;      ///< floor of the Morris-Monaghan switch (SPH only), [0, 10], capped at
                                   ///< av_alpha; >= av_alpha: constant alpha (no switch)
   double av_decay = 0.1;          ///< switch decay, tau = h/(av_decay c) (SPH only), (0, 1]
-  double conductivity_alpha = 0.5;  ///< artificial conductivity alpha_u (SPH only, Price 2008), [0, 10]; 0 = none
+  double conductivity_alpha = 0.1;  ///< artificial conductivity alpha_u (SPH only, Price 2008), [0, 10]; 0 = none
   bool sph_symmetric_work = false;  ///< SPH du_i with half of P_i/rho_i^2 + P_j/rho_j^2 (seed eq. 4; the old
                                     ///< default) instead of P_i/rho_i^2 alone
   double dt_min = 0;              ///< fail below this dt, s; 0 = 1e-9 of t_end

@@ -19,7 +19,7 @@ struct SphOptions {
   double beta = 2.0;       ///< Monaghan (1992) viscosity beta, dimensionless
   double alpha_min = 0.5;  ///< floor of the switched alpha (Morris & Monaghan 1997), dimensionless, <= alpha
   double decay = 0.1;      ///< sigma in the decay time tau = h / (sigma c) of the switch, dimensionless
-  double alpha_u = 0.5;    ///< artificial conductivity coefficient (Price 2008), dimensionless; 0 = none
+  double alpha_u = 0.1;    ///< artificial conductivity coefficient (Price 2008), dimensionless; 0 = none
   /// The pressure work in du_i: false, P_i/rho_i^2 of particle i alone (Monaghan 1992 eq. 2.24, the
   /// adiabatic form); true, half of P_i/rho_i^2 + P_j/rho_j^2 (seed eq. 4, the old default).
   bool symmetric_work = false;
