@@ -91,8 +91,8 @@ TEST(Bodies, EquilibriumSphereStaysAtRest) {
 // the energy at the bounce): about 11 s on 2 threads. GSPH runs into the pairing of cold particles at
 // the centre, whose h and time step then shrink without bound (docs/physics.md section 10b, "Evrard collapse").
 // Measured (SPH defaults of docs/physics.md section 5: switched alpha, conductivity; before them 5.3e-3,
-// 0.176, 0.350, 0.348, 0.216): max energy error 4.3e-3; profiles at t = 0.8 against the 1D reference
-// (1000 shells): mass-weighted L1 of log10 rho 0.165, of v_r 0.326, of log10 u 0.347; kinetic energy peak 0.227
+// 0.176, 0.350, 0.348, 0.216): max energy error 4.5e-3; profiles at t = 0.8 against the 1D reference
+// (1000 shells): mass-weighted L1 of log10 rho 0.167, of v_r 0.325, of log10 u 0.339; kinetic energy peak 0.228
 // against the reference's 0.444 (at 1000 particles the collapse lags: docs/benchmarks.md).
 TEST(Bodies, EvrardCollapseConservesEnergyThroughTheBounce) {
   sc::Scene s;
