@@ -121,6 +121,14 @@ TEST(Checkpoint, ShockTubeResumesBitForBit) {
   check_resume(sod(), [](const sm::Progress& p) { return p.t > 0.07; });
 }
 
+// Standard SPH's switch keeps one alpha per particle (docs/physics.md section 5): a resume that lost it
+// would restart every alpha at the floor and differ from the uninterrupted run.
+TEST(Checkpoint, ShockTubeWithStandardSphResumesBitForBit) {
+  sc::Scene s = sod();
+  s.solver.scheme = sc::Scheme::kSPH;
+  check_resume(s, [](const sm::Progress& p) { return p.t > 0.07; });
+}
+
 TEST(Checkpoint, CollisionResumesInTheHydroPhase) {
   check_resume(small_collision(), [](const sm::Progress& p) { return p.step == 40; }, 1);
 }
