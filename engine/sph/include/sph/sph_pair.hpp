@@ -72,8 +72,8 @@ struct SphSide {
   double alpha = 1;  ///< viscosity alpha, dimensionless
 };
 
-/// The pair's scalars (docs/physics.md section 5, standard SPH): a_i = -sum_j m_j F gw r and
-/// du_i = 1/2 sum_j m_j F (xdot*_i - xdot*_j) . gw r, with r = x_i - x_j.
+/// The pair's scalars (docs/physics.md section 5, standard SPH): a_i = -sum_j m_j F gw r and the work
+/// part of du_i = sum_j m_j Fu (xdot*_i - xdot*_j) . gw r, with r = x_i - x_j.
 struct SphPairTerms {
   double gw = 0;        ///< symmetrised (1/r) dW/dr of the Wendland C2 kernel, m^-(d+2); 0: outside both
                         ///< kernels, and nothing below is set
