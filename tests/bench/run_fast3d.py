@@ -24,7 +24,7 @@ COLS = [("scheme", lambda r: r["label"]), ("particles", lambda r: str(r.get("par
         ("ns / particle-step", lambda r: f"{r.get('ns_per_particle_step', 0):.0f}"),
         ("L1 rho", lambda r: f"{r.get('l1_density', 0):.3e}"), ("L1 v", lambda r: f"{r.get('l1_velocity', 0):.3e}"),
         ("extra", lambda r: (f"shock radius {r['shock_radius']:.4f}" if "shock_radius" in r else "")),
-        ("time per phase", lambda r: r.get("profile", "").replace("time per phase: ", ""))]
+        ("time per phase", lambda r: r.get("phase_times", "").replace("time per phase: ", ""))]
 
 
 def main():
