@@ -16,7 +16,7 @@ from run_benchmarks import ROOT, run, table  # noqa: E402
 CONFIGS = [
     ("GSPH, Gaussian", dict(scheme="gsph", kernel="gaussian")),
     ("GSPH, Wendland C2", dict(scheme="gsph", kernel="wendland_c2")),
-    ("SPH (Wendland C2, Monaghan AV)", dict(scheme="sph")),
+    ("SPH (Wendland C2, switched AV, conductivity)", dict(scheme="sph")),
 ]
 
 COLS = [("scheme", lambda r: r["label"]), ("particles", lambda r: str(r.get("particles", ""))),
@@ -54,7 +54,7 @@ def main():
           "2 threads. Each row's command is `qdstar_bench PROBLEM N key=value...` with the row's scheme.\n"]
     for prob, title in (("sod3d", "3D Sod as in SWIFT's example (x in [0, 2] periodic, gamma 5/3, t = 0.2)"),
                         ("sedov3d", "Sedov 3D (t = 0.05, exact shock radius 0.3475)")):
-        md.append(f"\n## {title}\n")
+        md.append(f"\n## {title}\n\n")
         rows = [r for lab in res for r in res[lab][prob]]
         md.append(table(rows, COLS))
     md.append("\n![L1 density against wall time, 3D Sod and Sedov](benchmarks_3d.png)\n")
