@@ -166,8 +166,10 @@ TEST(ClientTables, ResultReadThroughTheTypedSummary) {
                   collision.mutable_summary()).ok());
   EXPECT_EQ(result_text(collision), "M_lr/M_t=0.632");
   const results::Result r = summary_result(collision);
-  ASSERT_NE(r.get<results::CollisionResult>(), nullptr);
-  EXPECT_EQ(r.get<results::CollisionResult>()->outcome->specific_impact_energy, 5175);
+  const auto* c = r.get<results::CollisionResult>();
+  ASSERT_NE(c, nullptr);
+  ASSERT_TRUE(c->outcome.has_value());
+  EXPECT_EQ(c->outcome->specific_impact_energy, 5175);
   v1::Job failed;
   failed.set_state(v1::FAILED);
   failed.set_error("time step fell below the minimum");
