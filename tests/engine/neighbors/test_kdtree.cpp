@@ -32,7 +32,7 @@ void check_against_brute_force(bool clustered, bool periodic, bool symmetric) {
   KdTree<D> tree;
   tree.build(p, dom, radius);
   NeighborList nl;
-  build_lists<D>(tree, p, radius, symmetric, nl);
+  tree.lists(symmetric, nl);
   std::size_t total = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     std::vector<std::uint32_t> expect;

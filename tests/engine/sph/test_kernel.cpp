@@ -10,9 +10,9 @@
 namespace qdstar::sph {
 namespace {
 
-/// Integral of W over R^d by radial quadrature (Simpson on [0, support h]).
+/// int |x|^p W d^d x by radial quadrature (Simpson on [0, support h]).
 template <class K, int D>
-double integral(double h) {
+double radial_moment(double h, int p) {
   const int n = 20000;
   const double R = K::kSupport * h, dr = R / n;
   double s = 0;
@@ -20,10 +20,14 @@ double integral(double h) {
     const double r = k * dr;
     const double wgt = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
     const double shell = D == 1 ? 2.0 : D == 2 ? 2 * std::numbers::pi * r : 4 * std::numbers::pi * r * r;
-    s += wgt * shell * K::w(r * r, h);
+    s += wgt * shell * std::pow(r, p) * K::w(r * r, h);
   }
   return s * dr / 3;
 }
+
+/// Integral of W over R^d.
+template <class K, int D>
+double integral(double h) { return radial_moment<K, D>(h, 0); }
 
 template <class K>
 void check_derivatives(double h) {
@@ -66,20 +70,9 @@ TEST(Kernel, WendlandNormalised) {
   EXPECT_NEAR((integral<WendlandC2Kernel<2>, 2>(0.3)), 1.0, 1e-10);
   EXPECT_NEAR((integral<WendlandC2Kernel<3>, 3>(0.3)), 1.0, 1e-10);
 }
-/// Per-axis variance (1/d) int r^2 W d^d r, in units of h^2, by the same radial quadrature.
+/// Per-axis variance (1/d) int r^2 W d^d r, in units of h^2.
 template <class K, int D>
-double axis_variance(double h) {
-  const int n = 20000;
-  const double R = K::kSupport * h, dr = R / n;
-  double s = 0;
-  for (int k = 0; k <= n; ++k) {
-    const double r = k * dr;
-    const double wgt = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
-    const double shell = D == 1 ? 2.0 : D == 2 ? 2 * std::numbers::pi * r : 4 * std::numbers::pi * r * r;
-    s += wgt * shell * r * r * K::w(r * r, h);
-  }
-  return s * dr / 3 / D / (h * h);
-}
+double axis_variance(double h) { return radial_moment<K, D>(h, 2) / D / (h * h); }
 
 // The V^2 moments of a GSPH kernel family are those of a Gaussian with the variance of the product
 // of two kernels, sigma^2 / 2 (sph/gsph_kernel.hpp): h_V = sqrt(2 sigma^2). For the Gaussian,

@@ -286,12 +286,4 @@ class KdTree {
   std::vector<double> rs_;
 };
 
-/// Build the neighbour lists of all particles (excluding i itself), in parallel, sorted by index:
-/// KdTree::lists (one tree walk per leaf). p is not read: the tree holds the positions it was built with.
-template <int D>
-void build_lists(const KdTree<D>& tree, const Particles<D>& /*p*/, const std::vector<double>& /*radius*/,
-                 bool symmetric, NeighborList& out) {
-  tree.lists(symmetric, out);
-}
-
 }  // namespace qdstar::neighbors

@@ -316,7 +316,7 @@ class Simulation {
     radius_.resize(n);
     for (std::size_t i = 0; i < n; ++i) radius_[i] = support_ * p_.h[i] * (1.0 + kSkin);
     tree_.build(p_, dom_, radius_);
-    neighbors::build_lists<D>(tree_, p_, radius_, true, nl_);
+    tree_.lists(true, nl_);
     for (int k = 0; k < D; ++k) x_built_[k] = p_.x[k];
     built_ = true;
     ++list_builds_;
