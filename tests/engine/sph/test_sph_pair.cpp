@@ -131,14 +131,12 @@ Particles<1> row(int n, double (*v)(double), double (*u)(double)) {
 
 /// Every pair within 2.2 h (brute force, ascending j), self excluded.
 void lists(const Particles<1>& p, const Domain<1>& dom, neighbors::NeighborList& nl) {
-  nl.offset.assign(1, 0);
-  nl.index.clear();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  std::vector<std::vector<std::uint32_t>> all(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = 0; j < p.size(); ++j)
       if (j != i && std::abs(dom.separation(p.pos(i), p.pos(j))[0]) < 2.2 * p.h[i])
-        nl.index.push_back(static_cast<std::uint32_t>(j));
-    nl.offset.push_back(nl.index.size());
-  }
+        all[i].push_back(static_cast<std::uint32_t>(j));
+  nl.assign(all);
 }
 
 TEST(SphConductivity, ForceLoopConservesEnergyAndLeavesUniformUAlone) {

@@ -31,7 +31,7 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
       const Vec<D> xi = p.pos(i);
       r2s.clear();
       ms.clear();
-      for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
+      for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
         const auto j = nl.index[s];
         const Vec<D> d = dom.separation(xi, p.pos(j));
         r2s.push_back(dot<D>(d, d));

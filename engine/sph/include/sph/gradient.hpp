@@ -67,7 +67,7 @@ void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::Neigh
     std::array<std::array<double, D>, D> M{};
     Vec<D> g_rho{}, g_p{};
     std::array<Vec<D>, D> g_v{};
-    for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
+    for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
       const auto j = nl.index[s];
       const Vec<D> r = dom.separation(xi, p.pos(j));  // x_i - x_j
       const double r2 = dot<D>(r, r);

@@ -90,7 +90,7 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
     for (std::size_t i = 0; i < n; ++i) {
       const Vec<D> xi = p.pos(i);
       const GsphSide<D> si = gsph_side<D>(p, mats, i, gradients);
-      for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
+      for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
         const auto j = nl.index[s];
         if (j <= i) continue;
         const Vec<D> r = dom.separation(xi, p.pos(j));  // x_i - x_j

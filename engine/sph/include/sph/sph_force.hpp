@@ -47,7 +47,7 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
     const SphSide<D> si = sph_side<D>(p, i);
     Vec<D> acc{};
     double vsig = p.c[i], dv = 0;
-    for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
+    for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
       const auto j = nl.index[s];
       const Vec<D> r = dom.separation(xi, p.pos(j));
       const SphPairTerms t = sph_pair<D>(si, sph_side<D>(p, j), r, dot<D>(r, r), opt);
@@ -67,7 +67,7 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
     const Vec<D> xi = p.pos(i);
     const SphSide<D> si = sph_side<D>(p, i);
     double du = 0;
-    for (std::size_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
+    for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
       const auto j = nl.index[s];
       const Vec<D> r = dom.separation(xi, p.pos(j));
       const double r2 = dot<D>(r, r);
