@@ -3,9 +3,12 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "sph/gsph_kernel.hpp"
 #include "sph/kernel.hpp"
+#include "sph/kernel_sums.hpp"
 
 namespace qdstar::sph {
 namespace {
@@ -115,6 +118,64 @@ TEST(Kernel, DerivativesMatchFiniteDifferences) {
   check_derivatives<WendlandC2Kernel<1>>(0.5);
   check_derivatives<WendlandC2Kernel<2>>(0.5);
   check_derivatives<WendlandC2Kernel<3>>(0.5);
+}
+
+// exp_arith (the vectorisable exp of the Gaussian density sums) against the C library: within 1 ulp
+// on the kernels' range and far beyond it.
+TEST(Kernel, ArithmeticExpWithinOneUlp) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> kernel_range(-9.0, 0.0), wide(-700.0, 700.0);
+  double worst = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x = i % 2 ? kernel_range(rng) : wide(rng);
+    const double e = std::exp(x), ulp = std::nextafter(e, INFINITY) - e;
+    worst = std::max(worst, std::abs(exp_arith(x) - e) / ulp);
+  }
+  EXPECT_LE(worst, 1.0);
+  EXPECT_EQ(exp_arith(0.0), 1.0);
+}
+
+// The compiled density sums equal the kernel's own terms summed one by one, and entries outside the
+// support (the lists' skin) change nothing, not even the rounding.
+template <class K, int D>
+void check_density_sums() {
+  std::mt19937_64 rng(11 + D);
+  const double h = 0.7;
+  std::uniform_real_distribution<double> r(0.0, 1.2 * K::kSupport * h), mass(0.5, 1.5);
+  std::vector<double> r2, m;
+  for (int i = 0; i < 203; ++i) {
+    const double x = r(rng);
+    r2.push_back(x * x);
+    m.push_back(mass(rng));
+  }
+  std::vector<double> scratch(2 * r2.size() + 8);
+  double sum, dsum;
+  detail::density_sums(K::kFamily, D, r2.data(), m.data(), r2.size(), h, scratch.data(), sum, dsum);
+  double ref = 0, dref = 0, scale = 0;
+  for (std::size_t i = 0; i < r2.size(); ++i) {
+    ref += m[i] * K::w(r2[i], h);
+    dref += m[i] * K::dw_dh(r2[i], h);
+    scale += m[i] * K::w(0.0, h);
+  }
+  EXPECT_NEAR(sum, ref, 1e-13 * scale);
+  EXPECT_NEAR(dsum, dref, 1e-12 * scale / h);
+  // Four more entries beyond the support, anywhere in the list: bit for bit the same sums.
+  for (std::size_t at : {std::size_t{0}, std::size_t{17}, std::size_t{100}, r2.size()}) {
+    r2.insert(r2.begin() + static_cast<std::ptrdiff_t>(at), 1.01 * K::kSupport * K::kSupport * h * h);
+    m.insert(m.begin() + static_cast<std::ptrdiff_t>(at), 1.0);
+  }
+  scratch.resize(2 * r2.size());
+  double sum2, dsum2;
+  detail::density_sums(K::kFamily, D, r2.data(), m.data(), r2.size(), h, scratch.data(), sum2, dsum2);
+  EXPECT_EQ(sum2, sum);
+  EXPECT_EQ(dsum2, dsum);
+}
+
+TEST(Kernel, CompiledDensitySumsMatchAndIgnoreTheSkin) {
+  check_density_sums<GaussianKernel<1>, 1>();
+  check_density_sums<GaussianKernel<3>, 3>();
+  check_density_sums<WendlandC2Kernel<2>, 2>();
+  check_density_sums<WendlandC2Kernel<3>, 3>();
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
 #include "neighbors/kdtree.hpp"
+#include "sph/kernel_sums.hpp"
 #include "sph/vec.hpp"
 
 namespace qdstar::sph {
@@ -24,7 +25,7 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
   std::size_t unconverged = n;
 #pragma omp parallel
   {
-    std::vector<double> r2s, ms;
+    std::vector<double> r2s, ms, scratch;
 #pragma omp for schedule(dynamic, 64) reduction(min : unconverged)
     for (std::size_t i = 0; i < n; ++i) {
       if (p.fixed[i]) continue;
@@ -38,21 +39,17 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
         ms.push_back(p.m[j]);
       }
       const std::size_t nn = r2s.size();
+      scratch.resize(2 * nn);
       const double* r2p = r2s.data();
       const double* mp = ms.data();
       double h = p.h[i];
       const double mi = p.m[i];
       double rho = 0, residual = 0;
       for (int it = 0; it < 30; ++it) {
-        double sum = mi * K::w(0.0, h), dsum = mi * K::dw_dh(0.0, h);
-        // Branch-free kernels (Wendland) vectorise here; the Gaussian's exp keeps it scalar.
-#pragma omp simd reduction(+ : sum, dsum)
-        for (std::size_t s = 0; s < nn; ++s) {
-          double wv, dwh;
-          K::w_and_dh(r2p[s], h, wv, dwh);
-          sum += mp[s] * wv;
-          dsum += mp[s] * dwh;
-        }
+        double sum, dsum;
+        detail::density_sums(K::kFamily, D, r2p, mp, nn, h, scratch.data(), sum, dsum);  // vectorised
+        sum += mi * K::w(0.0, h);
+        dsum += mi * K::dw_dh(0.0, h);
         double eh = eta / h, target = mi;
         for (int k = 0; k < D; ++k) target *= eh;
         const double f = sum - target;

@@ -3,13 +3,21 @@
 //  - Wendland C2 (Wendland 1995; Dehnen & Aly 2012) with support 2h: the standard-SPH kernel.
 // Units: r, h in m; W in m^-d; grad W in m^-(d+1).
 #pragma once
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+
+#include "sph/exp.hpp"
 
 namespace qdstar::sph {
 
+/// Which kernel a compiled loop evaluates (sph/kernel_sums.hpp).
+enum class KernelFamily : std::uint8_t { kGaussian, kWendlandC2 };
+
 template <int D>
 struct GaussianKernel {
+  static constexpr KernelFamily kFamily = KernelFamily::kGaussian;
   static constexpr double kSupport = 3.0;  ///< support radius in units of h
   static constexpr double kE9 = 1.2340980408667956e-4;  ///< exp(-9): the shift that makes W continuous at q = 3
   /// Integral over q < 3 of (exp(-q^2) - exp(-9)) in units of pi^(d/2): the normalisation of the
@@ -34,13 +42,16 @@ struct GaussianKernel {
     const double q2 = r2 / (h * h);
     return q2 < kSupport * kSupport ? -2.0 / (h * h) * norm(h) * std::exp(-q2) : 0.0;
   }
-  /// W and dW/dh at fixed r with one exponential: dW/dh = -d W/h + 2 q^2/h N exp(-q^2).
+  /// W and dW/dh at fixed r with one exponential: dW/dh = -d W/h + 2 q^2/h N exp(-q^2). No branch
+  /// (both are multiplied by 0 outside the support) and exp_arith (within 1 ulp of std::exp, which the
+  /// scalar functions above keep: it is faster where a loop does not vectorise), so that the density
+  /// loop vectorises.
   static void w_and_dh(double r2, double h, double& wv, double& dwh) {
-    const double q2 = r2 / (h * h);
-    if (q2 >= kSupport * kSupport) { wv = 0; dwh = 0; return; }
-    const double g = norm(h) * std::exp(-q2);
-    wv = g - norm(h) * kE9;
-    dwh = (-D * wv + 2.0 * q2 * g) / h;
+    const double q2 = r2 / (h * h), n = norm(h);
+    const double inside = q2 < kSupport * kSupport ? 1.0 : 0.0;
+    const double g = n * exp_arith(-std::min(q2, kSupport * kSupport));
+    wv = inside * (g - n * kE9);
+    dwh = inside * (-D * wv + 2.0 * q2 * g) / h;
   }
   static double dw_dh(double r2, double h) { double a, b; w_and_dh(r2, h, a, b); return b; }
 };
@@ -82,6 +93,7 @@ struct GaussianForceKernel {
 
 template <int D>
 struct WendlandC2Kernel {
+  static constexpr KernelFamily kFamily = KernelFamily::kWendlandC2;
   static constexpr double kSupport = 2.0;  ///< support radius in units of h
   /// sigma_d for W = sigma_d / h^d f(q), q = r/h < 2.
   static constexpr double kSigma = D == 1 ? 5.0 / 8.0
