@@ -1,4 +1,4 @@
-// qdstar engine: the vectorised inner sums of the density pass (kernel_sums.hpp).
+// qdstar engine: the vectorised inner sums of the density and gradient passes (kernel_sums.hpp).
 #include "sph/kernel_sums.hpp"
 
 namespace qdstar::sph::detail {
@@ -28,7 +28,48 @@ template <class K>
   dsum = ds;
 }
 
+template <class K, int D>
+[[gnu::always_inline]] inline void gradient_sums_k(const GradientTerms& t, std::size_t n, double h, GradientSums& out) {
+  double M[D][D] = {}, gr[D] = {}, gp[D] = {}, gv[D][D] = {};
+  const double *r2 = t.r2, *V = t.V, *drho = t.drho, *dp = t.dp;
+  const double* r[D];
+  const double* dv[D];
+  for (int k = 0; k < D; ++k) { r[k] = t.r[k]; dv[k] = t.dv[k]; }
+#pragma omp simd reduction(+ : M, gr, gp, gv)
+  for (std::size_t s = 0; s < n; ++s) {
+    const double f = V[s] * K::dw_over_r_inside(r2[s], h);
+    for (int l = 0; l < D; ++l) {
+      const double gw = f * r[l][s];
+      for (int k = 0; k < D; ++k) M[k][l] -= r[k][s] * gw;
+      gr[l] += drho[s] * gw;
+      gp[l] += dp[s] * gw;
+      for (int k = 0; k < D; ++k) gv[k][l] += dv[k][s] * gw;
+    }
+  }
+  for (int k = 0; k < D; ++k) {
+    out.g_rho[k] = gr[k];
+    out.g_p[k] = gp[k];
+    for (int l = 0; l < D; ++l) { out.M[k][l] = M[k][l]; out.g_v[k][l] = gv[k][l]; }
+  }
+}
+
 }  // namespace
+
+[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+void gradient_sums(KernelFamily family, int dim, const GradientTerms& t, std::size_t n, double h, GradientSums& out) {
+  if (family == KernelFamily::kGaussian) {
+    switch (dim) {
+      case 1: return gradient_sums_k<GaussianKernel<1>, 1>(t, n, h, out);
+      case 2: return gradient_sums_k<GaussianKernel<2>, 2>(t, n, h, out);
+      default: return gradient_sums_k<GaussianKernel<3>, 3>(t, n, h, out);
+    }
+  }
+  switch (dim) {
+    case 1: return gradient_sums_k<WendlandC2Kernel<1>, 1>(t, n, h, out);
+    case 2: return gradient_sums_k<WendlandC2Kernel<2>, 2>(t, n, h, out);
+    default: return gradient_sums_k<WendlandC2Kernel<3>, 3>(t, n, h, out);
+  }
+}
 
 [[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
 void density_sums(KernelFamily family, int dim, const double* r2, const double* m, std::size_t n, double h,

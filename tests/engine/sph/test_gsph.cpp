@@ -80,6 +80,45 @@ void check_conservation(scene::Solver solver, int n_per_axis, int steps) {
   EXPECT_GT(std::abs(sim.particles().u[0] - 1.0) + std::abs(sim.particles().v[0][0]), 0.0);
 }
 
+/// The density and gradient passes over lists with a thin and a thick skin: bit for bit the same h,
+/// rho and gradients (the summed neighbours are those inside the support, in index order), which
+/// is what lets a resumed run, whose lists are built at other steps, repeat a run exactly.
+template <class K>
+void check_skin_invariance() {
+  auto s = random_box<3>(14, 5);
+  const double eta = 1.4;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
+  Particles<3> a = s.particles;
+  sph::eos_pass<3>(a, s.materials);
+  Particles<3> b = a;
+  auto run = [&](Particles<3>& p, double skin) {
+    std::vector<double> radius(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) radius[i] = 1.6 * K::kSupport * p.h[i] * (1.0 + skin);
+    neighbors::KdTree<3> tree;
+    tree.build(p, s.domain, radius);
+    neighbors::NeighborList nl;
+    tree.lists(true, nl);
+    ASSERT_EQ((sph::density_pass<3, K>(p, s.domain, nl, eta)), p.size());
+    sph::eos_pass<3>(p, s.materials);
+    sph::gradient_pass<3, K>(p, s.domain, nl);
+  };
+  run(a, 0.0);
+  run(b, 0.5);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.h[i], b.h[i]) << i;
+    ASSERT_EQ(a.rho[i], b.rho[i]) << i;
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(a.grad_rho[k][i], b.grad_rho[k][i]) << i;
+      ASSERT_EQ(a.grad_p[k][i], b.grad_p[k][i]) << i;
+      for (int l = 0; l < 3; ++l) ASSERT_EQ(a.grad_v[k][l][i], b.grad_v[k][l][i]) << i;
+    }
+  }
+  EXPECT_NE(a.grad_rho[0][0], 0.0);  // the passes ran on a disordered set
+}
+
+TEST(Passes, IndependentOfTheListSkinGaussian) { check_skin_invariance<sph::GaussianKernel<3>>(); }
+TEST(Passes, IndependentOfTheListSkinWendland) { check_skin_invariance<sph::WendlandC2Kernel<3>>(); }
+
 scene::Solver gsph(int order, scene::Interpolation interp, scene::RiemannSolver rs = scene::RiemannSolver::kExact) {
   scene::Solver s;
   s.order = order;

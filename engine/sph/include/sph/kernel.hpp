@@ -42,6 +42,10 @@ struct GaussianKernel {
     const double q2 = r2 / (h * h);
     return q2 < kSupport * kSupport ? -2.0 / (h * h) * norm(h) * std::exp(-q2) : 0.0;
   }
+  /// dw_over_r for r2 inside the support (not tested), with exp_arith: for the vectorised loops.
+  static double dw_over_r_inside(double r2, double h) {
+    return -2.0 / (h * h) * norm(h) * exp_arith(-r2 / (h * h));
+  }
   /// W and dW/dh at fixed r with one exponential: dW/dh = -d W/h + 2 q^2/h N exp(-q^2). No branch
   /// (both are multiplied by 0 outside the support) and exp_arith (within 1 ulp of std::exp, which the
   /// scalar functions above keep: it is faster where a loop does not vectorise), so that the density
@@ -113,6 +117,12 @@ struct WendlandC2Kernel {
     if (q >= 2.0) return 0.0;
     const double t = 1.0 - 0.5 * q;
     // (1/q) df/dq: 1D -3 t^2; 2D, 3D -5 t^3 (finite at q = 0).
+    const double g = D == 1 ? -3.0 * t * t : -5.0 * t * t * t;
+    return kSigma / hd(h) * g / (h * h);
+  }
+  /// dw_over_r for r2 inside the support (not tested): for the vectorised loops.
+  static double dw_over_r_inside(double r2, double h) {
+    const double t = 1.0 - 0.5 * std::sqrt(r2) / h;
     const double g = D == 1 ? -3.0 * t * t : -5.0 * t * t * t;
     return kSigma / hd(h) * g / (h * h);
   }

@@ -16,4 +16,24 @@ namespace qdstar::sph::detail {
 void density_sums(KernelFamily family, int dim, const double* r2, const double* m, std::size_t n, double h,
                   double* scratch, double& sum, double& dsum);
 
+/// One particle's neighbours inside its kernel's support, gathered (structure of arrays, n entries):
+/// r[l] = x_i - x_j on axis l (m), r2 = |r|^2 (m^2), V = m_j / rho_j (m^3), drho = rho_j - rho_i
+/// (kg/m^3), dp = P_j - P_i (Pa), dv[k] = v_k,j - v_k,i (m/s).
+struct GradientTerms {
+  const double* r[3] = {nullptr, nullptr, nullptr};
+  const double* r2 = nullptr;
+  const double* V = nullptr;
+  const double* drho = nullptr;
+  const double* dp = nullptr;
+  const double* dv[3] = {nullptr, nullptr, nullptr};
+};
+
+/// The sums of the corrected gradients (docs/physics.md section 4.4): with gw_l = V_j (1/r) dW/dr r_l,
+/// M[k][l] = -sum r_k gw_l, g_rho[l] = sum drho gw_l, g_p[l] = sum dp gw_l, g_v[k][l] = sum dv_k gw_l.
+struct GradientSums {
+  double M[3][3] = {}, g_rho[3] = {}, g_p[3] = {}, g_v[3][3] = {};
+};
+
+void gradient_sums(KernelFamily family, int dim, const GradientTerms& t, std::size_t n, double h, GradientSums& out);
+
 }  // namespace qdstar::sph::detail
