@@ -244,17 +244,6 @@ Star van_leer(const State& Ls, const State& Rs, double gamma, int iterations, do
   return s;
 }
 
-Star acoustic(const State& L, const State& R) {
-  const double ZL = L.rho * L.c;
-  const double ZR = R.rho * R.c;
-  const double inv = 1.0 / (ZL + ZR);
-  Star s;
-  s.u = (ZL * L.u + ZR * R.u + L.p - R.p) * inv;
-  s.p = (ZR * L.p + ZL * R.p + ZL * ZR * (L.u - R.u)) * inv;
-  s.iterations = 0;
-  return s;
-}
-
 // ---------------------------------------------------------------------------------------------
 // ExactSolution
 

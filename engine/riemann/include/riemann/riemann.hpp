@@ -41,7 +41,17 @@ Star van_leer(const State& L, const State& R, double gamma, int iterations = 5, 
 /// EOS-agnostic Lagrangian acoustic solver (needs only rho, p, c; works for p < 0):
 /// impedances Z = rho c, u* = (Z_L u_L + Z_R u_R + p_L - p_R)/(Z_L + Z_R), p* from either side:
 /// p* = (Z_R p_L + Z_L p_R + Z_L Z_R (u_L - u_R))/(Z_L + Z_R). Requires Z_L + Z_R > 0.
-Star acoustic(const State& L, const State& R);
+/// Inline and branch-free: the vectorised pair loops call it.
+inline Star acoustic(const State& L, const State& R) {
+  const double ZL = L.rho * L.c;
+  const double ZR = R.rho * R.c;
+  const double inv = 1.0 / (ZL + ZR);
+  Star s;
+  s.u = (ZL * L.u + ZR * R.u + L.p - R.p) * inv;
+  s.p = (ZR * L.p + ZL * R.p + ZL * ZR * (L.u - R.u)) * inv;
+  s.iterations = 0;
+  return s;
+}
 
 /// Full self-similar exact solution of the ideal-gas Riemann problem, for verification.
 struct Sample {

@@ -52,8 +52,8 @@ inline double v2_cubic(double Va, double Vb, double dVa, double dVb, double ds, 
 /// difference (q_i - q_j)/ds, and limited to twice it, so
 /// that a value reconstructed half-way lies between q_j and q_i (no new extrema).
 inline double limited_slope(double own, double pair) {
-  if (own * pair <= 0.0) return 0.0;
-  return own > 0 ? std::min(own, 2.0 * pair) : std::max(own, 2.0 * pair);
+  const double limited = own > 0 ? std::min(own, 2.0 * pair) : std::max(own, 2.0 * pair);
+  return own * pair <= 0.0 ? 0.0 : limited;
 }
 
 /// Half-step characteristic tracing distance (ds/2 - c dt/2), never negative (docs/physics.md section 4.3,
@@ -101,79 +101,96 @@ struct GsphPairRates {
   double ustar = 0;     ///< u* along e, m/s
 };
 
-/// One GSPH pair (Inutsuka 2002; seed eqs. 8-9; docs/physics.md section 4, Godunov SPH): i is the right
-/// state, j the left, r = x_i - x_j (m) with r2 = |r|^2 (m^2) > 0; dt is the step (s) of the half-step tracing.
-/// A pure function of its arguments: swapping i and j with r -> -r gives the swapped result.
-/// K: the kernel family (sph/gsph_kernel.hpp). Always inlined into the pair loop (the states are
-/// gathered there; a call would spill them).
-template <int D, class K = GaussianGsphKernel<D>>
-[[gnu::always_inline]] inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
-                                  double dt, const GsphOptions& opt) {
-  GsphPairRates<D> out;
+/// A pair's Riemann problem at the interface and the geometry its rates read (gsph_interface()).
+struct GsphInterface {
+  riemann::State L, R;           ///< left (j) and right (i) states after reconstruction, c from the particles
+  double ds = 0;                 ///< |x_i - x_j|, m
+  double gwi = 0, gwj = 0;       ///< (1/r) dW_F/dr of the force kernel at h_i and at h_j, m^-(d+2)
+  double srho_i = 0, srho_j = 0;  ///< d rho / ds of each particle along e, kg/m^4 (read where gradients are)
+};
+
+/// The first half of a GSPH pair: kernel gradients, the states along e and their MUSCL-type
+/// reconstruction at the interface traced back half a step (docs/physics.md section 4.3, second-order
+/// reconstruction). Written with selects, not branches, so that the vectorised pair loop runs it.
+/// gradients: the sides carry their gradients (GsphOptions::needs_gradients()).
+template <int D, class K>
+[[gnu::always_inline]] inline GsphInterface gsph_interface(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r,
+                                                         double r2, double dt, const GsphOptions& opt, bool gradients) {
+  GsphInterface f;
   const double hi = si.h, hj = sj.h;
-  const double gwi = K::force_dw_over_r(r2, hi);
-  const double gwj = hj == hi ? gwi : K::force_dw_over_r(r2, hj);
-  if (gwi == 0.0 && gwj == 0.0) return out;
-  const bool second = opt.order >= 2;
-  const bool cubic = opt.interpolation == Interpolation::kCubic;
+  f.gwi = K::force_dw_over_r(r2, hi);
+  f.gwj = hj == hi ? f.gwi : K::force_dw_over_r(r2, hj);
   const double ds = std::sqrt(r2);
+  f.ds = ds;
   Vec<D> e;
   for (int k = 0; k < D; ++k) e[k] = r[k] / ds;
-  const double rhoi = si.rho, rhoj = sj.rho, Vi = 1.0 / rhoi, Vj = 1.0 / rhoj;
+  const double rhoi = si.rho, rhoj = sj.rho;
   double uj = 0, ui = 0;
   for (int k = 0; k < D; ++k) { uj += sj.v[k] * e[k]; ui += si.v[k] * e[k]; }
   // Left state = j, right state = i (s runs along e from j to i).
-  riemann::State L{rhoj, uj, sj.p, sj.c};
-  riemann::State R{rhoi, ui, si.p, si.c};
-  double srho_i = 0, srho_j = 0;
-  if (second || cubic)
-    for (int k = 0; k < D; ++k) { srho_i += si.grad_rho[k] * e[k]; srho_j += sj.grad_rho[k] * e[k]; }
-  if (second && std::min(L.c, R.c) >= opt.first_order_factor * (L.u - R.u)) {
-    // MUSCL-type reconstruction at the interface, traced back half a step (docs/physics.md section 4.3,
-    // second-order reconstruction).
-    double sp_i = 0, sp_j = 0, su_i = 0, su_j = 0;
-    for (int k = 0; k < D; ++k) {
-      sp_i += si.grad_p[k] * e[k];
-      sp_j += sj.grad_p[k] * e[k];
-      for (int l = 0; l < D; ++l) {
-        su_i += e[k] * si.grad_v[k][l] * e[l];
-        su_j += e[k] * sj.grad_v[k][l] * e[l];
-      }
+  f.L = riemann::State{rhoj, uj, sj.p, sj.c};
+  f.R = riemann::State{rhoi, ui, si.p, si.c};
+  if (!gradients) return f;
+  double srho_i = 0, srho_j = 0, sp_i = 0, sp_j = 0, su_i = 0, su_j = 0;
+  for (int k = 0; k < D; ++k) {
+    srho_i += si.grad_rho[k] * e[k];
+    srho_j += sj.grad_rho[k] * e[k];
+    sp_i += si.grad_p[k] * e[k];
+    sp_j += sj.grad_p[k] * e[k];
+    for (int l = 0; l < D; ++l) {
+      su_i += e[k] * si.grad_v[k][l] * e[l];
+      su_j += e[k] * sj.grad_v[k][l] * e[l];
     }
-    if (su_i * su_j < 0) { su_i = 0; su_j = 0; }
-    const double ti = trace_distance(ds, R.c, dt), tj = trace_distance(ds, L.c, dt);
-    const double prho = (rhoi - rhoj) / ds, pp = (R.p - L.p) / ds, pu = (R.u - L.u) / ds;
-    const double rl = rhoj + limited_slope(srho_j, prho) * tj;
-    const double rr = rhoi - limited_slope(srho_i, prho) * ti;
-    const double pl = L.p + limited_slope(sp_j, pp) * tj;
-    const double pr = R.p - limited_slope(sp_i, pp) * ti;
-    L.u += limited_slope(su_j, pu) * tj;
-    R.u -= limited_slope(su_i, pu) * ti;
-    if (rl > 0) L.rho = rl;
-    if (rr > 0) R.rho = rr;
-    if (pl > 0 || L.p <= 0) L.p = pl;
-    if (pr > 0 || R.p <= 0) R.p = pr;
   }
-  const riemann::Star st = opt.solver.solve(L, R, sj.gamma, si.gamma, si.tillotson || sj.tillotson);
+  f.srho_i = srho_i;
+  f.srho_j = srho_j;
+  if (opt.order < 2) return f;
+  // Second order where the pair is not strongly converging (PySPH's test), else first order.
+  riemann::State& L = f.L;
+  riemann::State& R = f.R;
+  const bool muscl = std::min(L.c, R.c) >= opt.first_order_factor * (L.u - R.u);
+  const bool opposite = su_i * su_j < 0;
+  su_i = opposite ? 0.0 : su_i;
+  su_j = opposite ? 0.0 : su_j;
+  const double ti = trace_distance(ds, R.c, dt), tj = trace_distance(ds, L.c, dt);
+  const double prho = (rhoi - rhoj) / ds, pp = (R.p - L.p) / ds, pu = (R.u - L.u) / ds;
+  const double rl = rhoj + limited_slope(srho_j, prho) * tj;
+  const double rr = rhoi - limited_slope(srho_i, prho) * ti;
+  const double pl = L.p + limited_slope(sp_j, pp) * tj;
+  const double pr = R.p - limited_slope(sp_i, pp) * ti;
+  const double ul = L.u + limited_slope(su_j, pu) * tj;
+  const double ur = R.u - limited_slope(su_i, pu) * ti;
+  L.rho = muscl && rl > 0 ? rl : L.rho;
+  R.rho = muscl && rr > 0 ? rr : R.rho;
+  L.p = muscl && (pl > 0 || L.p <= 0) ? pl : L.p;
+  R.p = muscl && (pr > 0 || R.p <= 0) ? pr : R.p;
+  L.u = muscl ? ul : L.u;
+  R.u = muscl ? ur : R.u;
+  return f;
+}
+
+/// The second half of a GSPH pair: V^2 interpolation (docs/physics.md section 4.2) and the rates from
+/// the interface solution st (P*, u*). I: the interpolation (a template argument so that the
+/// vectorised loop has no switch).
+template <int D, class K, Interpolation I>
+[[gnu::always_inline]] inline GsphPairRates<D> gsph_rates(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r,
+                                                        const GsphInterface& f, const riemann::Star& st) {
+  GsphPairRates<D> out;
+  const double hi = si.h, hj = sj.h, ds = f.ds;
+  const double rhoi = si.rho, rhoj = sj.rho, Vi = 1.0 / rhoi, Vj = 1.0 / rhoj;
   double v2i, v2j;
-  switch (opt.interpolation) {
-    case Interpolation::kPoint:
-      v2i = v2_point(rhoi);
-      v2j = v2_point(rhoj);
-      break;
-    case Interpolation::kCubic: {
-      const double dVa = -srho_j * Vj * Vj, dVb = -srho_i * Vi * Vi;
-      v2i = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hi);
-      v2j = hj == hi ? v2i : v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hj);
-      break;
-    }
-    case Interpolation::kLinear:
-    default:
-      v2i = v2_linear(Vi, Vj, ds, K::kMomentScale * hi);
-      v2j = hj == hi ? v2i : v2_linear(Vi, Vj, ds, K::kMomentScale * hj);
-      break;
+  if constexpr (I == Interpolation::kPoint) {
+    v2i = v2_point(rhoi);
+    v2j = v2_point(rhoj);
+  } else if constexpr (I == Interpolation::kCubic) {
+    const double dVa = -f.srho_j * Vj * Vj, dVb = -f.srho_i * Vi * Vi;
+    v2i = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hi);
+    v2j = hj == hi ? v2i : v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hj);
+  } else {
+    v2i = v2_linear(Vi, Vj, ds, K::kMomentScale * hi);
+    v2j = hj == hi ? v2i : v2_linear(Vi, Vj, ds, K::kMomentScale * hj);
   }
-  const double Q = st.p * (v2i * gwi + v2j * gwj);
+  const double Q = st.p * (v2i * f.gwi + v2j * f.gwj);
   double w = 0;
   for (int k = 0; k < D; ++k) {
     out.a_i[k] = -(sj.m * Q * r[k]);
@@ -187,6 +204,26 @@ template <int D, class K = GaussianGsphKernel<D>>
   out.ustar = st.u;
   out.active = true;
   return out;
+}
+
+/// One GSPH pair (Inutsuka 2002; seed eqs. 8-9; docs/physics.md section 4, Godunov SPH): i is the right
+/// state, j the left, r = x_i - x_j (m) with r2 = |r|^2 (m^2) > 0; dt is the step (s) of the half-step tracing.
+/// A pure function of its arguments: swapping i and j with r -> -r gives the swapped result.
+/// K: the kernel family (sph/gsph_kernel.hpp). The composition of gsph_interface(), the pair's
+/// Riemann solve (PairSolver) and gsph_rates(), which the vectorised loop (sph/gsph_block.hpp) runs
+/// as separate passes over a particle's pairs.
+template <int D, class K = GaussianGsphKernel<D>>
+[[gnu::always_inline]] inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
+                                  double dt, const GsphOptions& opt) {
+  if (K::force_dw_over_r(r2, si.h) == 0.0 && K::force_dw_over_r(r2, sj.h) == 0.0) return GsphPairRates<D>{};
+  GsphInterface f = gsph_interface<D, K>(si, sj, r, r2, dt, opt, opt.needs_gradients());
+  const riemann::Star st = opt.solver.solve(f.L, f.R, sj.gamma, si.gamma, si.tillotson || sj.tillotson);
+  switch (opt.interpolation) {
+    case Interpolation::kPoint: return gsph_rates<D, K, Interpolation::kPoint>(si, sj, r, f, st);
+    case Interpolation::kCubic: return gsph_rates<D, K, Interpolation::kCubic>(si, sj, r, f, st);
+    case Interpolation::kLinear: break;
+  }
+  return gsph_rates<D, K, Interpolation::kLinear>(si, sj, r, f, st);
 }
 
 }  // namespace qdstar::sph

@@ -33,31 +33,42 @@ struct PairSolver {
     return riemann::exact_ideal(L, R, g, 1e-12, 30);
   }
 
-  /// L, R: reconstructed states (rho, u, p) with c set from the particles. gL, gR: each particle's
-  /// gamma (the ideal-gas gamma, or the effective gamma of a Tillotson particle). tillotson_pair:
-  /// at least one of the two is a Tillotson material.
   /// The jump between L and R is small enough for the acoustic solver (see small_jump).
   bool small(const riemann::State& L, const riemann::State& R) const {
     return std::abs(L.p - R.p) <= small_jump * (L.p + R.p) && std::abs(L.u - R.u) <= small_jump * (L.c + R.c);
   }
 
+  /// The closed-form part of the dispatch, without branches (the vectorised pair loop calls it).
+  /// L, R: reconstructed states (rho, u, p) with c set from the particles. gL, gR: each particle's
+  /// gamma (the ideal-gas gamma, or the effective gamma of a Tillotson particle). tillotson_pair:
+  /// at least one of the two is a Tillotson material. Sets st to the acoustic solution, L.c and R.c
+  /// to the sound speeds the pair uses, g to the pair's gamma, and returns true where an iterative
+  /// solver (iterate()) must replace st.
+  bool closed_form(riemann::State& L, riemann::State& R, double gL, double gR, bool tillotson_pair, double& g,
+                   riemann::Star& st) const {
+    // A Tillotson pair near zero pressure (or with the acoustic choice) keeps the particles' c.
+    const bool keep_c = tillotson_pair && (tillotson == TillotsonSolver::kAcoustic || L.p <= 0 || R.p <= 0 ||
+                                           gL > gamma_guard || gR > gamma_guard);
+    const bool geometric = tillotson_pair && tillotson == TillotsonSolver::kEffectiveGammaGeometric;
+    g = geometric ? std::sqrt(gL * gR) : 0.5 * (gL + gR);
+    L.c = keep_c ? L.c : std::sqrt(g * L.p / L.rho);
+    R.c = keep_c ? R.c : std::sqrt(g * R.p / R.rho);
+    st = riemann::acoustic(L, R);
+    const bool acoustic_choice = !tillotson_pair && ideal == IdealSolver::kAcoustic;
+    return !keep_c && !acoustic_choice && !small(L, R);
+  }
+
+  /// The iterative solvers, where closed_form() returned true (L, R and g as it left them).
+  riemann::Star iterate(const riemann::State& L, const riemann::State& R, double g, bool tillotson_pair) const {
+    if (tillotson_pair) return riemann::exact_ideal(L, R, g, 1e-12, 30);
+    return ideal_solve(ideal, L, R, g);
+  }
+
   riemann::Star solve(riemann::State L, riemann::State R, double gL, double gR, bool tillotson_pair) const {
-    if (!tillotson_pair) {
-      const double g = 0.5 * (gL + gR);
-      L.c = std::sqrt(g * L.p / L.rho);
-      R.c = std::sqrt(g * R.p / R.rho);
-      if (small(L, R)) return riemann::acoustic(L, R);
-      return ideal_solve(ideal, L, R, g);
-    }
-    if (tillotson == TillotsonSolver::kAcoustic || L.p <= 0 || R.p <= 0 || gL > gamma_guard ||
-        gR > gamma_guard)
-      return riemann::acoustic(L, R);
-    const double g = tillotson == TillotsonSolver::kEffectiveGammaGeometric ? std::sqrt(gL * gR)
-                                                                                   : 0.5 * (gL + gR);
-    L.c = std::sqrt(g * L.p / L.rho);
-    R.c = std::sqrt(g * R.p / R.rho);
-    if (small(L, R)) return riemann::acoustic(L, R);
-    return riemann::exact_ideal(L, R, g, 1e-12, 30);
+    double g;
+    riemann::Star st;
+    if (closed_form(L, R, gL, gR, tillotson_pair, g, st)) st = iterate(L, R, g, tillotson_pair);
+    return st;
   }
 };
 
