@@ -116,6 +116,81 @@ void check_skin_invariance() {
   EXPECT_NE(a.grad_rho[0][0], 0.0);  // the passes ran on a disordered set
 }
 
+/// The 3D force loop (vectorised passes over each particle's pairs, sph/gsph_block.hpp) against the
+/// pure pair function gsph_pair() summed pair by pair: the same accelerations and du/dt to round-off,
+/// for each interpolation, both orders and the iterative and acoustic solvers.
+template <class F>
+void check_block_against_pairs(sph::GsphOptions opt) {
+  using K = typename F::Density;
+  auto s = random_box<3>(10, 9);
+  const double eta = F::kSupport > 3.0 ? 1.0 : 1.55;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
+  Particles<3>& p = s.particles;
+  std::vector<double> radius(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) radius[i] = 1.3 * F::kSupport * p.h[i];
+  neighbors::KdTree<3> tree;
+  tree.build(p, s.domain, radius);
+  neighbors::NeighborList nl;
+  tree.lists(true, nl);
+  ASSERT_EQ((sph::density_pass<3, K>(p, s.domain, nl, eta)), p.size());
+  sph::eos_pass<3>(p, s.materials);
+  sph::gradient_pass<3, K>(p, s.domain, nl);
+  const double dt = 1e-3;
+  sph::PairWorkspace<3> ws;
+  sph::gsph_force<3, F>(p, s.domain, nl, s.materials, opt, dt, ws);
+  std::vector<std::array<double, 3>> a(p.size(), {0, 0, 0});
+  std::vector<double> S(p.size(), 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t q = nl.begin(i); q < nl.end(i); ++q) {
+      const std::size_t j = nl.index[q];
+      if (j <= i) continue;
+      const Vec<3> r = s.domain.separation(p.pos(i), p.pos(j));
+      const auto pr = sph::gsph_pair<3, F>(sph::gsph_side<3>(p, s.materials, i, opt.needs_gradients()),
+                                           sph::gsph_side<3>(p, s.materials, j, opt.needs_gradients()), r,
+                                           sph::dot<3>(r, r), dt, opt);
+      for (int k = 0; k < 3; ++k) { a[i][k] += pr.a_i[k]; a[j][k] += pr.a_j[k]; }
+      S[i] += pr.s_i;
+      S[j] += pr.s_j;
+    }
+  double scale = 0, worst = 0, worst_du = 0, scale_du = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double xa = 0;
+    for (int k = 0; k < 3; ++k) {
+      scale = std::max(scale, std::abs(a[i][k]));
+      worst = std::max(worst, std::abs(p.a[k][i] - a[i][k]));
+      xa += (p.v[k][i] + 0.5 * dt * a[i][k]) * a[i][k];
+    }
+    const double du = -S[i] - xa;
+    scale_du = std::max(scale_du, std::abs(du));
+    worst_du = std::max(worst_du, std::abs(p.du[i] - du));
+  }
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT(worst, 1e-12 * scale);
+  EXPECT_LT(worst_du, 1e-11 * scale_du);
+}
+
+sph::GsphOptions gsph_options(int order, sph::Interpolation interp, sph::IdealSolver solver) {
+  sph::GsphOptions o;
+  o.order = order;
+  o.interpolation = interp;
+  o.solver.ideal = solver;
+  return o;
+}
+
+TEST(GsphBlock, MatchesThePairFunctionGaussian) {
+  using F = sph::GaussianGsphKernel<3>;
+  check_block_against_pairs<F>(gsph_options(2, sph::Interpolation::kLinear, sph::IdealSolver::kExact));
+  check_block_against_pairs<F>(gsph_options(1, sph::Interpolation::kPoint, sph::IdealSolver::kExact));
+  check_block_against_pairs<F>(gsph_options(2, sph::Interpolation::kCubic, sph::IdealSolver::kVanLeer));
+}
+
+TEST(GsphBlock, MatchesThePairFunctionWendland) {
+  using F = sph::WendlandC2GsphKernel<3>;
+  check_block_against_pairs<F>(gsph_options(2, sph::Interpolation::kLinear, sph::IdealSolver::kExact));
+  check_block_against_pairs<F>(gsph_options(1, sph::Interpolation::kLinear, sph::IdealSolver::kAcoustic));
+  check_block_against_pairs<F>(gsph_options(1, sph::Interpolation::kCubic, sph::IdealSolver::kExact));
+}
+
 TEST(Passes, IndependentOfTheListSkinGaussian) { check_skin_invariance<sph::GaussianKernel<3>>(); }
 TEST(Passes, IndependentOfTheListSkinWendland) { check_skin_invariance<sph::WendlandC2Kernel<3>>(); }
 

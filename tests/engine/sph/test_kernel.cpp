@@ -68,6 +68,13 @@ TEST(Kernel, GaussianForceKernelNormalisedAndC1) {
   const double rc = GaussianForceKernel<3>::kCut * H;
   EXPECT_LT(std::abs(GaussianForceKernel<3>::dw_over_r(rc * rc * (1 - 1e-9), H)), 1e-8);
 }
+TEST(Kernel, GaussianForceKernelConstantsAreTheFormulas) {
+  EXPECT_DOUBLE_EQ(GaussianForceKernel<1>::kInvIntegral, GaussianForceKernel<1>::inv_integral());
+  EXPECT_DOUBLE_EQ(GaussianForceKernel<2>::kInvIntegral, GaussianForceKernel<2>::inv_integral());
+  EXPECT_DOUBLE_EQ(GaussianForceKernel<3>::kInvIntegral, GaussianForceKernel<3>::inv_integral());
+  EXPECT_DOUBLE_EQ(GaussianForceKernel<3>::kExpCut, std::exp(-6.25));
+}
+
 TEST(Kernel, WendlandNormalised) {
   EXPECT_NEAR((integral<WendlandC2Kernel<1>, 1>(0.3)), 1.0, 1e-10);
   EXPECT_NEAR((integral<WendlandC2Kernel<2>, 2>(0.3)), 1.0, 1e-10);

@@ -42,7 +42,7 @@ Star van_leer(const State& L, const State& R, double gamma, int iterations = 5, 
 /// impedances Z = rho c, u* = (Z_L u_L + Z_R u_R + p_L - p_R)/(Z_L + Z_R), p* from either side:
 /// p* = (Z_R p_L + Z_L p_R + Z_L Z_R (u_L - u_R))/(Z_L + Z_R). Requires Z_L + Z_R > 0.
 /// Inline and branch-free: the vectorised pair loops call it.
-inline Star acoustic(const State& L, const State& R) {
+[[gnu::always_inline]] inline Star acoustic(const State L, const State R) {
   const double ZL = L.rho * L.c;
   const double ZR = R.rho * R.c;
   const double inv = 1.0 / (ZL + ZR);

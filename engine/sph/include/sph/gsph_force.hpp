@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
 #include "neighbors/kdtree.hpp"
+#include "sph/gsph_block.hpp"
 #include "sph/gsph_pair.hpp"
 #include "sph/vec.hpp"
 
@@ -57,6 +59,94 @@ inline GsphSide<D> gsph_side(const Particles<D>& p, const eos::MaterialTable& ma
   return s;
 }
 
+/// The 3D pair loop of gsph_force() (inside its parallel region): for each particle i, its pairs
+/// j > i within reach of a force kernel (r^2 <= outside h_max^2) are gathered, in list order, into a
+/// block (structure of arrays) that detail::gsph_block evaluates with vectorised passes; the block's
+/// sums go to i, its per-pair results are scattered to the j.
+template <class K, class Acc>
+void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::NeighborList& nl, const eos::MaterialTable& mats,
+                 const GsphOptions& opt, double dt, Acc& A, double outside) {
+  const bool gradients = opt.needs_gradients();
+  // Arrays of the block: r (3), r2, v (3), m, rho, p, c, h, gamma, tillotson, gradients (15),
+  // the outputs a_j (3), s_j, vsig, and the block's scratch.
+  constexpr std::size_t kIn = 14 + 15, kOut = 5, kArrays = kIn + kOut + detail::GsphBlock::kWork;
+  std::vector<double> buf;
+  std::vector<std::uint32_t> js;
+  const std::size_t n = p.size();
+#pragma omp for schedule(static, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec<3> xi = p.pos(i);
+    const GsphSide<3> si = gsph_side<3>(p, mats, i, gradients);
+    // The list is sorted by index: the pairs j > i are its tail.
+    const std::uint32_t* first = nl.index.get() + nl.begin(i);
+    const std::uint32_t* last = nl.index.get() + nl.end(i);
+    const std::uint32_t* tail = std::upper_bound(first, last, static_cast<std::uint32_t>(i));
+    const std::size_t cap = static_cast<std::size_t>(last - tail);
+    if (cap == 0) continue;
+    if (buf.size() < kArrays * cap) buf.resize(kArrays * cap);
+    if (js.size() < cap) js.resize(cap);
+    auto arr = [&](std::size_t k) { return buf.data() + k * cap; };
+    double* r[3] = {arr(0), arr(1), arr(2)};
+    double* r2 = arr(3);
+    std::size_t m = 0;
+    for (const std::uint32_t* q = tail; q < last; ++q) {  // store every entry, keep those within reach
+      const std::uint32_t j = *q;
+      const Vec<3> d = dom.separation(xi, p.pos(j));  // x_i - x_j
+      const double d2 = dot<3>(d, d), hmax = std::max(si.h, p.h[j]);
+      for (int k = 0; k < 3; ++k) r[k][m] = d[k];
+      r2[m] = d2;
+      js[m] = j;
+      m += d2 > outside * hmax * hmax ? 0 : 1;
+    }
+    if (m == 0) continue;
+    detail::GsphBlock b;
+    b.n = m;
+    for (int k = 0; k < 3; ++k) { b.r[k] = r[k]; b.v[k] = arr(4 + k); }
+    b.r2 = r2;
+    b.m = arr(7); b.rho = arr(8); b.p = arr(9); b.c = arr(10); b.h = arr(11); b.gamma = arr(12); b.tillotson = arr(13);
+    for (int k = 0; k < 3; ++k) {
+      b.grad_rho[k] = arr(14 + k);
+      b.grad_p[k] = arr(17 + k);
+      for (int l = 0; l < 3; ++l) b.grad_v[k][l] = arr(20 + 3 * k + l);
+      b.a_j[k] = arr(kIn + k);
+    }
+    b.s_j = arr(kIn + 3);
+    b.vsig = arr(kIn + 4);
+    b.work = arr(kIn + kOut);
+    for (std::size_t s = 0; s < m; ++s) {
+      const std::uint32_t j = js[s];
+      for (int k = 0; k < 3; ++k) arr(4 + k)[s] = p.v[k][j];
+      arr(7)[s] = p.m[j];
+      arr(8)[s] = p.rho[j];
+      arr(9)[s] = p.p[j];
+      arr(10)[s] = p.c[j];
+      arr(11)[s] = p.h[j];
+      arr(12)[s] = p.gamma[j];
+      arr(13)[s] = mats[p.mat[j]].kind == eos::Kind::kTillotson ? 1.0 : 0.0;
+    }
+    if (gradients)
+      for (std::size_t s = 0; s < m; ++s) {
+        const std::uint32_t j = js[s];
+        for (int k = 0; k < 3; ++k) {
+          arr(14 + k)[s] = p.grad_rho[k][j];
+          arr(17 + k)[s] = p.grad_p[k][j];
+          for (int l = 0; l < 3; ++l) arr(20 + 3 * k + l)[s] = p.grad_v[k][l][j];
+        }
+      }
+    detail::GsphBlockSums sums;
+    detail::gsph_block(K::Density::kFamily, si, b, opt, dt, sums);
+    for (int k = 0; k < 3; ++k) A.a[k][i] += sums.a[k];
+    A.S[i] += sums.s;
+    A.vsig[i] = std::max(A.vsig[i], sums.vsig);
+    for (std::size_t s = 0; s < m; ++s) {
+      const std::uint32_t j = js[s];
+      for (int k = 0; k < 3; ++k) A.a[k][j] += b.a_j[k][s];
+      A.S[j] += b.s_j[s];
+      A.vsig[j] = std::max(A.vsig[j], b.vsig[s]);
+    }
+  }
+}
+
 /// Godunov SPH accelerations and du/dt (docs/physics.md section 4.1, equations; seed eqs. 8-9):
 ///   a_i  = - sum_j m_j P*_ij [V2_ij(h_i) gradW(x_ij, sqrt2 h_i) + V2_ij(h_j) gradW(x_ij, sqrt2 h_j)]
 ///   du_i = - sum_j m_j P*_ij (v*_ij - xdot*_i) . [same],  xdot*_i = v_i + a_i dt/2
@@ -86,6 +176,9 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
     tid = omp_get_thread_num();
 #endif
     auto& A = ws.acc[static_cast<std::size_t>(tid)];
+    if constexpr (D == 3) {
+      block_pairs<K>(p, dom, nl, mats, opt, dt, A, kOutside);
+    } else {
 #pragma omp for schedule(static, 256)
     for (std::size_t i = 0; i < n; ++i) {
       const Vec<D> xi = p.pos(i);
@@ -107,6 +200,7 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
         A.vsig[i] = std::max(A.vsig[i], pr.vsig);
         A.vsig[j] = std::max(A.vsig[j], pr.vsig);
       }
+    }
     }
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {

@@ -19,12 +19,12 @@
 namespace qdstar::sph {
 
 /// V_ij^2 for the point ("delta") interpolation: 1/rho^2 of the particle whose h is used.
-inline double v2_point(double rho_own) { return 1.0 / (rho_own * rho_own); }
+[[gnu::always_inline]] inline double v2_point(double rho_own) { return 1.0 / (rho_own * rho_own); }
 
 /// V_ij^2(h) for linear interpolation of V between the pair (Inutsuka 2002 eq. 64 form):
 /// C = (V_i - V_j)/ds, D = (V_i + V_j)/2, V^2 = h^2 C^2 / 4 + D^2. h here is the family's h_V
 /// (sph/gsph_kernel.hpp): the smoothing length for the Gaussian.
-inline double v2_linear(double Vi, double Vj, double ds, double h) {
+[[gnu::always_inline]] inline double v2_linear(double Vi, double Vj, double ds, double h) {
   const double C = (Vi - Vj) / ds;
   const double Dm = 0.5 * (Vi + Vj);
   return 0.25 * h * h * C * C + Dm * Dm;
@@ -33,7 +33,7 @@ inline double v2_linear(double Vi, double Vj, double ds, double h) {
 /// V_ij^2(h) for cubic (Hermite) interpolation using dV/ds at both ends: particle a = j at -ds/2,
 /// b = i at +ds/2; dVa, dVb are dV/ds (s along e). Gaussian moments <s^2> = h^2/4,
 /// <s^4> = 3 h^4/16, <s^6> = 15 h^6/64 (docs/physics.md section 4.2, V^2 interpolation).
-inline double v2_cubic(double Va, double Vb, double dVa, double dVb, double ds, double h) {
+[[gnu::always_inline]] inline double v2_cubic(double Va, double Vb, double dVa, double dVb, double ds, double h) {
   const double ds2 = ds * ds;
   const double A = -2.0 * (Vb - Va) / (ds2 * ds) + (dVa + dVb) / ds2;
   const double B = (dVb - dVa) / (2.0 * ds);
@@ -44,21 +44,21 @@ inline double v2_cubic(double Va, double Vb, double dVa, double dVb, double ds, 
                     0.25 * h2 * (2.0 * B * Dm + C * C) + Dm * Dm;
   // <V^2> is a Gaussian mean of a square, hence > 0; cancellation in the high moments (ds << h)
   // can spoil that, and the floor D^2/4 keeps the pair force from vanishing there.
-  return std::max(v2, 0.25 * Dm * Dm);
+  return max_v(v2, 0.25 * Dm * Dm);
 }
 
 /// Monotonicity-constrained slope along the pair (MUSCL type; docs/physics.md section 4.3, Riemann states and
 /// second-order reconstruction): the particle's own slope dq/ds is kept only if it has the sign of the pair
 /// difference (q_i - q_j)/ds, and limited to twice it, so
 /// that a value reconstructed half-way lies between q_j and q_i (no new extrema).
-inline double limited_slope(double own, double pair) {
-  const double limited = own > 0 ? std::min(own, 2.0 * pair) : std::max(own, 2.0 * pair);
+[[gnu::always_inline]] inline double limited_slope(double own, double pair) {
+  const double limited = own > 0 ? min_v(own, 2.0 * pair) : max_v(own, 2.0 * pair);
   return own * pair <= 0.0 ? 0.0 : limited;
 }
 
 /// Half-step characteristic tracing distance (ds/2 - c dt/2), never negative (docs/physics.md section 4.3,
 /// second-order reconstruction).
-inline double trace_distance(double ds, double c, double dt) { return std::max(0.0, 0.5 * (ds - c * dt)); }
+[[gnu::always_inline]] inline double trace_distance(double ds, double c, double dt) { return max_v(0.0, 0.5 * (ds - c * dt)); }
 
 struct GsphOptions {
   int order = 2;  ///< 1: first order; 2: MUSCL reconstruction with half-step tracing
@@ -112,14 +112,17 @@ struct GsphInterface {
 /// The first half of a GSPH pair: kernel gradients, the states along e and their MUSCL-type
 /// reconstruction at the interface traced back half a step (docs/physics.md section 4.3, second-order
 /// reconstruction). Written with selects, not branches, so that the vectorised pair loop runs it.
-/// gradients: the sides carry their gradients (GsphOptions::needs_gradients()).
-template <int D, class K>
-[[gnu::always_inline]] inline GsphInterface gsph_interface(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r,
-                                                         double r2, double dt, const GsphOptions& opt, bool gradients) {
+/// gradients: the sides carry their gradients (GsphOptions::needs_gradients()); second: second order
+/// (opt.order >= 2, which needs the gradients). Side: GsphSide<D> or a type with the same members.
+/// The stages take their arguments by value: in an omp simd loop, a local passed by reference would
+/// be kept in memory per lane.
+template <int D, class K, class Side>
+[[gnu::always_inline]] inline GsphInterface gsph_interface(const Side si, const Side sj, const Vec<D> r, double r2,
+                                                         double dt, const GsphOptions& opt, bool gradients, bool second) {
   GsphInterface f;
   const double hi = si.h, hj = sj.h;
   f.gwi = K::force_dw_over_r(r2, hi);
-  f.gwj = hj == hi ? f.gwi : K::force_dw_over_r(r2, hj);
+  f.gwj = K::force_dw_over_r(r2, hj);  // equals gwi where h_j == h_i
   const double ds = std::sqrt(r2);
   f.ds = ds;
   Vec<D> e;
@@ -144,14 +147,14 @@ template <int D, class K>
   }
   f.srho_i = srho_i;
   f.srho_j = srho_j;
-  if (opt.order < 2) return f;
-  // Second order where the pair is not strongly converging (PySPH's test), else first order.
-  riemann::State& L = f.L;
-  riemann::State& R = f.R;
-  const bool muscl = std::min(L.c, R.c) >= opt.first_order_factor * (L.u - R.u);
-  const bool opposite = su_i * su_j < 0;
-  su_i = opposite ? 0.0 : su_i;
-  su_j = opposite ? 0.0 : su_j;
+  if (!second) return f;
+  // Second order where the pair is not strongly converging (PySPH's test), else first order. (Each
+  // choice is a select on a comparison, none kept in a bool: bool values stop the loop vectorising.)
+  riemann::State L = f.L, R = f.R;
+  const double cmin = min_v(L.c, R.c), converging = opt.first_order_factor * (L.u - R.u);
+  const double su_prod = su_i * su_j;  // opposite signs: both slopes 0
+  su_i = su_prod < 0 ? 0.0 : su_i;
+  su_j = su_prod < 0 ? 0.0 : su_j;
   const double ti = trace_distance(ds, R.c, dt), tj = trace_distance(ds, L.c, dt);
   const double prho = (rhoi - rhoj) / ds, pp = (R.p - L.p) / ds, pu = (R.u - L.u) / ds;
   const double rl = rhoj + limited_slope(srho_j, prho) * tj;
@@ -160,21 +163,26 @@ template <int D, class K>
   const double pr = R.p - limited_slope(sp_i, pp) * ti;
   const double ul = L.u + limited_slope(su_j, pu) * tj;
   const double ur = R.u - limited_slope(su_i, pu) * ti;
-  L.rho = muscl && rl > 0 ? rl : L.rho;
-  R.rho = muscl && rr > 0 ? rr : R.rho;
-  L.p = muscl && (pl > 0 || L.p <= 0) ? pl : L.p;
-  R.p = muscl && (pr > 0 || R.p <= 0) ? pr : R.p;
-  L.u = muscl ? ul : L.u;
-  R.u = muscl ? ur : R.u;
+  // Positive densities and pressures stay positive (a reconstructed value that is not is dropped).
+  const double rl_ok = rl > 0 ? rl : L.rho, rr_ok = rr > 0 ? rr : R.rho;
+  const double pl_ok = pl > 0 ? pl : (L.p <= 0 ? pl : L.p), pr_ok = pr > 0 ? pr : (R.p <= 0 ? pr : R.p);
+  L.rho = cmin >= converging ? rl_ok : L.rho;
+  R.rho = cmin >= converging ? rr_ok : R.rho;
+  L.p = cmin >= converging ? pl_ok : L.p;
+  R.p = cmin >= converging ? pr_ok : R.p;
+  L.u = cmin >= converging ? ul : L.u;
+  R.u = cmin >= converging ? ur : R.u;
+  f.L = L;
+  f.R = R;
   return f;
 }
 
 /// The second half of a GSPH pair: V^2 interpolation (docs/physics.md section 4.2) and the rates from
 /// the interface solution st (P*, u*). I: the interpolation (a template argument so that the
 /// vectorised loop has no switch).
-template <int D, class K, Interpolation I>
-[[gnu::always_inline]] inline GsphPairRates<D> gsph_rates(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r,
-                                                        const GsphInterface& f, const riemann::Star& st) {
+template <int D, class K, Interpolation I, class Side>
+[[gnu::always_inline]] inline GsphPairRates<D> gsph_rates(const Side si, const Side sj, const Vec<D> r,
+                                                        const GsphInterface f, const riemann::Star st) {
   GsphPairRates<D> out;
   const double hi = si.h, hj = sj.h, ds = f.ds;
   const double rhoi = si.rho, rhoj = sj.rho, Vi = 1.0 / rhoi, Vj = 1.0 / rhoj;
@@ -185,10 +193,10 @@ template <int D, class K, Interpolation I>
   } else if constexpr (I == Interpolation::kCubic) {
     const double dVa = -f.srho_j * Vj * Vj, dVb = -f.srho_i * Vi * Vi;
     v2i = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hi);
-    v2j = hj == hi ? v2i : v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hj);
+    v2j = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hj);
   } else {
     v2i = v2_linear(Vi, Vj, ds, K::kMomentScale * hi);
-    v2j = hj == hi ? v2i : v2_linear(Vi, Vj, ds, K::kMomentScale * hj);
+    v2j = v2_linear(Vi, Vj, ds, K::kMomentScale * hj);
   }
   const double Q = st.p * (v2i * f.gwi + v2j * f.gwj);
   double w = 0;
@@ -199,7 +207,7 @@ template <int D, class K, Interpolation I>
   }
   out.s_i = sj.m * Q * st.u * ds;
   out.s_j = -(si.m * Q * st.u * ds);
-  out.vsig = si.c + sj.c - 3.0 * std::min(0.0, w / ds);
+  out.vsig = si.c + sj.c - 3.0 * min_v(0.0, w / ds);
   out.pstar = st.p;
   out.ustar = st.u;
   out.active = true;
@@ -216,7 +224,7 @@ template <int D, class K = GaussianGsphKernel<D>>
 [[gnu::always_inline]] inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
                                   double dt, const GsphOptions& opt) {
   if (K::force_dw_over_r(r2, si.h) == 0.0 && K::force_dw_over_r(r2, sj.h) == 0.0) return GsphPairRates<D>{};
-  GsphInterface f = gsph_interface<D, K>(si, sj, r, r2, dt, opt, opt.needs_gradients());
+  GsphInterface f = gsph_interface<D, K>(si, sj, r, r2, dt, opt, opt.needs_gradients(), opt.order >= 2);
   const riemann::Star st = opt.solver.solve(f.L, f.R, sj.gamma, si.gamma, si.tillotson || sj.tillotson);
   switch (opt.interpolation) {
     case Interpolation::kPoint: return gsph_rates<D, K, Interpolation::kPoint>(si, sj, r, f, st);

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "sph/exp.hpp"
+#include "sph/vec.hpp"
 
 namespace qdstar::sph {
 
@@ -53,7 +54,7 @@ struct GaussianKernel {
   static void w_and_dh(double r2, double h, double& wv, double& dwh) {
     const double q2 = r2 / (h * h), n = norm(h);
     const double inside = q2 < kSupport * kSupport ? 1.0 : 0.0;
-    const double g = n * exp_arith(-std::min(q2, kSupport * kSupport));
+    const double g = n * exp_arith(-min_v(q2, kSupport * kSupport));
     wv = inside * (g - n * kE9);
     dwh = inside * (-D * wv + 2.0 * q2 * g) / h;
   }
@@ -67,6 +68,11 @@ struct GaussianKernel {
 template <int D>
 struct GaussianForceKernel {
   static constexpr double kCut = 2.5;  ///< in units of H
+  static constexpr double kExpCut = 0.0019304541362277093;  ///< exp(-kCut^2)
+  /// 1 / integral of f over all space in units of H^d: inv_integral() rounded (a test holds them equal).
+  static constexpr double kInvIntegral = D == 1   ? 0.5807664725988485
+                                         : D == 2 ? 0.33566369053790857
+                                                  : 0.1963278561089541;
   static double inv_integral() {
     static const double value = [] {
       const double qc = kCut, e = std::exp(-qc * qc), pi = std::numbers::pi;
@@ -79,12 +85,13 @@ struct GaussianForceKernel {
     }();
     return value;
   }
+  /// (1/r) dW/dr; no branch and exp_arith (within 1 ulp of std::exp), so that the pair loops vectorise.
   static double dw_over_r(double r2, double H) {
     const double q2 = r2 / (H * H);
-    if (q2 >= kCut * kCut) return 0.0;
     double hd = H * H;
     for (int k = 0; k < D; ++k) hd *= H;
-    return -2.0 * (std::exp(-q2) - std::exp(-kCut * kCut)) * inv_integral() / hd;
+    const double g = -2.0 * (exp_arith(-min_v(q2, kCut * kCut)) - kExpCut) * kInvIntegral / hd;
+    return q2 < kCut * kCut ? g : 0.0;
   }
   static double w(double r2, double H) {
     const double q2 = r2 / (H * H), qc2 = kCut * kCut;
@@ -114,8 +121,7 @@ struct WendlandC2Kernel {
   }
   static double dw_over_r(double r2, double h) {
     const double q = std::sqrt(r2) / h;
-    if (q >= 2.0) return 0.0;
-    const double t = 1.0 - 0.5 * q;
+    const double t = max_v(0.0, 1.0 - 0.5 * q);  // 0 outside the support: no branch
     // (1/q) df/dq: 1D -3 t^2; 2D, 3D -5 t^3 (finite at q = 0).
     const double g = D == 1 ? -3.0 * t * t : -5.0 * t * t * t;
     return kSigma / hd(h) * g / (h * h);
@@ -134,7 +140,7 @@ struct WendlandC2Kernel {
   /// support makes both vanish), so that the density loop vectorises.
   static void w_and_dh(double r2, double h, double& wv, double& dwh) {
     const double ih = 1.0 / h, q = std::sqrt(r2) * ih;
-    const double t = std::max(0.0, 1.0 - 0.5 * q), t2 = t * t;
+    const double t = max_v(0.0, 1.0 - 0.5 * q), t2 = t * t;
     const double s = kSigma / hd(h);
     if constexpr (D == 1) {
       wv = s * t2 * t * (1.0 + 1.5 * q);

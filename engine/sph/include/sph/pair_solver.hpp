@@ -34,28 +34,45 @@ struct PairSolver {
   }
 
   /// The jump between L and R is small enough for the acoustic solver (see small_jump).
-  bool small(const riemann::State& L, const riemann::State& R) const {
+  [[gnu::always_inline]] bool small(const riemann::State L, const riemann::State R) const {
     return std::abs(L.p - R.p) <= small_jump * (L.p + R.p) && std::abs(L.u - R.u) <= small_jump * (L.c + R.c);
   }
 
-  /// The closed-form part of the dispatch, without branches (the vectorised pair loop calls it).
-  /// L, R: reconstructed states (rho, u, p) with c set from the particles. gL, gR: each particle's
-  /// gamma (the ideal-gas gamma, or the effective gamma of a Tillotson particle). tillotson_pair:
-  /// at least one of the two is a Tillotson material. Sets st to the acoustic solution, L.c and R.c
-  /// to the sound speeds the pair uses, g to the pair's gamma, and returns true where an iterative
-  /// solver (iterate()) must replace st.
-  bool closed_form(riemann::State& L, riemann::State& R, double gL, double gR, bool tillotson_pair, double& g,
-                   riemann::Star& st) const {
+  /// What closed_form() finds for a pair.
+  struct ClosedForm {
+    riemann::Star st;       ///< the acoustic solution
+    double cL = 0, cR = 0;  ///< the sound speeds the pair uses, m/s
+    double g = 0;           ///< the pair's gamma
+    double iterate = 0;     ///< 1: an iterative solver (iterate()) must replace st; 0: st is the answer
+  };
+
+  /// The closed-form part of the dispatch, without branches (the vectorised pair loop calls it; its
+  /// arguments by value, and every choice a select on a comparison, see gsph_interface()). L, R:
+  /// reconstructed states (rho, u, p) with c set from the particles. gL, gR: each particle's gamma
+  /// (the ideal-gas gamma, or the effective gamma of a Tillotson particle). tillotson_pair: nonzero
+  /// where at least one of the two is a Tillotson material.
+  [[gnu::always_inline]] ClosedForm closed_form(riemann::State L, riemann::State R, double gL, double gR,
+                                                double tillotson_pair) const {
+    ClosedForm out;
     // A Tillotson pair near zero pressure (or with the acoustic choice) keeps the particles' c.
-    const bool keep_c = tillotson_pair && (tillotson == TillotsonSolver::kAcoustic || L.p <= 0 || R.p <= 0 ||
-                                           gL > gamma_guard || gR > gamma_guard);
-    const bool geometric = tillotson_pair && tillotson == TillotsonSolver::kEffectiveGammaGeometric;
-    g = geometric ? std::sqrt(gL * gR) : 0.5 * (gL + gR);
-    L.c = keep_c ? L.c : std::sqrt(g * L.p / L.rho);
-    R.c = keep_c ? R.c : std::sqrt(g * R.p / R.rho);
-    st = riemann::acoustic(L, R);
-    const bool acoustic_choice = !tillotson_pair && ideal == IdealSolver::kAcoustic;
-    return !keep_c && !acoustic_choice && !small(L, R);
+    const double near_zero =
+        L.p <= 0 ? 1.0 : (R.p <= 0 ? 1.0 : (gL > gamma_guard ? 1.0 : (gR > gamma_guard ? 1.0 : 0.0)));
+    const double keep_c =
+        tillotson_pair != 0 ? (tillotson == TillotsonSolver::kAcoustic ? 1.0 : near_zero) : 0.0;
+    const double g_mean = 0.5 * (gL + gR);
+    out.g = tillotson == TillotsonSolver::kEffectiveGammaGeometric ? (tillotson_pair != 0 ? std::sqrt(gL * gR) : g_mean)
+                                                                    : g_mean;
+    L.c = keep_c != 0 ? L.c : std::sqrt(out.g * L.p / L.rho);
+    R.c = keep_c != 0 ? R.c : std::sqrt(out.g * R.p / R.rho);
+    out.cL = L.c;
+    out.cR = R.c;
+    out.st = riemann::acoustic(L, R);
+    const double acoustic_choice = ideal == IdealSolver::kAcoustic ? (tillotson_pair != 0 ? 0.0 : 1.0) : 0.0;
+    const double is_small = std::abs(L.p - R.p) <= small_jump * (L.p + R.p)
+                                ? (std::abs(L.u - R.u) <= small_jump * (L.c + R.c) ? 1.0 : 0.0)
+                                : 0.0;
+    out.iterate = keep_c != 0 ? 0.0 : (acoustic_choice != 0 ? 0.0 : (is_small != 0 ? 0.0 : 1.0));
+    return out;
   }
 
   /// The iterative solvers, where closed_form() returned true (L, R and g as it left them).
@@ -65,10 +82,11 @@ struct PairSolver {
   }
 
   riemann::Star solve(riemann::State L, riemann::State R, double gL, double gR, bool tillotson_pair) const {
-    double g;
-    riemann::Star st;
-    if (closed_form(L, R, gL, gR, tillotson_pair, g, st)) st = iterate(L, R, g, tillotson_pair);
-    return st;
+    const ClosedForm cf = closed_form(L, R, gL, gR, tillotson_pair ? 1.0 : 0.0);
+    if (cf.iterate == 0) return cf.st;
+    L.c = cf.cL;
+    R.c = cf.cR;
+    return iterate(L, R, cf.g, tillotson_pair);
   }
 };
 
