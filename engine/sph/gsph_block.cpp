@@ -73,7 +73,7 @@ template <class K, bool Grad, bool Second>
                                                   const GsphOptions& opt, double dt) {
   const Side sj = side_of<Grad>(s, k.v0, k.v1, k.v2, k.m, k.rho, k.p, k.c, k.h, k.gamma, k.till, b);
   const Vec<3> r{k.r0[s], k.r1[s], k.r2c[s]};
-  const GsphInterface f = gsph_interface<3, K>(si, sj, r, k.rr[s], dt, opt, Grad, Second);
+  const GsphInterface f = gsph_interface<3, K, Side, true>(si, sj, r, k.rr[s], dt, opt, Grad, Second);
   const PairSolver::ClosedForm cf = opt.solver.closed_form(f.L, f.R, sj.gamma, si.gamma, si.tillotson + sj.tillotson);
   k.Lrho[s] = f.L.rho; k.Lu[s] = f.L.u; k.Lp[s] = f.L.p; k.Lc[s] = cf.cL;
   k.Rrho[s] = f.R.rho; k.Ru[s] = f.R.u; k.Rp[s] = f.R.p; k.Rc[s] = cf.cR;

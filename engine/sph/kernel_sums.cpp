@@ -20,7 +20,7 @@ template <class K>
 #pragma omp simd reduction(+ : s, ds)
   for (std::size_t i = 0; i < k; ++i) {
     double wv, dwh;
-    K::w_and_dh(in_r2[i], h, wv, dwh);
+    K::w_and_dh_arith(in_r2[i], h, wv, dwh);
     s += in_m[i] * wv;
     ds += in_m[i] * dwh;
   }

@@ -80,6 +80,23 @@ void check_conservation(scene::Solver solver, int n_per_axis, int steps) {
   EXPECT_GT(std::abs(sim.particles().u[0] - 1.0) + std::abs(sim.particles().v[0][0]), 0.0);
 }
 
+/// Lists with radius (support x h x widen) for every particle, then the density, EOS and gradient
+/// passes over them: what a step does before its force loop.
+template <class K>
+neighbors::NeighborList prepare_passes(Particles<3>& p, const scene::Setup<3>& s, double support, double widen,
+                                       double eta) {
+  std::vector<double> radius(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) radius[i] = support * p.h[i] * widen;
+  neighbors::KdTree<3> tree;
+  tree.build(p, s.domain, radius);
+  neighbors::NeighborList nl;
+  tree.lists(true, nl);
+  EXPECT_EQ((sph::density_pass<3, K>(p, s.domain, nl, eta)), p.size());
+  sph::eos_pass<3>(p, s.materials);
+  sph::gradient_pass<3, K>(p, s.domain, nl);
+  return nl;
+}
+
 /// The density and gradient passes over lists with a thin and a thick skin: bit for bit the same h,
 /// rho and gradients (the summed neighbours are those inside the support, in index order), which
 /// is what lets a resumed run, whose lists are built at other steps, repeat a run exactly.
@@ -91,19 +108,8 @@ void check_skin_invariance() {
   Particles<3> a = s.particles;
   sph::eos_pass<3>(a, s.materials);
   Particles<3> b = a;
-  auto run = [&](Particles<3>& p, double skin) {
-    std::vector<double> radius(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) radius[i] = 1.6 * K::kSupport * p.h[i] * (1.0 + skin);
-    neighbors::KdTree<3> tree;
-    tree.build(p, s.domain, radius);
-    neighbors::NeighborList nl;
-    tree.lists(true, nl);
-    ASSERT_EQ((sph::density_pass<3, K>(p, s.domain, nl, eta)), p.size());
-    sph::eos_pass<3>(p, s.materials);
-    sph::gradient_pass<3, K>(p, s.domain, nl);
-  };
-  run(a, 0.0);
-  run(b, 0.5);
+  prepare_passes<K>(a, s, 1.6 * K::kSupport, 1.0, eta);
+  prepare_passes<K>(b, s, 1.6 * K::kSupport, 1.5, eta);
   for (std::size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a.h[i], b.h[i]) << i;
     ASSERT_EQ(a.rho[i], b.rho[i]) << i;
@@ -126,15 +132,7 @@ void check_block_against_pairs(sph::GsphOptions opt) {
   const double eta = F::kSupport > 3.0 ? 1.0 : 1.55;
   for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
   Particles<3>& p = s.particles;
-  std::vector<double> radius(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) radius[i] = 1.3 * F::kSupport * p.h[i];
-  neighbors::KdTree<3> tree;
-  tree.build(p, s.domain, radius);
-  neighbors::NeighborList nl;
-  tree.lists(true, nl);
-  ASSERT_EQ((sph::density_pass<3, K>(p, s.domain, nl, eta)), p.size());
-  sph::eos_pass<3>(p, s.materials);
-  sph::gradient_pass<3, K>(p, s.domain, nl);
+  const neighbors::NeighborList nl = prepare_passes<K>(p, s, F::kSupport, 1.3, eta);
   const double dt = 1e-3;
   sph::PairWorkspace<3> ws;
   sph::gsph_force<3, F>(p, s.domain, nl, s.materials, opt, dt, ws);

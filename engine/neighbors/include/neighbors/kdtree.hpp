@@ -219,8 +219,14 @@ class KdTree {
         stack[top++] = nd.left + 1;
       }
     }
-    c.tmp.resize(m);
-    detail::sort_by_index(c.key.data(), c.tmp.data(), m, index_bits_);
+    // Radix passes pay for their histograms from a few hundred candidates on (3D); fewer are sorted
+    // by comparison (1D, small sets).
+    if (m < 256) {
+      std::sort(c.key.begin(), c.key.begin() + static_cast<std::ptrdiff_t>(m));
+    } else {
+      c.tmp.resize(m);
+      detail::sort_by_index(c.key.data(), c.tmp.data(), m, index_bits_);
+    }
     c.id.resize(m);
     c.r.resize(m);
     c.keep.resize(m);

@@ -39,7 +39,7 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
         ms.push_back(p.m[j]);
       }
       const std::size_t nn = r2s.size();
-      scratch.resize(2 * nn);
+      if (D == 3 && scratch.size() < 2 * nn) scratch.resize(2 * nn);
       const double* r2p = r2s.data();
       const double* mp = ms.data();
       double h = p.h[i];
@@ -47,9 +47,21 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
       double rho = 0, residual = 0;
       for (int it = 0; it < 30; ++it) {
         double sum, dsum;
-        detail::density_sums(K::kFamily, D, r2p, mp, nn, h, scratch.data(), sum, dsum);  // vectorised
-        sum += mi * K::w(0.0, h);
-        dsum += mi * K::dw_dh(0.0, h);
+        if constexpr (D == 3) {
+          detail::density_sums(K::kFamily, D, r2p, mp, nn, h, scratch.data(), sum, dsum);  // vectorised
+          sum += mi * K::w(0.0, h);
+          dsum += mi * K::dw_dh(0.0, h);
+        } else {
+          // Few neighbours: in order, one by one (zero terms outside the support change nothing).
+          sum = mi * K::w(0.0, h);
+          dsum = mi * K::dw_dh(0.0, h);
+          for (std::size_t s = 0; s < nn; ++s) {
+            double wv, dwh;
+            K::w_and_dh(r2p[s], h, wv, dwh);
+            sum += mp[s] * wv;
+            dsum += mp[s] * dwh;
+          }
+        }
         double eh = eta / h, target = mi;
         for (int k = 0; k < D; ++k) target *= eh;
         const double f = sum - target;

@@ -59,61 +59,83 @@ inline Vec<D> apply_correction(const std::array<std::array<double, D>, D>& Minv,
 }
 
 /// Gradients of rho, P and v with the linear-exactness correction: grad q = M^-T sum_j V_j (q_j - q_i)
-/// grad W_ij, M = sum_j V_j (x_j - x_i) (x) grad W_ij (falls back to M = I where M is singular). The
-/// neighbours inside the support are gathered, in list order, and summed by the vectorised
-/// detail::gradient_sums, so that the result does not depend on the lists' skin.
+/// grad W_ij, M = sum_j V_j (x_j - x_i) (x) grad W_ij (falls back to M = I where M is singular). In
+/// 3D the neighbours inside the support are gathered, in list order, and summed by the vectorised
+/// detail::gradient_sums, so that the result does not depend on the lists' skin; in 1D and 2D (few
+/// neighbours) they are summed one by one.
 template <int D, class K>
 void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl) {
   const std::size_t n = p.size();
 #pragma omp parallel
   {
-    // The neighbours inside the support, gathered in list order (structure of arrays), for the
+    // 3D: the neighbours inside the support, gathered in list order (structure of arrays), for the
     // vectorised sums (sph/kernel_sums.hpp); 4 + 2 D arrays.
     std::vector<double> buf;
     std::vector<std::uint32_t> in;
 #pragma omp for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
       const Vec<D> xi = p.pos(i);
-      const double h = p.h[i], cut2 = K::kSupport * K::kSupport * h * h;
-      const std::size_t cap = nl.count(i);
-      buf.resize((4 + 2 * D) * cap);
-      in.resize(cap);
-      double* r[D];
-      double* dv[D];
-      for (int k = 0; k < D; ++k) { r[k] = buf.data() + k * cap; dv[k] = buf.data() + (D + k) * cap; }
-      double *r2 = buf.data() + 2 * D * cap, *V = r2 + cap, *drho = V + cap, *dp = drho + cap;
-      std::size_t m = 0;
-      for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {  // store every entry, keep those inside
-        const auto j = nl.index[s];
-        const Vec<D> d = dom.separation(xi, p.pos(j));  // x_i - x_j
-        const double d2 = dot<D>(d, d);
-        for (int k = 0; k < D; ++k) r[k][m] = d[k];
-        r2[m] = d2;
-        in[m] = j;
-        m += d2 < cut2 ? 1 : 0;
-      }
-      for (std::size_t s = 0; s < m; ++s) {
-        const auto j = in[s];
-        V[s] = p.m[j] / p.rho[j];
-        drho[s] = p.rho[j] - p.rho[i];
-        dp[s] = p.p[j] - p.p[i];
-        for (int k = 0; k < D; ++k) dv[k][s] = p.v[k][j] - p.v[k][i];
-      }
-      detail::GradientTerms t;
-      for (int k = 0; k < D; ++k) { t.r[k] = r[k]; t.dv[k] = dv[k]; }
-      t.r2 = r2;
-      t.V = V;
-      t.drho = drho;
-      t.dp = dp;
-      detail::GradientSums g;
-      detail::gradient_sums(K::kFamily, D, t, m, h, g);
+      const double h = p.h[i];
       std::array<std::array<double, D>, D> M{};
       Vec<D> g_rho{}, g_p{};
       std::array<Vec<D>, D> g_v{};
-      for (int k = 0; k < D; ++k) {
-        g_rho[k] = g.g_rho[k];
-        g_p[k] = g.g_p[k];
-        for (int l = 0; l < D; ++l) { M[k][l] = g.M[k][l]; g_v[k][l] = g.g_v[k][l]; }
+      if constexpr (D < 3) {
+        // Few neighbours: summed in list order, one by one (zero terms outside the support change
+        // nothing).
+        for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
+          const auto j = nl.index[s];
+          const Vec<D> r = dom.separation(xi, p.pos(j));  // x_i - x_j
+          const double f = K::dw_over_r(dot<D>(r, r), h);
+          if (f == 0.0) continue;
+          const double Vj = p.m[j] / p.rho[j];
+          const double drho = p.rho[j] - p.rho[i], dp = p.p[j] - p.p[i];
+          for (int l = 0; l < D; ++l) {
+            const double gw = Vj * f * r[l];
+            for (int k = 0; k < D; ++k) M[k][l] -= r[k] * gw;
+            g_rho[l] += drho * gw;
+            g_p[l] += dp * gw;
+            for (int k = 0; k < D; ++k) g_v[k][l] += (p.v[k][j] - p.v[k][i]) * gw;
+          }
+        }
+      } else {
+        const double cut2 = K::kSupport * K::kSupport * h * h;
+        const std::size_t cap = nl.count(i);
+        if (buf.size() < (4 + 2 * D) * cap) buf.resize((4 + 2 * D) * cap);
+        if (in.size() < cap) in.resize(cap);
+        double* r[D];
+        double* dv[D];
+        for (int k = 0; k < D; ++k) { r[k] = buf.data() + k * cap; dv[k] = buf.data() + (D + k) * cap; }
+        double *r2 = buf.data() + 2 * D * cap, *V = r2 + cap, *drho = V + cap, *dp = drho + cap;
+        std::size_t m = 0;
+        for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {  // store every entry, keep those inside
+          const auto j = nl.index[s];
+          const Vec<D> d = dom.separation(xi, p.pos(j));  // x_i - x_j
+          const double d2 = dot<D>(d, d);
+          for (int k = 0; k < D; ++k) r[k][m] = d[k];
+          r2[m] = d2;
+          in[m] = j;
+          m += d2 < cut2 ? 1 : 0;
+        }
+        for (std::size_t s = 0; s < m; ++s) {
+          const auto j = in[s];
+          V[s] = p.m[j] / p.rho[j];
+          drho[s] = p.rho[j] - p.rho[i];
+          dp[s] = p.p[j] - p.p[i];
+          for (int k = 0; k < D; ++k) dv[k][s] = p.v[k][j] - p.v[k][i];
+        }
+        detail::GradientTerms t;
+        for (int k = 0; k < D; ++k) { t.r[k] = r[k]; t.dv[k] = dv[k]; }
+        t.r2 = r2;
+        t.V = V;
+        t.drho = drho;
+        t.dp = dp;
+        detail::GradientSums g;
+        detail::gradient_sums(K::kFamily, D, t, m, h, g);
+        for (int k = 0; k < D; ++k) {
+          g_rho[k] = g.g_rho[k];
+          g_p[k] = g.g_p[k];
+          for (int l = 0; l < D; ++l) { M[k][l] = g.M[k][l]; g_v[k][l] = g.g_v[k][l]; }
+        }
       }
       const bool corrected = invert<D>(M);
       const Vec<D> gr = apply_correction<D>(M, corrected, g_rho), gp = apply_correction<D>(M, corrected, g_p);

@@ -26,6 +26,10 @@ struct GaussianGsphKernel {
   static double force_dw_over_r(double r2, double h) {
     return GaussianForceKernel<D>::dw_over_r(r2, std::numbers::sqrt2 * h);
   }
+  /// force_dw_over_r for the vectorised passes (no branch, exp_arith; within 1 ulp of it).
+  static double force_dw_over_r_arith(double r2, double h) {
+    return GaussianForceKernel<D>::dw_over_r_arith(r2, std::numbers::sqrt2 * h);
+  }
   /// h_V / h, where the V^2 interpolation averages over a Gaussian with <s^2> = h_V^2 / 4.
   static constexpr double kMomentScale = 1.0;
 };
@@ -36,6 +40,7 @@ struct WendlandC2GsphKernel {
   using Density = WendlandC2Kernel<D>;
   static constexpr double kSupport = WendlandC2Kernel<D>::kSupport;
   static double force_dw_over_r(double r2, double h) { return WendlandC2Kernel<D>::dw_over_r(r2, h); }
+  static double force_dw_over_r_arith(double r2, double h) { return WendlandC2Kernel<D>::dw_over_r(r2, h); }
   /// sqrt(2 sigma^2) / h: h_V^2 / 4 = sigma^2 / 2 (the product of two kernels has half the variance).
   static constexpr double kMomentScale = D == 1   ? 0.87287156094396956  // sqrt(16/21)
                                          : D == 2 ? 0.74535599249992990  // sqrt(5/9)

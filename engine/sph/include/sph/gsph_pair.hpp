@@ -116,13 +116,19 @@ struct GsphInterface {
 /// (opt.order >= 2, which needs the gradients). Side: GsphSide<D> or a type with the same members.
 /// The stages take their arguments by value: in an omp simd loop, a local passed by reference would
 /// be kept in memory per lane.
-template <int D, class K, class Side>
+/// Arith: the kernel gradient of the vectorised passes (K::force_dw_over_r_arith, within 1 ulp).
+template <int D, class K, class Side, bool Arith = false>
 [[gnu::always_inline]] inline GsphInterface gsph_interface(const Side si, const Side sj, const Vec<D> r, double r2,
                                                          double dt, const GsphOptions& opt, bool gradients, bool second) {
   GsphInterface f;
   const double hi = si.h, hj = sj.h;
-  f.gwi = K::force_dw_over_r(r2, hi);
-  f.gwj = K::force_dw_over_r(r2, hj);  // equals gwi where h_j == h_i
+  if constexpr (Arith) {
+    f.gwi = K::force_dw_over_r_arith(r2, hi);
+    f.gwj = K::force_dw_over_r_arith(r2, hj);
+  } else {
+    f.gwi = K::force_dw_over_r(r2, hi);
+    f.gwj = hj == hi ? f.gwi : K::force_dw_over_r(r2, hj);
+  }
   const double ds = std::sqrt(r2);
   f.ds = ds;
   Vec<D> e;
@@ -193,10 +199,10 @@ template <int D, class K, Interpolation I, class Side>
   } else if constexpr (I == Interpolation::kCubic) {
     const double dVa = -f.srho_j * Vj * Vj, dVb = -f.srho_i * Vi * Vi;
     v2i = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hi);
-    v2j = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hj);
+    v2j = v2_cubic(Vj, Vi, dVa, dVb, ds, K::kMomentScale * hj);  // equals v2i where h_j == h_i
   } else {
     v2i = v2_linear(Vi, Vj, ds, K::kMomentScale * hi);
-    v2j = v2_linear(Vi, Vj, ds, K::kMomentScale * hj);
+    v2j = v2_linear(Vi, Vj, ds, K::kMomentScale * hj);  // equals v2i where h_j == h_i
   }
   const double Q = st.p * (v2i * f.gwi + v2j * f.gwj);
   double w = 0;
@@ -223,8 +229,8 @@ template <int D, class K, Interpolation I, class Side>
 template <int D, class K = GaussianGsphKernel<D>>
 [[gnu::always_inline]] inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
                                   double dt, const GsphOptions& opt) {
-  if (K::force_dw_over_r(r2, si.h) == 0.0 && K::force_dw_over_r(r2, sj.h) == 0.0) return GsphPairRates<D>{};
   GsphInterface f = gsph_interface<D, K>(si, sj, r, r2, dt, opt, opt.needs_gradients(), opt.order >= 2);
+  if (f.gwi == 0.0 && f.gwj == 0.0) return GsphPairRates<D>{};  // outside both force kernels
   const riemann::Star st = opt.solver.solve(f.L, f.R, sj.gamma, si.gamma, si.tillotson || sj.tillotson);
   switch (opt.interpolation) {
     case Interpolation::kPoint: return gsph_rates<D, K, Interpolation::kPoint>(si, sj, r, f, st);

@@ -47,11 +47,18 @@ struct GaussianKernel {
   static double dw_over_r_inside(double r2, double h) {
     return -2.0 / (h * h) * norm(h) * exp_arith(-r2 / (h * h));
   }
-  /// W and dW/dh at fixed r with one exponential: dW/dh = -d W/h + 2 q^2/h N exp(-q^2). No branch
-  /// (both are multiplied by 0 outside the support) and exp_arith (within 1 ulp of std::exp, which the
-  /// scalar functions above keep: it is faster where a loop does not vectorise), so that the density
-  /// loop vectorises.
+  /// W and dW/dh at fixed r with one exponential: dW/dh = -d W/h + 2 q^2/h N exp(-q^2).
   static void w_and_dh(double r2, double h, double& wv, double& dwh) {
+    const double q2 = r2 / (h * h);
+    if (q2 >= kSupport * kSupport) { wv = 0; dwh = 0; return; }
+    const double g = norm(h) * std::exp(-q2);
+    wv = g - norm(h) * kE9;
+    dwh = (-D * wv + 2.0 * q2 * g) / h;
+  }
+  /// w_and_dh without a branch (both are multiplied by 0 outside the support) and with exp_arith
+  /// (within 1 ulp of std::exp), for the vectorised sums (sph/kernel_sums.cpp). The scalar functions
+  /// keep std::exp, which is faster where a loop does not vectorise.
+  static void w_and_dh_arith(double r2, double h, double& wv, double& dwh) {
     const double q2 = r2 / (h * h), n = norm(h);
     const double inside = q2 < kSupport * kSupport ? 1.0 : 0.0;
     const double g = n * exp_arith(-min_v(q2, kSupport * kSupport));
@@ -85,8 +92,17 @@ struct GaussianForceKernel {
     }();
     return value;
   }
-  /// (1/r) dW/dr; no branch and exp_arith (within 1 ulp of std::exp), so that the pair loops vectorise.
+  /// (1/r) dW/dr.
   static double dw_over_r(double r2, double H) {
+    const double q2 = r2 / (H * H);
+    if (q2 >= kCut * kCut) return 0.0;
+    double hd = H * H;
+    for (int k = 0; k < D; ++k) hd *= H;
+    return -2.0 * (std::exp(-q2) - kExpCut) * kInvIntegral / hd;
+  }
+  /// dw_over_r without a branch and with exp_arith (within 1 ulp of std::exp): for the vectorised
+  /// pair passes (sph/gsph_block.cpp).
+  static double dw_over_r_arith(double r2, double H) {
     const double q2 = r2 / (H * H);
     double hd = H * H;
     for (int k = 0; k < D; ++k) hd *= H;
@@ -150,6 +166,8 @@ struct WendlandC2Kernel {
       dwh = -(D * wv - 5.0 * s * q * q * t2 * t) * ih;  // q df/dq = -5 q^2 t^3
     }
   }
+  /// The same (already branch-free): the name the vectorised sums call for every family.
+  static void w_and_dh_arith(double r2, double h, double& wv, double& dwh) { w_and_dh(r2, h, wv, dwh); }
 };
 
 }  // namespace qdstar::sph
