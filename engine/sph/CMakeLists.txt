@@ -7,4 +7,4 @@ target_link_libraries(qdstar_sph PRIVATE qdstar::warnings OpenMP::OpenMP_CXX
                       PUBLIC qdstar::options qdstar::core qdstar::neighbors qdstar::eos qdstar::riemann)
 # The sums vectorise only with sqrt free of errno (its arguments are never negative) and selects free
 # of floating-point traps (the code never enables traps); IEEE results are unchanged.
-set_source_files_properties(kernel_sums.cpp gsph_block.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fsimd-cost-model=unlimited")
+set_source_files_properties(kernel_sums.cpp gsph_block.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

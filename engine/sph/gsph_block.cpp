@@ -70,19 +70,18 @@ struct Columns {
 /// privatisation: they are the callee's, and live in registers once it is inlined.)
 template <class K, bool Grad, bool Second>
 [[gnu::always_inline]] inline void interface_pass(std::size_t s, const Side& si, const Columns& k, const GsphBlock& b,
-                                                  const GsphOptions& opt, double dt) {
+                                                  const GsphOptions& opt, const PairSolver::Dispatch& pd, double dt) {
   const Side sj = side_of<Grad>(s, k.v0, k.v1, k.v2, k.m, k.rho, k.p, k.c, k.h, k.gamma, k.till, b);
   const Vec<3> r{k.r0[s], k.r1[s], k.r2c[s]};
   const GsphInterface f = gsph_interface<3, K, Side, true>(si, sj, r, k.rr[s], dt, opt, Grad, Second);
-  const PairSolver::ClosedForm cf = opt.solver.closed_form(f.L, f.R, sj.gamma, si.gamma, si.tillotson + sj.tillotson);
+  const PairSolver::ClosedForm cf = PairSolver::closed_form(f.L, f.R, sj.gamma, si.gamma, si.tillotson + sj.tillotson, pd);
   k.Lrho[s] = f.L.rho; k.Lu[s] = f.L.u; k.Lp[s] = f.L.p; k.Lc[s] = cf.cL;
   k.Rrho[s] = f.R.rho; k.Ru[s] = f.R.u; k.Rp[s] = f.R.p; k.Rc[s] = cf.cR;
   k.ds[s] = f.ds; k.gwi[s] = f.gwi; k.gwj[s] = f.gwj; k.srho_i[s] = f.srho_i; k.srho_j[s] = f.srho_j;
   k.ps[s] = cf.st.p;
   k.us[s] = cf.st.u;
-  // An iteration only for a pair inside a kernel (gsph_pair() returns early for the others).
-  const double iterate = f.gwi != 0.0 ? cf.iterate : (f.gwj != 0.0 ? cf.iterate : 0.0);
-  k.gs[s] = iterate != 0 ? -cf.g : cf.g;
+  // An iteration (g < 0) only for a pair inside a kernel (gsph_pair() returns early for the others).
+  k.gs[s] = f.gwi != 0.0 ? cf.g : (f.gwj != 0.0 ? cf.g : std::abs(cf.g));
 }
 
 /// Pass 3 for pair s: the rates; a pair outside both kernels adds nothing (as gsph_pair()'s
@@ -129,8 +128,9 @@ template <class K, Interpolation I, bool Grad, bool Second>
   k.aj0 = b.a_j[0]; k.aj1 = b.a_j[1]; k.aj2 = b.a_j[2]; k.sj_s = b.s_j; k.vsig = b.vsig;
   const Columns& col = k;
   // 1: the interfaces and the closed-form solutions.
+  const PairSolver::Dispatch pd = opt.solver.dispatch();
 #pragma omp simd
-  for (std::size_t s = 0; s < n; ++s) interface_pass<K, Grad, Second>(s, si, col, b, opt, dt);
+  for (std::size_t s = 0; s < n; ++s) interface_pass<K, Grad, Second>(s, si, col, b, opt, pd, dt);
   // 2: the iterative solves (exact or van Leer), one by one.
   for (std::size_t s = 0; s < n; ++s) {
     if (!(k.gs[s] < 0)) continue;

@@ -38,40 +38,64 @@ struct PairSolver {
     return std::abs(L.p - R.p) <= small_jump * (L.p + R.p) && std::abs(L.u - R.u) <= small_jump * (L.c + R.c);
   }
 
+  /// The solver choices as numbers (1 or 0) beside the two thresholds, for closed_form().
+  struct Dispatch {
+    double tillotson_acoustic = 0;  ///< Tillotson pairs use the acoustic solver
+    double geometric = 0;           ///< Tillotson pairs take the geometric mean of the gammas
+    double ideal_acoustic = 0;      ///< ideal-gas pairs use the acoustic solver
+    double gamma_guard = 50.0, small_jump = 1e-2;
+  };
+  Dispatch dispatch() const {
+    Dispatch d;
+    d.tillotson_acoustic = tillotson == TillotsonSolver::kAcoustic ? 1.0 : 0.0;
+    d.geometric = tillotson == TillotsonSolver::kEffectiveGammaGeometric ? 1.0 : 0.0;
+    d.ideal_acoustic = ideal == IdealSolver::kAcoustic ? 1.0 : 0.0;
+    d.gamma_guard = gamma_guard;
+    d.small_jump = small_jump;
+    return d;
+  }
+
   /// What closed_form() finds for a pair.
   struct ClosedForm {
     riemann::Star st;       ///< the acoustic solution
     double cL = 0, cR = 0;  ///< the sound speeds the pair uses, m/s
-    double g = 0;           ///< the pair's gamma
-    double iterate = 0;     ///< 1: an iterative solver (iterate()) must replace st; 0: st is the answer
+    /// The pair's gamma, negative where an iterative solver (iterate(), with -g) must replace st.
+    double g = 0;
   };
 
-  /// The closed-form part of the dispatch, without branches (the vectorised pair loop calls it; its
-  /// arguments by value, and every choice a select on a comparison, see gsph_interface()). L, R:
-  /// reconstructed states (rho, u, p) with c set from the particles. gL, gR: each particle's gamma
-  /// (the ideal-gas gamma, or the effective gamma of a Tillotson particle). tillotson_pair: nonzero
-  /// where at least one of the two is a Tillotson material.
-  [[gnu::always_inline]] ClosedForm closed_form(riemann::State L, riemann::State R, double gL, double gR,
-                                                double tillotson_pair) const {
+  /// The closed-form part of the dispatch, without branches: the vectorised pair pass calls it
+  /// (sph/gsph_block.cpp). Every choice is a select between two values of the pair (a select between
+  /// the constants 0 and 1 becomes a bool conversion that GCC does not vectorise); the arguments come
+  /// by value (see gsph_interface()). L, R: reconstructed states (rho, u, p) with c set from the
+  /// particles. gL, gR: each particle's gamma (the ideal-gas gamma, or the effective gamma of a
+  /// Tillotson particle). tillotson_pair: > 0 where at least one of the two is a Tillotson material.
+  [[gnu::always_inline]] static ClosedForm closed_form(riemann::State L, riemann::State R, double gL, double gR,
+                                                       double tillotson_pair, const Dispatch& d) {
     ClosedForm out;
-    // A Tillotson pair near zero pressure (or with the acoustic choice) keeps the particles' c.
-    const double near_zero =
-        L.p <= 0 ? 1.0 : (R.p <= 0 ? 1.0 : (gL > gamma_guard ? 1.0 : (gR > gamma_guard ? 1.0 : 0.0)));
-    const double keep_c =
-        tillotson_pair != 0 ? (tillotson == TillotsonSolver::kAcoustic ? 1.0 : near_zero) : 0.0;
-    const double g_mean = 0.5 * (gL + gR);
-    out.g = tillotson == TillotsonSolver::kEffectiveGammaGeometric ? (tillotson_pair != 0 ? std::sqrt(gL * gR) : g_mean)
-                                                                    : g_mean;
-    L.c = keep_c != 0 ? L.c : std::sqrt(out.g * L.p / L.rho);
-    R.c = keep_c != 0 ? R.c : std::sqrt(out.g * R.p / R.rho);
+    const double g_mean = 0.5 * (gL + gR), g_geometric = std::sqrt(gL * gR);
+    const double g = tillotson_pair > 0 ? (d.geometric > 0 ? g_geometric : g_mean) : g_mean;
+    // A Tillotson pair near zero pressure (the effective gamma undefined or huge), or with the
+    // acoustic choice, keeps the particles' c and the acoustic solution.
+    auto keep = [&](double kept, double other) {
+      return tillotson_pair > 0
+                 ? (d.tillotson_acoustic > 0
+                        ? kept
+                        : (L.p <= 0 ? kept
+                                    : (R.p <= 0 ? kept
+                                                : (gL > d.gamma_guard ? kept : (gR > d.gamma_guard ? kept : other)))))
+                 : other;
+    };
+    const double sL = std::sqrt(g * L.p / L.rho), sR = std::sqrt(g * R.p / R.rho);
+    L.c = keep(L.c, sL);
+    R.c = keep(R.c, sR);
     out.cL = L.c;
     out.cR = R.c;
     out.st = riemann::acoustic(L, R);
-    const double acoustic_choice = ideal == IdealSolver::kAcoustic ? (tillotson_pair != 0 ? 0.0 : 1.0) : 0.0;
-    const double is_small = std::abs(L.p - R.p) <= small_jump * (L.p + R.p)
-                                ? (std::abs(L.u - R.u) <= small_jump * (L.c + R.c) ? 1.0 : 0.0)
-                                : 0.0;
-    out.iterate = keep_c != 0 ? 0.0 : (acoustic_choice != 0 ? 0.0 : (is_small != 0 ? 0.0 : 1.0));
+    // Small jumps take the acoustic solution; the others iterate (the sign of g says which).
+    const double by_jump = std::abs(L.p - R.p) <= d.small_jump * (L.p + R.p)
+                               ? (std::abs(L.u - R.u) <= d.small_jump * (L.c + R.c) ? g : -g)
+                               : -g;
+    out.g = keep(g, tillotson_pair > 0 ? by_jump : (d.ideal_acoustic > 0 ? g : by_jump));
     return out;
   }
 
@@ -82,11 +106,11 @@ struct PairSolver {
   }
 
   riemann::Star solve(riemann::State L, riemann::State R, double gL, double gR, bool tillotson_pair) const {
-    const ClosedForm cf = closed_form(L, R, gL, gR, tillotson_pair ? 1.0 : 0.0);
-    if (cf.iterate == 0) return cf.st;
+    const ClosedForm cf = closed_form(L, R, gL, gR, tillotson_pair ? 1.0 : 0.0, dispatch());
+    if (cf.g > 0) return cf.st;
     L.c = cf.cL;
     R.c = cf.cR;
-    return iterate(L, R, cf.g, tillotson_pair);
+    return iterate(L, R, -cf.g, tillotson_pair);
   }
 };
 
