@@ -73,11 +73,11 @@ template <class K, bool Grad, bool Second>
                                                   const GsphOptions& opt, const PairSolver::Dispatch& pd, double dt) {
   const Side sj = side_of<Grad>(s, k.v0, k.v1, k.v2, k.m, k.rho, k.p, k.c, k.h, k.gamma, k.till, b);
   const Vec<3> r{k.r0[s], k.r1[s], k.r2c[s]};
-  const GsphInterface f = gsph_interface<3, K, Side, true>(si, sj, r, k.rr[s], dt, opt, Grad, Second);
+  const GsphInterface f = gsph_interface<3, K>(si, sj, r, k.rr[s], k.gwi[s], k.gwj[s], dt, opt, Grad, Second);
   const PairSolver::ClosedForm cf = PairSolver::closed_form(f.L, f.R, sj.gamma, si.gamma, si.tillotson + sj.tillotson, pd);
   k.Lrho[s] = f.L.rho; k.Lu[s] = f.L.u; k.Lp[s] = f.L.p; k.Lc[s] = cf.cL;
   k.Rrho[s] = f.R.rho; k.Ru[s] = f.R.u; k.Rp[s] = f.R.p; k.Rc[s] = cf.cR;
-  k.ds[s] = f.ds; k.gwi[s] = f.gwi; k.gwj[s] = f.gwj; k.srho_i[s] = f.srho_i; k.srho_j[s] = f.srho_j;
+  k.ds[s] = f.ds; k.srho_i[s] = f.srho_i; k.srho_j[s] = f.srho_j;
   k.ps[s] = cf.st.p;
   k.us[s] = cf.st.u;
   // An iteration (g < 0) only for a pair inside a kernel (gsph_pair() returns early for the others).
@@ -127,6 +127,18 @@ template <class K, Interpolation I, bool Grad, bool Second>
   k.ai0 = w; k.ai1 = w + n; k.ai2 = w + 2 * n; k.si_s = w + 3 * n;
   k.aj0 = b.a_j[0]; k.aj1 = b.a_j[1]; k.aj2 = b.a_j[2]; k.sj_s = b.s_j; k.vsig = b.vsig;
   const Columns& col = k;
+  // 0: the kernel gradients, a loop of their own (the Gaussian's exp_arith works on 64-bit integers,
+  // which in the same loop as the interfaces' selects stops GCC 12 vectorising it).
+  {
+    const double *rr = k.rr, *hj = k.h;
+    double *gi = k.gwi, *gj = k.gwj;
+    const double hi = si.h;
+#pragma omp simd
+    for (std::size_t s = 0; s < n; ++s) {
+      gi[s] = K::force_dw_over_r_arith(rr[s], hi);
+      gj[s] = K::force_dw_over_r_arith(rr[s], hj[s]);
+    }
+  }
   // 1: the interfaces and the closed-form solutions.
   const PairSolver::Dispatch pd = opt.solver.dispatch();
 #pragma omp simd

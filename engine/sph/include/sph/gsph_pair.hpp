@@ -116,19 +116,15 @@ struct GsphInterface {
 /// (opt.order >= 2, which needs the gradients). Side: GsphSide<D> or a type with the same members.
 /// The stages take their arguments by value: in an omp simd loop, a local passed by reference would
 /// be kept in memory per lane.
-/// Arith: the kernel gradient of the vectorised passes (K::force_dw_over_r_arith, within 1 ulp).
-template <int D, class K, class Side, bool Arith = false>
+/// gwi, gwj: (1/r) dW_F/dr of the force kernel at h_i and at h_j (K::force_dw_over_r; the caller
+/// computes them, so that a pair outside both kernels is skipped before this work).
+template <int D, class K, class Side>
 [[gnu::always_inline]] inline GsphInterface gsph_interface(const Side si, const Side sj, const Vec<D> r, double r2,
-                                                         double dt, const GsphOptions& opt, bool gradients, bool second) {
+                                                         double gwi, double gwj, double dt, const GsphOptions& opt,
+                                                         bool gradients, bool second) {
   GsphInterface f;
-  const double hi = si.h, hj = sj.h;
-  if constexpr (Arith) {
-    f.gwi = K::force_dw_over_r_arith(r2, hi);
-    f.gwj = K::force_dw_over_r_arith(r2, hj);
-  } else {
-    f.gwi = K::force_dw_over_r(r2, hi);
-    f.gwj = hj == hi ? f.gwi : K::force_dw_over_r(r2, hj);
-  }
+  f.gwi = gwi;
+  f.gwj = gwj;
   const double ds = std::sqrt(r2);
   f.ds = ds;
   Vec<D> e;
@@ -229,8 +225,11 @@ template <int D, class K, Interpolation I, class Side>
 template <int D, class K = GaussianGsphKernel<D>>
 [[gnu::always_inline]] inline GsphPairRates<D> gsph_pair(const GsphSide<D>& si, const GsphSide<D>& sj, const Vec<D>& r, double r2,
                                   double dt, const GsphOptions& opt) {
-  GsphInterface f = gsph_interface<D, K>(si, sj, r, r2, dt, opt, opt.needs_gradients(), opt.order >= 2);
-  if (f.gwi == 0.0 && f.gwj == 0.0) return GsphPairRates<D>{};  // outside both force kernels
+  const double gwi = K::force_dw_over_r(r2, si.h);
+  const double gwj = sj.h == si.h ? gwi : K::force_dw_over_r(r2, sj.h);
+  if (gwi == 0.0 && gwj == 0.0) return GsphPairRates<D>{};  // outside both force kernels
+  const GsphInterface f =
+      gsph_interface<D, K>(si, sj, r, r2, gwi, gwj, dt, opt, opt.needs_gradients(), opt.order >= 2);
   const riemann::Star st = opt.solver.solve(f.L, f.R, sj.gamma, si.gamma, si.tillotson || sj.tillotson);
   switch (opt.interpolation) {
     case Interpolation::kPoint: return gsph_rates<D, K, Interpolation::kPoint>(si, sj, r, f, st);
