@@ -1,8 +1,12 @@
 // qdstar engine: one particle's GSPH pairs as a block (structure of arrays), evaluated by passes that
 // the compiler vectorises (gsph_block.cpp, compiled for AVX-512, AVX2+FMA and baseline x86-64 and
-// picked at run time): the interfaces and the closed-form Riemann solutions for all pairs, the
-// iterative solves one by one where a pair needs one, then the rates. Each pass calls the pure pair
-// stages of sph/gsph_pair.hpp, so the block computes what gsph_pair() computes, pair by pair.
+// picked at run time): the kernel gradients, the interfaces and the closed-form Riemann solutions for
+// all pairs, the iterative solves one by one where a pair needs one, then the rates. Each pass calls
+// the pure pair stages of sph/gsph_pair.hpp, so the block computes what gsph_pair() computes, pair by
+// pair (to 1 ulp in the Gaussian's kernel, whose vectorised exp is exp_arith). What keeps the passes
+// vectorisable with GCC 12: each loop body is one always-inline call (omp simd would keep a body's
+// by-reference locals in memory per lane), selects choose between values of the pair, never between
+// the constants 0 and 1 (a bool conversion), and integer work (exp_arith) has a loop of its own.
 // 3D only (the 1D and 2D loops call gsph_pair() directly).
 #pragma once
 #include <cstddef>

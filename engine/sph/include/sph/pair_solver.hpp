@@ -33,11 +33,6 @@ struct PairSolver {
     return riemann::exact_ideal(L, R, g, 1e-12, 30);
   }
 
-  /// The jump between L and R is small enough for the acoustic solver (see small_jump).
-  [[gnu::always_inline]] bool small(const riemann::State L, const riemann::State R) const {
-    return std::abs(L.p - R.p) <= small_jump * (L.p + R.p) && std::abs(L.u - R.u) <= small_jump * (L.c + R.c);
-  }
-
   /// The solver choices as numbers (1 or 0) beside the two thresholds, for closed_form().
   struct Dispatch {
     double tillotson_acoustic = 0;  ///< Tillotson pairs use the acoustic solver
