@@ -1,8 +1,8 @@
 // qdstar engine: exp(x) as straight-line arithmetic (no call, no branch), so that the kernel loops
 // that use it vectorise. Cody & Waite reduction x = k ln2 + r, |r| <= ln2/2, then a degree-13 Taylor
-// polynomial for e^r (truncation below 2e-17 relative) and 2^k built in the exponent bits. Accurate
-// to 2 ulp against std::exp on [-700, 700] (tests/engine/sph/test_kernel.cpp); outside that range it
-// is not meant to be used (the kernels call it for x in [-9, 0]).
+// polynomial for e^r (truncation below 2e-17 relative) and 2^k built in the exponent bits. Within
+// 1 ulp of std::exp on [-700, 700] (tests/engine/sph/test_kernel.cpp); outside that range it is not
+// meant to be used (the kernels call it for x in [-9, 0]).
 #pragma once
 #include <bit>
 #include <cstdint>
