@@ -56,6 +56,26 @@ template <class K, int D>
 }  // namespace
 
 [[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+void separations(const double* const x[3], const double* xi, const double* box, const std::uint32_t* idx,
+                 std::size_t n, double* const r[3], double* r2) {
+  const double *x0 = x[0], *x1 = x[1], *x2 = x[2];
+  double *r0 = r[0], *r1 = r[1], *rz = r[2];
+  const double a0 = xi[0], a1 = xi[1], a2 = xi[2], b0 = box[0], b1 = box[1], b2 = box[2];
+  const double h0 = 0.5 * b0, h1 = 0.5 * b1, h2 = 0.5 * b2;
+  // Domain::separation as selects: an open axis (box 0) has h = 0, and d -/+ 0 is d.
+  auto wrap = [](double d, double b, double hb) { return d > hb ? d - b : (d < -hb ? d + b : d); };
+#pragma omp simd
+  for (std::size_t s = 0; s < n; ++s) {
+    const std::uint32_t j = idx[s];
+    const double d0 = wrap(a0 - x0[j], b0, h0), d1 = wrap(a1 - x1[j], b1, h1), d2 = wrap(a2 - x2[j], b2, h2);
+    r0[s] = d0;
+    r1[s] = d1;
+    rz[s] = d2;
+    r2[s] = d0 * d0 + d1 * d1 + d2 * d2;
+  }
+}
+
+[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
 void gradient_sums(KernelFamily family, int dim, const GradientTerms& t, std::size_t n, double h, GradientSums& out) {
   if (family == KernelFamily::kGaussian) {
     switch (dim) {

@@ -10,6 +10,8 @@
 #include "scene/builders.hpp"
 #include "sim/simulation.hpp"
 #include "sph/gsph_pair.hpp"
+#include "sph/kernel_sums.hpp"
+#include "sph/sph_force.hpp"
 
 namespace qdstar {
 namespace {
@@ -187,6 +189,140 @@ TEST(GsphBlock, MatchesThePairFunctionWendland) {
   check_block_against_pairs<F>(gsph_options(2, sph::Interpolation::kLinear, sph::IdealSolver::kExact));
   check_block_against_pairs<F>(gsph_options(1, sph::Interpolation::kLinear, sph::IdealSolver::kAcoustic));
   check_block_against_pairs<F>(gsph_options(1, sph::Interpolation::kCubic, sph::IdealSolver::kExact));
+}
+
+/// The 3D standard SPH force loop (vectorised blocks, sph/sph_block.hpp) against sph_pair() summed
+/// pair by pair over the lists, as the 1D and 2D loops do: the same a, du/dt, signal speeds and
+/// switched alphas to round-off. gravity: an external acceleration, which also selects the
+/// conductivity's signal speed |w|.
+void check_sph_block_against_pairs(const sph::SphOptions& opt, bool gravity) {
+  using K = sph::WendlandC2Kernel<3>;
+  auto s = random_box<3>(10, 11);
+  const double eta = 1.55;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
+  Particles<3>& p = s.particles;
+  const neighbors::NeighborList nl = prepare_passes<K>(p, s, K::kSupport, 1.3, eta);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uni(0.5, 1.0);
+  for (std::size_t i = 0; i < p.size(); ++i) p.alpha[i] = uni(rng);  // varied alphas within [0.5, 1]
+  p.fixed[7] = 1;  // one frozen particle: its xdot* is v
+  std::array<std::vector<double>, 3> ext;
+  for (auto& e : ext) e.assign(p.size(), 0.25);
+  const double dt = 1e-3;
+  Particles<3> q = p;
+  sph::sph_force<3>(p, s.domain, nl, opt, dt, gravity ? &ext : nullptr);
+  for (auto& al : q.alpha) al = std::clamp(al, opt.alpha_min, opt.alpha);  // as the loop starts
+  // The reference: the pair-by-pair sums of the 1D/2D loops, written out.
+  const std::size_t n = q.size();
+  std::vector<std::array<double, 3>> a(n, {0, 0, 0});
+  std::vector<double> vsig(n), divv(n, 0.0), du(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    vsig[i] = q.c[i];
+    for (std::size_t t = nl.begin(i); t < nl.end(i); ++t) {
+      const std::size_t j = nl.index[t];
+      const Vec<3> r = s.domain.separation(q.pos(i), q.pos(j));
+      const auto pt = sph::sph_pair<3>(sph::sph_side<3>(q, i), sph::sph_side<3>(q, j), r, sph::dot<3>(r, r), opt);
+      if (pt.gw == 0.0) continue;
+      for (int k = 0; k < 3; ++k) a[i][k] -= q.m[j] * pt.F * pt.gw * r[k];
+      vsig[i] = std::max(vsig[i], q.c[i] + q.c[j] - 3.0 * std::min(0.0, pt.w));
+      divv[i] -= q.m[j] * pt.vgw / q.rho[i];
+    }
+    if (gravity) for (int k = 0; k < 3; ++k) a[i][k] += ext[k][i];
+  }
+  auto xdot = [&](std::size_t i, int k) { return q.v[k][i] + (q.fixed[i] ? 0.0 : 0.5 * dt * a[i][k]); };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t t = nl.begin(i); t < nl.end(i); ++t) {
+      const std::size_t j = nl.index[t];
+      const Vec<3> r = s.domain.separation(q.pos(i), q.pos(j));
+      const double r2 = sph::dot<3>(r, r);
+      const auto pt = sph::sph_pair<3>(sph::sph_side<3>(q, i), sph::sph_side<3>(q, j), r, r2, opt);
+      if (pt.gw == 0.0) continue;
+      double vg = 0;
+      for (int k = 0; k < 3; ++k) vg += (xdot(i, k) - xdot(j, k)) * pt.gw * r[k];
+      du[i] += q.m[j] * pt.Fu * vg;
+      const double rhobar = 0.5 * (q.rho[i] + q.rho[j]);
+      const double vu = sph::conductivity_signal(q.p[i], q.p[j], rhobar, pt.w, gravity);
+      du[i] += q.m[j] * sph::conductivity(opt.alpha_u, vu, q.u[i], q.u[j], pt.gw * std::sqrt(r2), rhobar);
+    }
+  double scale = 0, worst = 0, scale_du = 0, worst_du = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      scale = std::max(scale, std::abs(a[i][k]));
+      worst = std::max(worst, std::abs(p.a[k][i] - a[i][k]));
+    }
+    scale_du = std::max(scale_du, std::abs(du[i]));
+    worst_du = std::max(worst_du, std::abs(p.du[i] - du[i]));
+    ASSERT_NEAR(p.vsig[i], vsig[i], 1e-14 * vsig[i]) << i;  // w = v.r/|r|: an FMA where the CPU has it
+    const double alpha = opt.switched() ? sph::switch_alpha(q.alpha[i], divv[i], q.h[i], q.c[i], dt, opt) : q.alpha[i];
+    ASSERT_NEAR(p.alpha[i], alpha, 1e-12) << i;
+  }
+  ASSERT_GT(scale, 0.0);
+  ASSERT_GT(scale_du, 0.0);
+  EXPECT_LT(worst, 1e-12 * scale);
+  EXPECT_LT(worst_du, 1e-12 * scale_du);
+}
+
+TEST(SphBlock, MatchesThePairFunction) {
+  sph::SphOptions o;  // the defaults: switch, conductivity, own-pressure work
+  check_sph_block_against_pairs(o, false);
+  check_sph_block_against_pairs(o, true);
+  sph::SphOptions old;  // the old scheme: constant alpha, no conductivity, symmetric work
+  old.alpha_min = old.alpha;
+  old.alpha_u = 0;
+  old.symmetric_work = true;
+  check_sph_block_against_pairs(old, false);
+}
+
+/// The 3D SPH force loop over lists with a thin and a thick skin: bit for bit the same a, du/dt, signal
+/// speeds and alphas (the blocks hold the pairs inside a kernel, in index order).
+TEST(SphBlock, IndependentOfTheListSkin) {
+  using K = sph::WendlandC2Kernel<3>;
+  auto s = random_box<3>(12, 13);
+  const double eta = 1.55;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
+  Particles<3> a = s.particles;
+  sph::eos_pass<3>(a, s.materials);
+  Particles<3> b = a;
+  const auto la = prepare_passes<K>(a, s, 1.3 * K::kSupport, 1.0, eta);
+  const auto lb = prepare_passes<K>(b, s, 1.3 * K::kSupport, 1.5, eta);
+  sph::SphOptions o;
+  sph::sph_force<3>(a, s.domain, la, o, 1e-3);
+  sph::sph_force<3>(b, s.domain, lb, o, 1e-3);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(a.a[k][i], b.a[k][i]) << i;
+    ASSERT_EQ(a.du[i], b.du[i]) << i;
+    ASSERT_EQ(a.vsig[i], b.vsig[i]) << i;
+    ASSERT_EQ(a.alpha[i], b.alpha[i]) << i;
+  }
+  EXPECT_NE(a.du[0], 0.0);
+}
+
+/// The vectorised gather of separations: the same bits as Domain::separation, periodic and open axes.
+TEST(Gather, SeparationsAreDomainSeparations) {
+  Domain<3> dom;
+  dom.box = {1.0, 0.0, 2.5};  // x and z periodic, y open
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const std::size_t n = 301;
+  std::array<std::vector<double>, 3> x;
+  for (auto& c : x) c.resize(n);
+  for (std::size_t j = 0; j < n; ++j) { x[0][j] = uni(rng); x[1][j] = 3 * uni(rng) - 1; x[2][j] = 2.5 * uni(rng); }
+  x[0][5] = 0.75;  // exactly half a period from xi on x: stays unwrapped, as Domain::separation
+  std::vector<std::uint32_t> idx(n);
+  for (std::size_t s = 0; s < n; ++s) idx[s] = static_cast<std::uint32_t>((s * 37) % n);
+  const Vec<3> xi{0.25, 0.5, 1.0};
+  std::array<std::vector<double>, 3> r;
+  for (auto& c : r) c.resize(n);
+  std::vector<double> r2(n);
+  const double* xs[3] = {x[0].data(), x[1].data(), x[2].data()};
+  double* rs[3] = {r[0].data(), r[1].data(), r[2].data()};
+  sph::detail::separations(xs, xi.data(), dom.box.data(), idx.data(), n, rs, r2.data());
+  for (std::size_t s = 0; s < n; ++s) {
+    const std::uint32_t j = idx[s];
+    const Vec<3> d = dom.separation(xi, {x[0][j], x[1][j], x[2][j]});
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(r[k][s], d[k]) << s << " axis " << k;
+    ASSERT_NEAR(r2[s], sph::dot<3>(d, d), 1e-15 * sph::dot<3>(d, d)) << s;  // FMA where the CPU has it
+  }
 }
 
 TEST(Passes, IndependentOfTheListSkinGaussian) { check_skin_invariance<sph::GaussianKernel<3>>(); }

@@ -30,16 +30,23 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
     for (std::size_t i = 0; i < n; ++i) {
       if (p.fixed[i]) continue;
       const Vec<D> xi = p.pos(i);
-      r2s.clear();
-      ms.clear();
-      for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
-        const auto j = nl.index[s];
-        const Vec<D> d = dom.separation(xi, p.pos(j));
-        r2s.push_back(dot<D>(d, d));
-        ms.push_back(p.m[j]);
+      const std::size_t nn = nl.count(i);
+      r2s.resize(nn);
+      ms.resize(nn);
+      if constexpr (D == 3) {
+        if (scratch.size() < 5 * nn) scratch.resize(5 * nn);
+        const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
+        double* r[3] = {scratch.data() + 2 * nn, scratch.data() + 3 * nn, scratch.data() + 4 * nn};
+        detail::separations(x, xi.data(), dom.box.data(), nl.index.get() + nl.begin(i), nn, r, r2s.data());
+        for (std::size_t s = 0; s < nn; ++s) ms[s] = p.m[nl.index[nl.begin(i) + s]];
+      } else {
+        for (std::size_t s = 0; s < nn; ++s) {
+          const auto j = nl.index[nl.begin(i) + s];
+          const Vec<D> d = dom.separation(xi, p.pos(j));
+          r2s[s] = dot<D>(d, d);
+          ms[s] = p.m[j];
+        }
       }
-      const std::size_t nn = r2s.size();
-      if (D == 3 && scratch.size() < 2 * nn) scratch.resize(2 * nn);
       const double* r2p = r2s.data();
       const double* mp = ms.data();
       double h = p.h[i];

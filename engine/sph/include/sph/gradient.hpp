@@ -106,16 +106,9 @@ void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::Neigh
         double* dv[D];
         for (int k = 0; k < D; ++k) { r[k] = buf.data() + k * cap; dv[k] = buf.data() + (D + k) * cap; }
         double *r2 = buf.data() + 2 * D * cap, *V = r2 + cap, *drho = V + cap, *dp = drho + cap;
-        std::size_t m = 0;
-        for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {  // store every entry, keep those inside
-          const auto j = nl.index[s];
-          const Vec<D> d = dom.separation(xi, p.pos(j));  // x_i - x_j
-          const double d2 = dot<D>(d, d);
-          for (int k = 0; k < D; ++k) r[k][m] = d[k];
-          r2[m] = d2;
-          in[m] = j;
-          m += d2 < cut2 ? 1 : 0;
-        }
+        const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
+        const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), nl.index.get() + nl.begin(i), cap, r, r2,
+                                                    in.data(), [cut2](double d2, std::uint32_t) { return d2 < cut2; });
         for (std::size_t s = 0; s < m; ++s) {
           const auto j = in[s];
           V[s] = p.m[j] / p.rho[j];

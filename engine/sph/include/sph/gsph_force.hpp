@@ -12,6 +12,7 @@
 #include "neighbors/kdtree.hpp"
 #include "sph/gsph_block.hpp"
 #include "sph/gsph_pair.hpp"
+#include "sph/kernel_sums.hpp"
 #include "sph/vec.hpp"
 
 #ifdef _OPENMP
@@ -88,16 +89,14 @@ void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::Neighbo
     auto arr = [&](std::size_t k) { return buf.data() + k * cap; };
     double* r[3] = {arr(0), arr(1), arr(2)};
     double* r2 = arr(3);
-    std::size_t m = 0;
-    for (const std::uint32_t* q = tail; q < last; ++q) {  // store every entry, keep those within reach
-      const std::uint32_t j = *q;
-      const Vec<3> d = dom.separation(xi, p.pos(j));  // x_i - x_j
-      const double d2 = dot<3>(d, d), hmax = std::max(si.h, p.h[j]);
-      for (int k = 0; k < 3; ++k) r[k][m] = d[k];
-      r2[m] = d2;
-      js[m] = j;
-      m += d2 > outside * hmax * hmax ? 0 : 1;
-    }
+    const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
+    const double hi = si.h;
+    const double* h = p.h.data();
+    const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), tail, cap, r, r2, js.data(),
+                                                [=](double d2, std::uint32_t j) {  // within reach
+                                                  const double hmax = std::max(hi, h[j]);
+                                                  return !(d2 > outside * hmax * hmax);
+                                                });
     if (m == 0) continue;
     detail::GsphBlock b;
     b.n = m;

@@ -4,10 +4,34 @@
 // The kernels are those of sph/kernel.hpp, named by their family.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 
 #include "sph/kernel.hpp"
 
 namespace qdstar::sph::detail {
+
+/// One particle's list entries gathered (a 3D loop of gathers, vectorised): for s < n and j = idx[s],
+/// r[k][s] = xi[k] - x[k][j] on axis k, the nearest periodic image where box[k] > 0 (the period, m;
+/// 0 for an open axis), with the same bits as Domain::separation; r2[s] = |r|^2 (m^2).
+void separations(const double* const x[3], const double* xi, const double* box, const std::uint32_t* idx,
+                 std::size_t n, double* const r[3], double* r2);
+
+/// separations() into the first n entries of r and r2, then the entries with keep(r2, index) moved to
+/// the front in order, their indices to out; returns how many. r, r2 and out have room for n entries.
+template <class Keep>
+std::size_t gather_within(const double* const x[3], const double* xi, const double* box, const std::uint32_t* idx,
+                          std::size_t n, double* const r[3], double* r2, std::uint32_t* out, Keep&& keep) {
+  separations(x, xi, box, idx, n, r, r2);
+  std::size_t m = 0;
+  for (std::size_t s = 0; s < n; ++s) {  // store every entry, advance past those kept: no branch
+    const double d2 = r2[s];
+    for (int k = 0; k < 3; ++k) r[k][m] = r[k][s];
+    r2[m] = d2;
+    out[m] = idx[s];
+    m += keep(d2, idx[s]) ? 1 : 0;
+  }
+  return m;
+}
 
 /// sum = sum_s m[s] W(r2[s], h) and dsum = sum_s m[s] dW/dh(r2[s], h) over n neighbours; r2 in m^2,
 /// m in kg, h in m (seed eq. 1 and its h derivative for the Newton iteration of h). Only the

@@ -5,10 +5,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "core/particles.hpp"
 #include "neighbors/kdtree.hpp"
+#include "sph/kernel_sums.hpp"
+#include "sph/sph_block.hpp"
 #include "sph/sph_pair.hpp"
 #include "sph/vec.hpp"
 
@@ -27,6 +30,55 @@ inline SphSide<D> sph_side(const Particles<D>& p, std::size_t i) {
   return s;
 }
 
+/// The gathered pairs of one particle for the 3D block loops (sph/sph_block.hpp): per thread, reused.
+struct SphGather {
+  std::vector<double> buf;
+  std::vector<std::uint32_t> js;
+  static constexpr std::size_t kColumns = 17;  // r (3), r2, v (3), m, rho, p, c, h, alpha, xdot (3), u
+  /// Particle i's pairs inside either kernel (r^2 < (2 h_max)^2, a hair wider: pairs at the edge add
+  /// exactly 0), in list order, with their j sides; work: also xdot* = v + a dt/2 and u. The pairs
+  /// held do not depend on the list's skin, so neither do the sums.
+  detail::SphBlock gather(const Particles<3>& p, const Domain<3>& dom, const neighbors::NeighborList& nl,
+                          std::size_t i, bool work, double dt) {
+    const std::size_t cap = nl.count(i);
+    if (buf.size() < kColumns * cap) buf.resize(kColumns * cap);
+    if (js.size() < cap) js.resize(cap);
+    auto col = [&](std::size_t k) { return buf.data() + k * cap; };
+    const Vec<3> xi = p.pos(i);
+    const double hi = p.h[i];
+    const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
+    double* r[3] = {col(0), col(1), col(2)};
+    const double* h = p.h.data();
+    const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), nl.index.get() + nl.begin(i), cap, r,
+                                                col(3), js.data(), [=](double d2, std::uint32_t j) {
+                                                  const double hmax = std::max(hi, h[j]);
+                                                  return d2 < 4.000001 * hmax * hmax;
+                                                });
+    detail::SphBlock b;
+    b.n = m;
+    for (int k = 0; k < 3; ++k) { b.r[k] = col(k); b.v[k] = col(4 + k); b.xdot[k] = col(13 + k); }
+    b.r2 = col(3);
+    b.m = col(7); b.rho = col(8); b.p = col(9); b.c = col(10); b.h = col(11); b.alpha = col(12); b.u = col(16);
+    for (std::size_t s = 0; s < m; ++s) {
+      const std::uint32_t j = js[s];
+      for (int k = 0; k < 3; ++k) col(4 + k)[s] = p.v[k][j];
+      col(7)[s] = p.m[j];
+      col(8)[s] = p.rho[j];
+      col(9)[s] = p.p[j];
+      col(10)[s] = p.c[j];
+      col(11)[s] = p.h[j];
+      col(12)[s] = p.alpha[j];
+    }
+    if (work)
+      for (std::size_t s = 0; s < m; ++s) {
+        const std::uint32_t j = js[s];
+        for (int k = 0; k < 3; ++k) col(13 + k)[s] = p.v[k][j] + (p.fixed[j] ? 0.0 : 0.5 * dt * p.a[k][j]);
+        col(16)[s] = p.u[j];
+      }
+    return b;
+  }
+};
+
 /// Standard SPH (seed eqs. 3, 4, 7) with the symmetrised kernel gradient (docs/physics.md section 5).
 /// Passes: (1) accelerations and div v; (2) du/dt with the time-centred velocities xdot* = v + a dt/2
 /// of both particles, which makes the update conserve total energy to round-off (the pairwise work
@@ -41,6 +93,30 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
   // Alphas outside [alpha_min, alpha] (a new particle's 0, or changed options) start at the nearest end.
   for (std::size_t i = 0; i < n; ++i) p.alpha[i] = std::clamp(p.alpha[i], opt.alpha_min, opt.alpha);
   std::vector<double> div_v(opt.switched() ? n : 0);
+  const bool gravity = ext != nullptr;
+  if constexpr (D == 3) {  // the vectorised block loops (sph/sph_block.hpp)
+#pragma omp parallel
+    {
+      SphGather g;
+#pragma omp for schedule(dynamic, 64)
+      for (std::size_t i = 0; i < n; ++i) {
+        detail::SphAccelSums sums;
+        detail::sph_block_accel(sph_side<3>(p, i), g.gather(p, dom, nl, i, false, dt), opt, sums);
+        for (int k = 0; k < 3; ++k) p.a[k][i] = ext ? sums.a[k] + (*ext)[k][i] : sums.a[k];
+        p.vsig[i] = std::max(p.c[i], sums.vsig);
+        if (!div_v.empty()) div_v[i] = sums.dv / p.rho[i];
+      }
+#pragma omp for schedule(dynamic, 64)
+      for (std::size_t i = 0; i < n; ++i) {
+        Vec<3> xi;
+        for (int k = 0; k < 3; ++k) xi[k] = p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * p.a[k][i]);
+        p.du[i] = detail::sph_block_work(sph_side<3>(p, i), xi, p.u[i], g.gather(p, dom, nl, i, true, dt), opt, gravity);
+      }
+    }
+    if (!div_v.empty())
+      for (std::size_t i = 0; i < n; ++i) p.alpha[i] = switch_alpha(p.alpha[i], div_v[i], p.h[i], p.c[i], dt, opt);
+    return;
+  }
 #pragma omp parallel for schedule(dynamic, 64)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec<D> xi = p.pos(i);
@@ -61,7 +137,6 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
     if (!div_v.empty()) div_v[i] = dv / p.rho[i];
   }
   auto xdot = [&](std::size_t i, int k) { return p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * p.a[k][i]); };
-  const bool gravity = ext != nullptr;
 #pragma omp parallel for schedule(dynamic, 64)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec<D> xi = p.pos(i);

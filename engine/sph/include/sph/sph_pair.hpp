@@ -29,10 +29,11 @@ struct SphOptions {
 /// Monaghan viscosity Pi_ij (seed eq. 7), m^5/(kg s^2): mu = h (v_ij . x_ij)/(x_ij^2 + 0.01 h^2) for
 /// approaching pairs (vr = v_ij . x_ij < 0, m^2/s); h, c, rho are the pair means (m, m/s, kg/m^3),
 /// alpha the pair's mean viscosity alpha.
+/// A select, not a branch, so that the vectorised pair passes (sph/sph_block.cpp) can call it.
 inline double monaghan_pi(double vr, double r2, double h, double c, double rho, double alpha, double beta) {
-  if (vr >= 0) return 0.0;
   const double mu = h * vr / (r2 + 0.01 * h * h);
-  return (-alpha * c * mu + beta * mu * mu) / rho;
+  const double pi = (-alpha * c * mu + beta * mu * mu) / rho;
+  return vr < 0 ? pi : 0.0;
 }
 
 /// Artificial conductivity of one pair (Price 2008 eq. 28), J/(kg s) per kg of neighbour mass, i.e.
@@ -83,15 +84,21 @@ struct SphPairTerms {
   double Fu = 0;        ///< the factor of du_i: F/2 (symmetric work) or P_i/rho_i^2 + Pi_ij/2, m^5/(kg s^2)
 };
 
-/// Standard SPH pair with the symmetrised Wendland C2 gradient and the Monaghan viscosity
-/// (seed eqs. 3, 4, 7): r = x_i - x_j (m), r2 = |r|^2 > 0 (m^2).
+/// The symmetrised Wendland C2 gradient factor of a pair, (1/r) dW/dr averaged over h_i and h_j,
+/// m^-(d+2) (0 outside both kernels): r2 = |x_i - x_j|^2 (m^2), h in m.
 template <int D>
-inline SphPairTerms sph_pair(const SphSide<D>& si, const SphSide<D>& sj, const Vec<D>& r, double r2,
-                             const SphOptions& opt) {
+inline double sph_pair_gw(double r2, double hi, double hj) {
   using K = WendlandC2Kernel<D>;
+  return 0.5 * (K::dw_over_r(r2, hi) + K::dw_over_r(r2, hj));
+}
+
+/// The pair's terms for a given gradient factor gw = sph_pair_gw() (no branch: the vectorised
+/// passes of sph/sph_block.cpp call it for every pair they hold).
+template <int D>
+inline SphPairTerms sph_pair_terms(const SphSide<D>& si, const SphSide<D>& sj, const Vec<D>& r, double r2, double gw,
+                                   const SphOptions& opt) {
   SphPairTerms t;
-  t.gw = 0.5 * (K::dw_over_r(r2, si.h) + K::dw_over_r(r2, sj.h));
-  if (t.gw == 0.0) return t;
+  t.gw = gw;
   double vr = 0;
   for (int k = 0; k < D; ++k) vr += (si.v[k] - sj.v[k]) * r[k];
   t.w = vr / std::sqrt(r2);
@@ -102,6 +109,16 @@ inline SphPairTerms sph_pair(const SphSide<D>& si, const SphSide<D>& sj, const V
   t.F = ai + sj.p / (sj.rho * sj.rho) + pi;
   t.Fu = opt.symmetric_work ? 0.5 * t.F : ai + 0.5 * pi;
   return t;
+}
+
+/// Standard SPH pair with the symmetrised Wendland C2 gradient and the Monaghan viscosity
+/// (seed eqs. 3, 4, 7): r = x_i - x_j (m), r2 = |r|^2 > 0 (m^2).
+template <int D>
+inline SphPairTerms sph_pair(const SphSide<D>& si, const SphSide<D>& sj, const Vec<D>& r, double r2,
+                             const SphOptions& opt) {
+  const double gw = sph_pair_gw<D>(r2, si.h, sj.h);
+  if (gw == 0.0) return SphPairTerms{};
+  return sph_pair_terms<D>(si, sj, r, r2, gw, opt);
 }
 
 }  // namespace qdstar::sph
