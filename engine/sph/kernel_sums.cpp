@@ -76,6 +76,18 @@ void separations(const double* const x[3], const double* xi, const double* box, 
 }
 
 [[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+void gather_columns(const double* const* src, const double* base, int columns, const std::uint32_t* idx,
+                    std::size_t n, double* const* dst) {
+  for (int c = 0; c < columns; ++c) {
+    const double* from = src[c];
+    double* to = dst[c];
+    const double b = base[c];
+#pragma omp simd
+    for (std::size_t s = 0; s < n; ++s) to[s] = from[idx[s]] - b;
+  }
+}
+
+[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
 void gradient_sums(KernelFamily family, int dim, const GradientTerms& t, std::size_t n, double h, GradientSums& out) {
   if (family == KernelFamily::kGaussian) {
     switch (dim) {

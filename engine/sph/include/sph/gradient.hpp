@@ -66,12 +66,17 @@ inline Vec<D> apply_correction(const std::array<std::array<double, D>, D>& Minv,
 template <int D, class K>
 void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl) {
   const std::size_t n = p.size();
+  std::vector<double> vol(D == 3 ? n : 0);  // 3D: each particle's volume m / rho, m^3
 #pragma omp parallel
   {
     // 3D: the neighbours inside the support, gathered in list order (structure of arrays), for the
     // vectorised sums (sph/kernel_sums.hpp); 4 + 2 D arrays.
     std::vector<double> buf;
     std::vector<std::uint32_t> in;
+    if constexpr (D == 3) {
+#pragma omp for schedule(static)
+      for (std::size_t j = 0; j < n; ++j) vol[j] = p.m[j] / p.rho[j];
+    }
 #pragma omp for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
       const Vec<D> xi = p.pos(i);
@@ -109,13 +114,11 @@ void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::Neigh
         const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
         const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), nl.index.get() + nl.begin(i), cap, r, r2,
                                                     in.data(), [cut2](double d2, std::uint32_t) { return d2 < cut2; });
-        for (std::size_t s = 0; s < m; ++s) {
-          const auto j = in[s];
-          V[s] = p.m[j] / p.rho[j];
-          drho[s] = p.rho[j] - p.rho[i];
-          dp[s] = p.p[j] - p.p[i];
-          for (int k = 0; k < D; ++k) dv[k][s] = p.v[k][j] - p.v[k][i];
-        }
+        // V_j = m_j / rho_j (computed once per pass), rho_j - rho_i, P_j - P_i, v_j - v_i.
+        const double* src[6] = {vol.data(), p.rho.data(), p.p.data(), p.v[0].data(), p.v[1].data(), p.v[2].data()};
+        const double base[6] = {0.0, p.rho[i], p.p[i], p.v[0][i], p.v[1][i], p.v[2][i]};
+        double* dst[6] = {V, drho, dp, dv[0], dv[1], dv[2]};
+        detail::gather_columns(src, base, 6, in.data(), m, dst);
         detail::GradientTerms t;
         for (int k = 0; k < D; ++k) { t.r[k] = r[k]; t.dv[k] = dv[k]; }
         t.r2 = r2;

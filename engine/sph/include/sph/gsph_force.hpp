@@ -29,8 +29,10 @@ struct PairWorkspace {
     std::vector<double> S, vsig;
   };
   std::vector<Acc> acc;
+  std::vector<double> tillotson;  ///< 3D: 1 where the particle's material is a Tillotson EOS, else 0
   void reset(int threads, std::size_t n) {
     acc.resize(static_cast<std::size_t>(threads));
+    tillotson.resize(D == 3 ? n : 0);
     for (auto& t : acc) {
       for (int k = 0; k < D; ++k) t.a[k].assign(n, 0.0);
       t.S.assign(n, 0.0);
@@ -66,7 +68,7 @@ inline GsphSide<D> gsph_side(const Particles<D>& p, const eos::MaterialTable& ma
 /// sums go to i, its per-pair results are scattered to the j.
 template <class K, class Acc>
 void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::NeighborList& nl, const eos::MaterialTable& mats,
-                 const GsphOptions& opt, double dt, Acc& A, double outside) {
+                 const std::vector<double>& tillotson, const GsphOptions& opt, double dt, Acc& A, double outside) {
   const bool gradients = opt.needs_gradients();
   // Arrays of the block: r (3), r2, v (3), m, rho, p, c, h, gamma, tillotson, gradients (15),
   // the outputs a_j (3), s_j, vsig, and the block's scratch.
@@ -112,26 +114,19 @@ void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::Neighbo
     b.s_j = arr(kIn + 3);
     b.vsig = arr(kIn + 4);
     b.work = arr(kIn + kOut);
-    for (std::size_t s = 0; s < m; ++s) {
-      const std::uint32_t j = js[s];
-      for (int k = 0; k < 3; ++k) arr(4 + k)[s] = p.v[k][j];
-      arr(7)[s] = p.m[j];
-      arr(8)[s] = p.rho[j];
-      arr(9)[s] = p.p[j];
-      arr(10)[s] = p.c[j];
-      arr(11)[s] = p.h[j];
-      arr(12)[s] = p.gamma[j];
-      arr(13)[s] = mats[p.mat[j]].kind == eos::Kind::kTillotson ? 1.0 : 0.0;
-    }
-    if (gradients)
-      for (std::size_t s = 0; s < m; ++s) {
-        const std::uint32_t j = js[s];
-        for (int k = 0; k < 3; ++k) {
-          arr(14 + k)[s] = p.grad_rho[k][j];
-          arr(17 + k)[s] = p.grad_p[k][j];
-          for (int l = 0; l < 3; ++l) arr(20 + 3 * k + l)[s] = p.grad_v[k][l][j];
-        }
+    {  // the j sides (vectorised gathers), columns 4 .. 13 and with gradients 14 .. 28
+      const double* src[25] = {p.v[0].data(), p.v[1].data(), p.v[2].data(), p.m.data(), p.rho.data(),
+                               p.p.data(), p.c.data(), p.h.data(), p.gamma.data(), tillotson.data()};
+      for (int k = 0; k < 3; ++k) {
+        src[10 + k] = p.grad_rho[k].data();
+        src[13 + k] = p.grad_p[k].data();
+        for (int l = 0; l < 3; ++l) src[16 + 3 * k + l] = p.grad_v[k][l].data();
       }
+      double* dst[25];
+      for (std::size_t f = 0; f < 25; ++f) dst[f] = arr(4 + f);
+      static constexpr double kZero[25] = {};
+      detail::gather_columns(src, kZero, gradients ? 25 : 10, js.data(), m, dst);
+    }
     detail::GsphBlockSums sums;
     detail::gsph_block(K::Density::kFamily, si, b, opt, dt, sums);
     for (int k = 0; k < 3; ++k) A.a[k][i] += sums.a[k];
@@ -176,7 +171,9 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
 #endif
     auto& A = ws.acc[static_cast<std::size_t>(tid)];
     if constexpr (D == 3) {
-      block_pairs<K>(p, dom, nl, mats, opt, dt, A, kOutside);
+#pragma omp for schedule(static)
+      for (std::size_t j = 0; j < n; ++j) ws.tillotson[j] = mats[p.mat[j]].kind == eos::Kind::kTillotson ? 1.0 : 0.0;
+      block_pairs<K>(p, dom, nl, mats, ws.tillotson, opt, dt, A, kOutside);
     } else {
 #pragma omp for schedule(static, 256)
     for (std::size_t i = 0; i < n; ++i) {

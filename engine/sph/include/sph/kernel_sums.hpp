@@ -16,6 +16,11 @@ namespace qdstar::sph::detail {
 void separations(const double* const x[3], const double* xi, const double* box, const std::uint32_t* idx,
                  std::size_t n, double* const r[3], double* r2);
 
+/// Columns of the neighbours' fields (vectorised gathers): dst[c][s] = src[c][idx[s]] - base[c] for
+/// c < columns, s < n.
+void gather_columns(const double* const* src, const double* base, int columns, const std::uint32_t* idx,
+                    std::size_t n, double* const* dst);
+
 /// separations() into the first n entries of r and r2, then the entries with keep(r2, index) moved to
 /// the front in order, their indices to out; returns how many. r, r2 and out have room for n entries.
 template <class Keep>

@@ -36,10 +36,10 @@ struct SphGather {
   std::vector<std::uint32_t> js;
   static constexpr std::size_t kColumns = 17;  // r (3), r2, v (3), m, rho, p, c, h, alpha, xdot (3), u
   /// Particle i's pairs inside either kernel (r^2 < (2 h_max)^2, a hair wider: pairs at the edge add
-  /// exactly 0), in list order, with their j sides; work: also xdot* = v + a dt/2 and u. The pairs
+  /// exactly 0), in list order, with their j sides; work: also xdot* (xdot[k][j]) and u. The pairs
   /// held do not depend on the list's skin, so neither do the sums.
   detail::SphBlock gather(const Particles<3>& p, const Domain<3>& dom, const neighbors::NeighborList& nl,
-                          std::size_t i, bool work, double dt) {
+                          std::size_t i, bool work, const std::array<std::vector<double>, 3>& xdot) {
     const std::size_t cap = nl.count(i);
     if (buf.size() < kColumns * cap) buf.resize(kColumns * cap);
     if (js.size() < cap) js.resize(cap);
@@ -59,22 +59,18 @@ struct SphGather {
     for (int k = 0; k < 3; ++k) { b.r[k] = col(k); b.v[k] = col(4 + k); b.xdot[k] = col(13 + k); }
     b.r2 = col(3);
     b.m = col(7); b.rho = col(8); b.p = col(9); b.c = col(10); b.h = col(11); b.alpha = col(12); b.u = col(16);
-    for (std::size_t s = 0; s < m; ++s) {
-      const std::uint32_t j = js[s];
-      for (int k = 0; k < 3; ++k) col(4 + k)[s] = p.v[k][j];
-      col(7)[s] = p.m[j];
-      col(8)[s] = p.rho[j];
-      col(9)[s] = p.p[j];
-      col(10)[s] = p.c[j];
-      col(11)[s] = p.h[j];
-      col(12)[s] = p.alpha[j];
+    // The j sides (vectorised gathers): v, m, rho, P, c, h, alpha (columns 4 .. 12); for the work
+    // pass also xdot* (13 .. 15, made once per pass) and u (16).
+    const double* src[11] = {p.v[0].data(), p.v[1].data(), p.v[2].data(), p.m.data(), p.rho.data(), p.p.data(),
+                             p.c.data(), p.h.data(), p.alpha.data(), nullptr, nullptr};
+    double* dst[13];
+    for (std::size_t f = 0; f < 13; ++f) dst[f] = col(4 + f);
+    static constexpr double kZero[13] = {};
+    detail::gather_columns(src, kZero, 9, js.data(), m, dst);
+    if (work) {
+      const double* more[4] = {xdot[0].data(), xdot[1].data(), xdot[2].data(), p.u.data()};
+      detail::gather_columns(more, kZero, 4, js.data(), m, dst + 9);
     }
-    if (work)
-      for (std::size_t s = 0; s < m; ++s) {
-        const std::uint32_t j = js[s];
-        for (int k = 0; k < 3; ++k) col(13 + k)[s] = p.v[k][j] + (p.fixed[j] ? 0.0 : 0.5 * dt * p.a[k][j]);
-        col(16)[s] = p.u[j];
-      }
     return b;
   }
 };
@@ -95,22 +91,26 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
   std::vector<double> div_v(opt.switched() ? n : 0);
   const bool gravity = ext != nullptr;
   if constexpr (D == 3) {  // the vectorised block loops (sph/sph_block.hpp)
+    std::array<std::vector<double>, 3> xdot;
+    for (auto& x : xdot) x.resize(n);
 #pragma omp parallel
     {
       SphGather g;
 #pragma omp for schedule(dynamic, 64)
       for (std::size_t i = 0; i < n; ++i) {
         detail::SphAccelSums sums;
-        detail::sph_block_accel(sph_side<3>(p, i), g.gather(p, dom, nl, i, false, dt), opt, sums);
+        detail::sph_block_accel(sph_side<3>(p, i), g.gather(p, dom, nl, i, false, xdot), opt, sums);
         for (int k = 0; k < 3; ++k) p.a[k][i] = ext ? sums.a[k] + (*ext)[k][i] : sums.a[k];
         p.vsig[i] = std::max(p.c[i], sums.vsig);
         if (!div_v.empty()) div_v[i] = sums.dv / p.rho[i];
       }
+#pragma omp for schedule(static)
+      for (std::size_t j = 0; j < n; ++j)  // xdot* = v + a dt/2 (v for a fixed particle)
+        for (int k = 0; k < 3; ++k) xdot[k][j] = p.v[k][j] + (p.fixed[j] ? 0.0 : 0.5 * dt * p.a[k][j]);
 #pragma omp for schedule(dynamic, 64)
       for (std::size_t i = 0; i < n; ++i) {
-        Vec<3> xi;
-        for (int k = 0; k < 3; ++k) xi[k] = p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * p.a[k][i]);
-        p.du[i] = detail::sph_block_work(sph_side<3>(p, i), xi, p.u[i], g.gather(p, dom, nl, i, true, dt), opt, gravity);
+        const Vec<3> xi{xdot[0][i], xdot[1][i], xdot[2][i]};
+        p.du[i] = detail::sph_block_work(sph_side<3>(p, i), xi, p.u[i], g.gather(p, dom, nl, i, true, xdot), opt, gravity);
       }
     }
     if (!div_v.empty())
