@@ -359,6 +359,11 @@ TEST(SphConservation, Monaghan2D) {
   s.scheme = scene::Scheme::kSPH;
   check_conservation<2>(s, 24, 30);
 }
+TEST(SphConservation, Monaghan3D) {  // the pair-once vectorised blocks
+  scene::Solver s;
+  s.scheme = scene::Scheme::kSPH;
+  check_conservation<3>(s, 10, 10);
+}
 
 /// Two equal streams colliding at x = 0.5: the solution is mirror-symmetric about the interface.
 template <int D>

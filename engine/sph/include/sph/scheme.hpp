@@ -77,9 +77,9 @@ struct SphScheme {
   static bool needs_gradients(const HydroOptions& /*o*/) { return false; }
   template <int D>
   static void force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
-                    const eos::MaterialTable& /*mats*/, const HydroOptions& o, double dt, PairWorkspace<D>& /*ws*/,
+                    const eos::MaterialTable& /*mats*/, const HydroOptions& o, double dt, PairWorkspace<D>& ws,
                     ExtAcceleration<D> ext) {
-    sph_force<D>(p, dom, nl, o.sph, dt, ext);
+    sph_force<D>(p, dom, nl, o.sph, dt, ext, &ws);
   }
 };
 

@@ -11,9 +11,14 @@
 #include "core/particles.hpp"
 #include "neighbors/kdtree.hpp"
 #include "sph/kernel_sums.hpp"
+#include "sph/pair_workspace.hpp"
 #include "sph/sph_block.hpp"
 #include "sph/sph_pair.hpp"
 #include "sph/vec.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace qdstar::sph {
 
@@ -34,13 +39,18 @@ inline SphSide<D> sph_side(const Particles<D>& p, std::size_t i) {
 struct SphGather {
   std::vector<double> buf;
   std::vector<std::uint32_t> js;
-  static constexpr std::size_t kColumns = 17;  // r (3), r2, v (3), m, rho, p, c, h, alpha, xdot (3), u
-  /// Particle i's pairs inside either kernel (r^2 < (2 h_max)^2, a hair wider: pairs at the edge add
-  /// exactly 0), in list order, with their j sides; work: also xdot* (xdot[k][j]) and u. The pairs
+  // r (3), r2, v (3), m, rho, p, c, h, alpha, xdot (3), u; the outputs a_j (3), dv_j, vsig_j, du_j
+  static constexpr std::size_t kColumns = 23;
+  /// Particle i's pairs j > i inside either kernel (r^2 < (2 h_max)^2, a hair wider: pairs at the edge
+  /// add exactly 0), in list order, with their j sides; work: also xdot* (xdot[k][j]) and u. The pairs
   /// held do not depend on the list's skin, so neither do the sums.
   detail::SphBlock gather(const Particles<3>& p, const Domain<3>& dom, const neighbors::NeighborList& nl,
                           std::size_t i, bool work, const std::array<std::vector<double>, 3>& xdot) {
-    const std::size_t cap = nl.count(i);
+    // The list is sorted by index: the pairs j > i are its tail.
+    const std::uint32_t* first = nl.index.get() + nl.begin(i);
+    const std::uint32_t* last = nl.index.get() + nl.end(i);
+    const std::uint32_t* tail = std::upper_bound(first, last, static_cast<std::uint32_t>(i));
+    const std::size_t cap = static_cast<std::size_t>(last - tail);
     if (buf.size() < kColumns * cap) buf.resize(kColumns * cap);
     if (js.size() < cap) js.resize(cap);
     auto col = [&](std::size_t k) { return buf.data() + k * cap; };
@@ -49,8 +59,8 @@ struct SphGather {
     const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
     double* r[3] = {col(0), col(1), col(2)};
     const double* h = p.h.data();
-    const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), nl.index.get() + nl.begin(i), cap, r,
-                                                col(3), js.data(), [=](double d2, std::uint32_t j) {
+    const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), tail, cap, r, col(3), js.data(),
+                                                [=](double d2, std::uint32_t j) {
                                                   const double hmax = std::max(hi, h[j]);
                                                   return d2 < 4.000001 * hmax * hmax;
                                                 });
@@ -59,6 +69,10 @@ struct SphGather {
     for (int k = 0; k < 3; ++k) { b.r[k] = col(k); b.v[k] = col(4 + k); b.xdot[k] = col(13 + k); }
     b.r2 = col(3);
     b.m = col(7); b.rho = col(8); b.p = col(9); b.c = col(10); b.h = col(11); b.alpha = col(12); b.u = col(16);
+    for (int k = 0; k < 3; ++k) b.a_j[k] = col(17 + k);
+    b.dv_j = col(20);
+    b.vsig_j = col(21);
+    b.du_j = col(22);
     // The j sides (vectorised gathers): v, m, rho, P, c, h, alpha (columns 4 .. 12); for the work
     // pass also xdot* (13 .. 15, made once per pass) and u (16).
     const double* src[11] = {p.v[0].data(), p.v[1].data(), p.v[2].data(), p.m.data(), p.rho.data(), p.p.data(),
@@ -84,33 +98,75 @@ struct SphGather {
 /// acceleration (self-gravity) added to a, m/s^2.
 template <int D>
 void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, const SphOptions& opt,
-               double dt, const std::array<std::vector<double>, D>* ext = nullptr) {
+               double dt, const std::array<std::vector<double>, D>* ext = nullptr, PairWorkspace<D>* ws = nullptr) {
   const std::size_t n = p.size();
   // Alphas outside [alpha_min, alpha] (a new particle's 0, or changed options) start at the nearest end.
   for (std::size_t i = 0; i < n; ++i) p.alpha[i] = std::clamp(p.alpha[i], opt.alpha_min, opt.alpha);
   std::vector<double> div_v(opt.switched() ? n : 0);
   const bool gravity = ext != nullptr;
-  if constexpr (D == 3) {  // the vectorised block loops (sph/sph_block.hpp)
+  if constexpr (D == 3) {  // each pair once, in vectorised blocks (sph/sph_block.hpp)
+    PairWorkspace<3> own;
+    PairWorkspace<3>& w = ws ? *ws : own;
+    int threads = 1;
+#ifdef _OPENMP
+    threads = omp_get_max_threads();
+#endif
+    w.reset(threads, n);  // a, S (rho div v, then du/dt), vsig per thread
     std::array<std::vector<double>, 3> xdot;
     for (auto& x : xdot) x.resize(n);
-#pragma omp parallel
+#pragma omp parallel num_threads(threads)
     {
+      int tid = 0;
+#ifdef _OPENMP
+      tid = omp_get_thread_num();
+#endif
+      auto& A = w.acc[static_cast<std::size_t>(tid)];
       SphGather g;
-#pragma omp for schedule(dynamic, 64)
+#pragma omp for schedule(static, 256)
       for (std::size_t i = 0; i < n; ++i) {
+        const detail::SphBlock b = g.gather(p, dom, nl, i, false, xdot);
+        if (b.n == 0) continue;
         detail::SphAccelSums sums;
-        detail::sph_block_accel(sph_side<3>(p, i), g.gather(p, dom, nl, i, false, xdot), opt, sums);
-        for (int k = 0; k < 3; ++k) p.a[k][i] = ext ? sums.a[k] + (*ext)[k][i] : sums.a[k];
-        p.vsig[i] = std::max(p.c[i], sums.vsig);
-        if (!div_v.empty()) div_v[i] = sums.dv / p.rho[i];
+        detail::sph_block_accel(sph_side<3>(p, i), p.m[i], b, opt, sums);
+        for (int k = 0; k < 3; ++k) A.a[k][i] += sums.a[k];
+        A.S[i] += sums.dv;
+        A.vsig[i] = std::max(A.vsig[i], sums.vsig);
+        for (std::size_t s = 0; s < b.n; ++s) {
+          const std::uint32_t j = g.js[s];
+          for (int k = 0; k < 3; ++k) A.a[k][j] += b.a_j[k][s];
+          A.S[j] += b.dv_j[s];
+          A.vsig[j] = std::max(A.vsig[j], b.vsig_j[s]);
+        }
       }
 #pragma omp for schedule(static)
-      for (std::size_t j = 0; j < n; ++j)  // xdot* = v + a dt/2 (v for a fixed particle)
-        for (int k = 0; k < 3; ++k) xdot[k][j] = p.v[k][j] + (p.fixed[j] ? 0.0 : 0.5 * dt * p.a[k][j]);
-#pragma omp for schedule(dynamic, 64)
       for (std::size_t i = 0; i < n; ++i) {
+        double dv = 0, vsig = p.c[i];
+        for (int k = 0; k < 3; ++k) {
+          double a = 0;
+          for (const auto& t : w.acc) a += t.a[k][i];
+          p.a[k][i] = ext ? a + (*ext)[k][i] : a;
+          xdot[k][i] = p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * p.a[k][i]);  // xdot* = v + a dt/2
+        }
+        for (const auto& t : w.acc) { dv += t.S[i]; vsig = std::max(vsig, t.vsig[i]); }
+        p.vsig[i] = vsig;
+        if (!div_v.empty()) div_v[i] = dv / p.rho[i];
+      }
+      // The barrier above: every S is read before it is cleared for the second pass.
+      std::fill(A.S.begin(), A.S.end(), 0.0);
+#pragma omp barrier
+#pragma omp for schedule(static, 256)
+      for (std::size_t i = 0; i < n; ++i) {
+        const detail::SphBlock b = g.gather(p, dom, nl, i, true, xdot);
+        if (b.n == 0) continue;
         const Vec<3> xi{xdot[0][i], xdot[1][i], xdot[2][i]};
-        p.du[i] = detail::sph_block_work(sph_side<3>(p, i), xi, p.u[i], g.gather(p, dom, nl, i, true, xdot), opt, gravity);
+        A.S[i] += detail::sph_block_work(sph_side<3>(p, i), p.m[i], xi, p.u[i], b, opt, gravity);
+        for (std::size_t s = 0; s < b.n; ++s) A.S[g.js[s]] += b.du_j[s];
+      }
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        double du = 0;
+        for (const auto& t : w.acc) du += t.S[i];
+        p.du[i] = du;
       }
     }
     if (!div_v.empty())

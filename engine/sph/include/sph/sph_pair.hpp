@@ -82,6 +82,7 @@ struct SphPairTerms {
   double w = 0;         ///< (v_i - v_j) . e, m/s
   double vgw = 0;       ///< (v_i - v_j) . gradW_ij, m^-d s^-1 (div v_i = -sum_j m_j vgw / rho_i)
   double Fu = 0;        ///< the factor of du_i: F/2 (symmetric work) or P_i/rho_i^2 + Pi_ij/2, m^5/(kg s^2)
+  double Fu_j = 0;      ///< the same for du_j (the pair seen from j): F/2 or P_j/rho_j^2 + Pi_ij/2, m^5/(kg s^2)
 };
 
 /// The symmetrised Wendland C2 gradient factor of a pair, (1/r) dW/dr averaged over h_i and h_j,
@@ -105,9 +106,10 @@ inline SphPairTerms sph_pair_terms(const SphSide<D>& si, const SphSide<D>& sj, c
   t.vgw = vr * t.gw;
   const double pi = monaghan_pi(vr, r2, 0.5 * (si.h + sj.h), 0.5 * (si.c + sj.c), 0.5 * (si.rho + sj.rho),
                                 0.5 * (si.alpha + sj.alpha), opt.beta);
-  const double ai = si.p / (si.rho * si.rho);
-  t.F = ai + sj.p / (sj.rho * sj.rho) + pi;
+  const double ai = si.p / (si.rho * si.rho), aj = sj.p / (sj.rho * sj.rho);
+  t.F = ai + aj + pi;
   t.Fu = opt.symmetric_work ? 0.5 * t.F : ai + 0.5 * pi;
+  t.Fu_j = opt.symmetric_work ? 0.5 * t.F : aj + 0.5 * pi;
   return t;
 }
 
