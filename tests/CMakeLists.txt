@@ -6,7 +6,7 @@ function(qdstar_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir common engine layering regression bench service server client e2e fuzz)
+foreach(dir common engine layering vectorised regression bench service server client e2e fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
