@@ -70,8 +70,9 @@ template <bool Conduct, bool Gravity>
   return du;
 }
 
-/// The second pass's loop. Symmetric (opt.symmetric_work) and Gravity are constants here: a select
-/// on a run-time bool stops GCC 12 vectorising a loop ("relevant stmt not supported").
+/// The second pass's loop. Symmetric (opt.symmetric_work) and Gravity are constants here: with them as
+/// run-time flags GCC 12 left the loop scalar ("relevant stmt not supported" for the select on the
+/// flag); tests/vectorised/check_vectorised.py guards it.
 template <bool Conduct, bool Symmetric, bool Gravity>
 [[gnu::always_inline]] inline double work(const SphSide<3>& si, double mi, const Vec<3>& xdot_i, double u_i,
                                           const SphBlock& b, const SphOptions& options) {
