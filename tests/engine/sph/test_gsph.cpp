@@ -102,16 +102,26 @@ neighbors::NeighborList prepare_passes(Particles<3>& p, const scene::Setup<3>& s
 /// The density and gradient passes over lists with a thin and a thick skin: bit for bit the same h,
 /// rho and gradients (the summed neighbours are those inside the support, in index order), which
 /// is what lets a resumed run, whose lists are built at other steps, repeat a run exactly.
+/// One disordered box prepared twice, over lists of radius support x h and 1.5 times that.
+template <class K>
+struct TwoSkins {
+  scene::Setup<3> s;
+  Particles<3> a, b;
+  neighbors::NeighborList la, lb;
+  TwoSkins(int n_per_axis, unsigned seed, double eta, double support) : s(random_box<3>(n_per_axis, seed)) {
+    for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
+    a = s.particles;
+    sph::eos_pass<3>(a, s.materials);
+    b = a;
+    la = prepare_passes<K>(a, s, support, 1.0, eta);
+    lb = prepare_passes<K>(b, s, support, 1.5, eta);
+  }
+};
+
 template <class K>
 void check_skin_invariance() {
-  auto s = random_box<3>(14, 5);
-  const double eta = 1.4;
-  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
-  Particles<3> a = s.particles;
-  sph::eos_pass<3>(a, s.materials);
-  Particles<3> b = a;
-  prepare_passes<K>(a, s, 1.6 * K::kSupport, 1.0, eta);
-  prepare_passes<K>(b, s, 1.6 * K::kSupport, 1.5, eta);
+  TwoSkins<K> t(14, 5, 1.4, 1.6 * K::kSupport);
+  const Particles<3>&a = t.a, &b = t.b;
   for (std::size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a.h[i], b.h[i]) << i;
     ASSERT_EQ(a.rho[i], b.rho[i]) << i;
@@ -277,17 +287,11 @@ TEST(SphBlock, MatchesThePairFunction) {
 /// speeds and alphas (the blocks hold the pairs inside a kernel, in index order).
 TEST(SphBlock, IndependentOfTheListSkin) {
   using K = sph::WendlandC2Kernel<3>;
-  auto s = random_box<3>(12, 13);
-  const double eta = 1.55;
-  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.h[i] = eta * std::cbrt(s.particles.m[i]);
-  Particles<3> a = s.particles;
-  sph::eos_pass<3>(a, s.materials);
-  Particles<3> b = a;
-  const auto la = prepare_passes<K>(a, s, 1.3 * K::kSupport, 1.0, eta);
-  const auto lb = prepare_passes<K>(b, s, 1.3 * K::kSupport, 1.5, eta);
+  TwoSkins<K> t(12, 13, 1.55, 1.3 * K::kSupport);
+  Particles<3>&a = t.a, &b = t.b;
   sph::SphOptions o;
-  sph::sph_force<3>(a, s.domain, la, o, 1e-3);
-  sph::sph_force<3>(b, s.domain, lb, o, 1e-3);
+  sph::sph_force<3>(a, t.s.domain, t.la, o, 1e-3);
+  sph::sph_force<3>(b, t.s.domain, t.lb, o, 1e-3);
   for (std::size_t i = 0; i < a.size(); ++i) {
     for (int k = 0; k < 3; ++k) ASSERT_EQ(a.a[k][i], b.a[k][i]) << i;
     ASSERT_EQ(a.du[i], b.du[i]) << i;

@@ -16,9 +16,6 @@
 #include "sph/kernel_sums.hpp"
 #include "sph/vec.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace qdstar::sph {
 
@@ -139,18 +136,11 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
   // r^2 / h_max^2 above which both force kernels vanish (K::kSupport h), with a margin so that
   // gsph_pair's own test decides every pair near the edge: a shortcut only, the results are the same.
   constexpr double kOutside = 1.0001 * K::kSupport * K::kSupport;
-  int threads = 1;
-#ifdef _OPENMP
-  threads = omp_get_max_threads();
-#endif
+  const int threads = PairWorkspace<D>::max_threads();
   ws.reset(threads, n);
 #pragma omp parallel num_threads(threads)
   {
-    int tid = 0;
-#ifdef _OPENMP
-    tid = omp_get_thread_num();
-#endif
-    auto& A = ws.acc[static_cast<std::size_t>(tid)];
+    auto& A = ws.mine();
     if constexpr (D == 3) {
 #pragma omp for schedule(static)
       for (std::size_t j = 0; j < n; ++j) ws.tillotson[j] = mats[p.mat[j]].kind == eos::Kind::kTillotson ? 1.0 : 0.0;
@@ -181,17 +171,15 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
     }
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      double xa = 0, S = 0, vsig = p.c[i];
+      double xa = 0;
       for (int k = 0; k < D; ++k) {
-        double a = 0;
-        for (const auto& t : ws.acc) a += t.a[k][i];
+        const double a = ws.a(k, i);
         const double at = ext ? a + (*ext)[k][i] : a;  // with gravity: xdot* uses the total acceleration
         p.a[k][i] = at;
         xa += (p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * at)) * a;
       }
-      for (const auto& t : ws.acc) { S += t.S[i]; vsig = std::max(vsig, t.vsig[i]); }
-      p.du[i] = -S - xa;
-      p.vsig[i] = vsig;
+      p.du[i] = -ws.S(i) - xa;
+      p.vsig[i] = ws.vsig(i, p.c[i]);
     }
   }
 }

@@ -16,9 +16,6 @@
 #include "sph/sph_pair.hpp"
 #include "sph/vec.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace qdstar::sph {
 
@@ -107,20 +104,13 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
   if constexpr (D == 3) {  // each pair once, in vectorised blocks (sph/sph_block.hpp)
     PairWorkspace<3> own;
     PairWorkspace<3>& w = ws ? *ws : own;
-    int threads = 1;
-#ifdef _OPENMP
-    threads = omp_get_max_threads();
-#endif
+    const int threads = PairWorkspace<3>::max_threads();
     w.reset(threads, n);  // a, S (rho div v, then du/dt), vsig per thread
     std::array<std::vector<double>, 3> xdot;
     for (auto& x : xdot) x.resize(n);
 #pragma omp parallel num_threads(threads)
     {
-      int tid = 0;
-#ifdef _OPENMP
-      tid = omp_get_thread_num();
-#endif
-      auto& A = w.acc[static_cast<std::size_t>(tid)];
+      auto& A = w.mine();
       SphGather g;
 #pragma omp for schedule(static, 256)
       for (std::size_t i = 0; i < n; ++i) {
@@ -140,16 +130,13 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
       }
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
-        double dv = 0, vsig = p.c[i];
         for (int k = 0; k < 3; ++k) {
-          double a = 0;
-          for (const auto& t : w.acc) a += t.a[k][i];
+          const double a = w.a(k, i);
           p.a[k][i] = ext ? a + (*ext)[k][i] : a;
           xdot[k][i] = p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * p.a[k][i]);  // xdot* = v + a dt/2
         }
-        for (const auto& t : w.acc) { dv += t.S[i]; vsig = std::max(vsig, t.vsig[i]); }
-        p.vsig[i] = vsig;
-        if (!div_v.empty()) div_v[i] = dv / p.rho[i];
+        p.vsig[i] = w.vsig(i, p.c[i]);
+        if (!div_v.empty()) div_v[i] = w.S(i) / p.rho[i];
       }
       // The barrier above: every S is read before it is cleared for the second pass.
       std::fill(A.S.begin(), A.S.end(), 0.0);
@@ -164,9 +151,7 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
       }
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
-        double du = 0;
-        for (const auto& t : w.acc) du += t.S[i];
-        p.du[i] = du;
+        p.du[i] = w.S(i);
       }
     }
     if (!div_v.empty())
