@@ -16,7 +16,6 @@
 #include "sph/sph_pair.hpp"
 #include "sph/vec.hpp"
 
-
 namespace qdstar::sph {
 
 /// Particle i's state for sph_pair().
@@ -72,8 +71,8 @@ struct SphGather {
     b.du_j = col(22);
     // The j sides (vectorised gathers): v, m, rho, P, c, h, alpha (columns 4 .. 12); for the work
     // pass also xdot* (13 .. 15, made once per pass) and u (16).
-    const double* src[11] = {p.v[0].data(), p.v[1].data(), p.v[2].data(), p.m.data(), p.rho.data(), p.p.data(),
-                             p.c.data(), p.h.data(), p.alpha.data(), nullptr, nullptr};
+    const double* src[9] = {p.v[0].data(), p.v[1].data(), p.v[2].data(), p.m.data(), p.rho.data(), p.p.data(),
+                            p.c.data(), p.h.data(), p.alpha.data()};
     double* dst[13];
     for (std::size_t f = 0; f < 13; ++f) dst[f] = col(4 + f);
     static constexpr double kZero[13] = {};
