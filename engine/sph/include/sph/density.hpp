@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -37,8 +38,12 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
         if (scratch.size() < 5 * nn) scratch.resize(5 * nn);
         const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
         double* r[3] = {scratch.data() + 2 * nn, scratch.data() + 3 * nn, scratch.data() + 4 * nn};
-        detail::separations(x, xi.data(), dom.box.data(), nl.index.get() + nl.begin(i), nn, r, r2s.data());
-        for (std::size_t s = 0; s < nn; ++s) ms[s] = p.m[nl.index[nl.begin(i) + s]];
+        const std::uint32_t* idx = nl.index.get() + nl.begin(i);
+        detail::separations(x, xi.data(), dom.box.data(), idx, nn, r, r2s.data());
+        const double* m[1] = {p.m.data()};
+        double* to[1] = {ms.data()};
+        static constexpr double kZero[1] = {0.0};
+        detail::gather_columns(m, kZero, 1, idx, nn, to);
       } else {
         for (std::size_t s = 0; s < nn; ++s) {
           const auto j = nl.index[nl.begin(i) + s];
