@@ -346,6 +346,7 @@ scene::QdstarSearch to_engine(const v1::QdstarSearch& m) {
   q.speed = m.speed();
   q.angle_degrees = m.angle_degrees();
   if (m.has_max_runs()) q.max_runs = m.max_runs();
+  if (m.has_tolerance()) q.tolerance = m.tolerance();
   return q;
 }
 

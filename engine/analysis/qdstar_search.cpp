@@ -20,12 +20,14 @@ struct Crossing {
   double x = kNaN, sigma = kNaN;
 };
 
-Crossing solve_half(const Line& L) {
+/// s2_floor: the least residual variance the uncertainty assumes (f_scatter^2).
+Crossing solve_half(const Line& L, double s2_floor = 0) {
   Crossing c;
   if (!L.valid || L.b == 0) return c;
   c.x = (0.5 - L.a) / L.b;
   const double d = c.x - L.xbar;
-  c.sigma = std::sqrt(L.s2) / std::abs(L.b) * std::sqrt(1.0 / static_cast<double>(L.n) + d * d / L.sxx);
+  const double s2 = s2_floor > 0 ? (std::isnan(L.s2) ? s2_floor : std::max(L.s2, s2_floor)) : L.s2;
+  c.sigma = std::sqrt(s2) / std::abs(L.b) * std::sqrt(1.0 / static_cast<double>(L.n) + d * d / L.sxx);
   return c;
 }
 
@@ -54,6 +56,10 @@ void validate(const SearchSpec& s) {
   positive("search.q_guess", s.q_guess);
   positive("search.q_quantum", s.q_quantum);
   if (s.max_runs < 1) throw InvalidInput("search.max_runs", "must be >= 1, got " + std::to_string(s.max_runs));
+  if (!(s.f_scatter >= 0 && s.f_scatter < 0.5))
+    throw InvalidInput("search.f_scatter", "must be in [0, 0.5), got " + std::to_string(s.f_scatter));
+  if (!(s.tolerance >= 0 && s.tolerance < 1))
+    throw InvalidInput("search.tolerance", "must be in [0, 1), got " + std::to_string(s.tolerance));
 }
 
 Decision failed(Decision d, std::string reason) {
@@ -77,11 +83,12 @@ long long unused_multiple(double q, double quantum, int dir, const std::set<long
 
 }  // namespace
 
-Estimate fit(const std::vector<Trial>& runs) {
+Estimate fit(const std::vector<Trial>& runs, double f_scatter) {
   Estimate e;
+  const double s2_floor = f_scatter * f_scatter;
   const std::vector<Trial> w = window_runs(runs);
   for (const Trial& t : w) (t.lr_fraction < 0.5 ? e.points_below : e.points_above) += 1;
-  const Crossing q = solve_half(window_line(w));
+  const Crossing q = solve_half(window_line(w), s2_floor);
   e.qdstar = q.x;
   e.qdstar_uncertainty = q.sigma;
   std::vector<double> x, y, lx, ly;
@@ -93,7 +100,7 @@ Estimate fit(const std::vector<Trial>& runs) {
       y.push_back(t.lr_fraction_total);
     }
   }
-  const Crossing qr = solve_half(least_squares(x, y));
+  const Crossing qr = solve_half(least_squares(x, y), s2_floor);
   e.q_rd_star = qr.x;
   e.q_rd_star_uncertainty = qr.sigma;
   e.qdstar_log_fit = std::exp(solve_half(least_squares(lx, ly)).x);
@@ -126,18 +133,31 @@ Estimate bracket_estimate(const std::vector<Trial>& runs) {
 Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
   validate(spec);
   Decision d;
-  d.estimate = fit(runs);
+  d.estimate = fit(runs, spec.f_scatter);
   const Estimate& e = d.estimate;
   const std::vector<Trial> w = window_runs(runs);
+  const auto done = [&](std::string why) {
+    d.kind = Decision::Kind::kDone;
+    d.reason = "done: " + std::to_string(e.points_above) + " window runs with M_lr/M_t >= 1/2 and " +
+               std::to_string(e.points_below) + " below" + why;
+    return d;
+  };
 
   if (e.points_below >= 2 && e.points_above >= 2) {
     const Line L = window_line(w);
     if (!L.valid || !(L.b < 0) || !std::isfinite(e.qdstar) || !(e.qdstar > 0))
       return failed(d, "non-monotonic: M_lr/M_t does not decrease with Q over the window runs");
-    d.kind = Decision::Kind::kDone;
-    d.reason = "done: " + std::to_string(e.points_above) + " window runs with M_lr/M_t >= 1/2 and " +
-               std::to_string(e.points_below) + " below";
-    return d;
+    return done("");
+  }
+  // Three window runs suffice where they bracket 1/2 and pin Q_D* to the tolerance (the crossing lies
+  // between them, the uncertainty assumes at least the measured scatter f_scatter).
+  if (spec.tolerance > 0 && spec.f_scatter > 0 && w.size() >= 3 && e.points_below >= 1 && e.points_above >= 1) {
+    const Line L = window_line(w);
+    const auto [q_min, q_max] = std::minmax_element(w.begin(), w.end(), [](const Trial& a, const Trial& b) { return a.q < b.q; });
+    if (L.valid && L.b < 0 && e.qdstar > q_min->q && e.qdstar < q_max->q &&
+        e.qdstar_uncertainty <= spec.tolerance * e.qdstar)
+      return done(": 1-sigma " + std::to_string(100 * e.qdstar_uncertainty / e.qdstar) + "% <= tolerance " +
+                  std::to_string(100 * spec.tolerance) + "%");
   }
   if (static_cast<int>(runs.size()) >= spec.max_runs)
     return failed(d, "max_runs (" + std::to_string(spec.max_runs) + ") reached with " +
@@ -211,7 +231,7 @@ Decision next_step(const SearchSpec& spec, const std::vector<Trial>& runs) {
     const double f = hi->lr_fraction;
     double factor = 10.0;  // Q / Q*
     if (f >= kWindowLo) factor = std::clamp(2.0 * (1.0 - f), 1.5, 10.0);
-    else if (f > 0) factor = std::clamp(1.8 * std::pow(f / 0.1, -2.0 / 3.0), 3.0, 10.0);
+    else if (f > 0) factor = kShatteredJump;
     return propose(hi->q / factor, -1, "bracketing: every run has M_lr/M_t < 1/2, lower Q");
   }
 

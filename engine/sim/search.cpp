@@ -29,6 +29,7 @@ SearchPlan search_plan(const scene::Scene& sc) {
   plan.ls12_c5 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 5.0, 0.37);
   plan.spec.q_guess = plan.ls12_c5;
   plan.spec.max_runs = qs.max_runs;
+  plan.spec.tolerance = qs.tolerance;
   plan.rho0 = mt.till.rho0;
   plan.first_line = "Q_D* search: first trial at the Leinhardt & Stewart (2012) c* = 5 prediction " +
                     fmt(plan.ls12_c5) + " J/kg; impactors of whole particles (Q quantum " +

@@ -491,6 +491,8 @@ Rows bad_input_table() {
   auto qd_with = [](auto f) { return std::function<v1::Scene()>([f] { return with(qdstar_scene(), f); }); };
   submit(t, "qdstar.speed 0", qd_with([](S& s) { s.mutable_qdstar()->set_speed(0); }), {"qdstar.speed"});
   submit(t, "qdstar.max_runs 100", qd_with([](S& s) { s.mutable_qdstar()->set_max_runs(100); }), {"qdstar.max_runs"});
+  submit(t, "qdstar.tolerance 0.6", qd_with([](S& s) { s.mutable_qdstar()->set_tolerance(0.6); }), {"qdstar.tolerance"});
+  submit(t, "qdstar.tolerance -0.01", qd_with([](S& s) { s.mutable_qdstar()->set_tolerance(-0.01); }), {"qdstar.tolerance"});
   submit(t, "qdstar.impactor_material unknown", qd_with([](S& s) { s.mutable_qdstar()->set_impactor_material("cheese"); }),
          {"qdstar.impactor_material"});
   submit(t, "qdstar.target.radius NaN", qd_with([](S& s) { s.mutable_qdstar()->mutable_target()->set_radius(kNaN); }),

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <set>
 #include <vector>
 
@@ -29,6 +30,15 @@ SearchSpec spec(double guess) {
   s.q_guess = guess;
   s.q_quantum = kQuantum;
   s.max_runs = 12;
+  return s;
+}
+
+/// The rule before the scatter prior: uncertainties from the residuals alone, done only with 2 window
+/// runs on each side.
+SearchSpec residual_only(double guess) {
+  SearchSpec s = spec(guess);
+  s.f_scatter = 0;
+  s.tolerance = 0;
   return s;
 }
 
@@ -83,8 +93,23 @@ void expect_quantised_and_distinct(const std::vector<Trial>& runs) {
 
 TEST(QdstarSearch, NoiseFreeFromBothSides) {
   for (double guess : {kQs / 30.0, kQs * 30.0}) {
-    const SearchSpec s = spec(guess);
+    // The default rule stops at 3 window runs: the line is exact, and with the scatter prior
+    // f_scatter = 0.03 and slope -1/(2 Qs) sigma is at least 0.03 x 2 Qs / sqrt(3) = 3.5% of Qs.
+    const SearchSpec d = spec(guess);
+    const Search r3 = drive(d, 0.0, 0);
+    ASSERT_EQ(r3.last.kind, Decision::Kind::kDone) << r3.last.reason;
+    EXPECT_GE(r3.last.estimate.points_below, 1);
+    EXPECT_GE(r3.last.estimate.points_above, 1);
+    EXPECT_GE(r3.last.estimate.points_below + r3.last.estimate.points_above, 3);
+    EXPECT_NEAR(r3.last.estimate.qdstar, kQs, 1e-6 * kQs);
+    EXPECT_LE(r3.last.estimate.qdstar_uncertainty, d.tolerance * r3.last.estimate.qdstar);
+    EXPECT_GE(r3.last.estimate.qdstar_uncertainty, 0.03 * 2.0 / std::sqrt(3.0) * kQs * (1 - 1e-9));
+    EXPECT_NE(r3.last.reason.find("tolerance"), std::string::npos) << r3.last.reason;
+    expect_quantised_and_distinct(r3.runs);
+
+    const SearchSpec s = residual_only(guess);
     const Search r = drive(s, 0.0, 0);
+    EXPECT_GT(r.runs.size(), r3.runs.size());
     ASSERT_EQ(r.last.kind, Decision::Kind::kDone) << r.last.reason;
     EXPECT_LE(static_cast<int>(r.runs.size()), s.max_runs);
     EXPECT_GE(r.last.estimate.points_below, 2);
@@ -127,11 +152,12 @@ TEST(QdstarSearch, NoisyTruthWithinThreeSigma) {
   // guesses): the binomial spread of a coverage is ~1.5-2.5%, and the bands below are 3 of those
   // around the t prediction (measured: 89.3% and 57.8%). Each search must also finish within max_runs
   // and land within 10% (noise +-0.03 in f moves a 4-point crossing by at most ~8%, measured).
+  // The residual-only rule (f_scatter = 0, tolerance = 0).
   int searches = 0, within1 = 0, within3 = 0;
   double mean_error = 0;
   for (int seed = 0; seed < 200; ++seed) {
     for (double guess : {kQs / 30.0, kQs * 30.0}) {
-      const SearchSpec s = spec(guess);
+      const SearchSpec s = residual_only(guess);
       const Search r = drive(s, 0.03, seed);
       ASSERT_EQ(r.last.kind, Decision::Kind::kDone) << "seed " << seed << ": " << r.last.reason;
       const Estimate& e = r.last.estimate;
@@ -152,6 +178,40 @@ TEST(QdstarSearch, NoisyTruthWithinThreeSigma) {
   EXPECT_LT(c1, 0.66);
   // Unbiased to well below the noise: measured +0.25%.
   EXPECT_LT(std::abs(mean_error / searches), 0.01);
+}
+
+TEST(QdstarSearch, NoisyTruthWithTheScatterPrior) {
+  // The default rule on noise whose standard deviation is the prior's f_scatter = 0.03 (uniform in
+  // +-0.052 = 0.03 sqrt 3): sigma assumes at least the true scatter, so 1 and 3 sigma cover at least
+  // the normal 68.3% and 99.7%, less 3 binomial standard deviations of 400 searches (2.3% and 0.3%),
+  // whether the search stopped at 3 window runs or at 2 on each side. It needs fewer runs than the
+  // residual-only rule on the same noise.
+  const double amp = 0.03 * std::sqrt(3.0);
+  int searches = 0, within1 = 0, within3 = 0, runs = 0, runs_residual = 0, three = 0;
+  for (int seed = 0; seed < 200; ++seed) {
+    for (double guess : {kQs / 30.0, kQs * 30.0}) {
+      const Search r = drive(spec(guess), amp, seed);
+      ASSERT_EQ(r.last.kind, Decision::Kind::kDone) << "seed " << seed << ": " << r.last.reason;
+      const Estimate& e = r.last.estimate;
+      ASSERT_GT(e.qdstar_uncertainty, 0.0);
+      EXPECT_NEAR(e.qdstar, kQs, 0.15 * kQs) << "seed " << seed;
+      const double z = std::abs(e.qdstar - kQs) / e.qdstar_uncertainty;
+      ++searches;
+      within1 += z < 1;
+      within3 += z < 3;
+      three += e.points_above + e.points_below == 3;
+      runs += static_cast<int>(r.runs.size());
+      runs_residual += static_cast<int>(drive(residual_only(guess), amp, seed).runs.size());
+      if (seed < 10) expect_quantised_and_distinct(r.runs);
+    }
+  }
+  const double c1 = static_cast<double>(within1) / searches, c3 = static_cast<double>(within3) / searches;
+  EXPECT_GT(c1, 0.683 - 0.023) << "1-sigma coverage";
+  EXPECT_GT(c3, 0.997 - 0.003) << "3-sigma coverage";
+  EXPECT_LT(runs, runs_residual);
+  EXPECT_GT(three, 0);
+  std::printf("coverage 1 sigma %.3f, 3 sigma %.3f; runs %d (residual-only %d); 3-run stops %d of %d\n", c1, c3,
+              runs, runs_residual, three, searches);
 }
 
 TEST(QdstarSearch, NoisyFixedSeedWithinThreeSigma) {

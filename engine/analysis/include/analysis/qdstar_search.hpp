@@ -7,10 +7,15 @@
 //    f = 0.1 (Q/(1.8 Q*))^-1.5 for f < 0.1) to estimate Q* from the run nearest to the bracket.
 //  - The estimate: ordinary least squares of f against Q over the window runs (0.1 < f < 0.9, ok runs),
 //    solved for f = 1/2, with the delta-method 1-sigma uncertainty from the fit covariance:
-//    with residual variance s^2 = SSR/(n-2), sigma(Q_D*) = (s/|b|) sqrt(1/n + (Q_D* - Qbar)^2/Sxx)
-//    (b the slope, Qbar the mean Q, Sxx = sum (Q - Qbar)^2). Since s is estimated from the residuals,
-//    (Q_D* - truth)/sigma follows Student's t with n - 2 degrees of freedom: with the minimum n = 4,
-//    1 sigma covers ~58% and 3 sigma ~90% (not 68% / 99.7%).
+//    sigma(Q_D*) = (s/|b|) sqrt(1/n + (Q_D* - Qbar)^2/Sxx) (b the slope, Qbar the mean Q,
+//    Sxx = sum (Q - Qbar)^2), with s^2 = max(SSR/(n-2), f_scatter^2): the residual variance, floored by
+//    the scatter of M_lr/M_t about the line measured over the recorded searches (f_scatter; 0 = the
+//    residuals alone, whose s from n - 2 = 1 or 2 degrees of freedom is unreliable: with residuals
+//    alone (Q_D* - truth)/sigma follows Student's t with n - 2 degrees of freedom, and at n = 4 1 sigma
+//    covers ~58%, 3 sigma ~90%).
+//  - Stopping (docs/physics.md section 10b): >= 2 window runs on each side of 1/2; or, with fewer, >= 3
+//    window runs with >= 1 on each side whose line crosses 1/2 inside their Q range with a 1-sigma
+//    uncertainty <= tolerance x Q_D* (the floored s, so never from the residuals of 3 points alone).
 // Units: Q in J/kg, masses in kg, speeds in m/s; fractions dimensionless.
 #pragma once
 #include <string>
@@ -24,6 +29,13 @@ struct SearchSpec {
   double q_guess = 0;      ///< first trial Q, J/kg
   double q_quantum = 0;    ///< Q of one impactor particle (equal-mass particles), J/kg: proposals are n q_quantum, n >= 1
   int max_runs = 12;       ///< runs (ok or failed) before the search gives up
+  /// Scatter of M_lr/M_t about the fitted line (dimensionless), the floor of the fit's residual s:
+  /// 0.029 pooled over the 21 recorded searches with >= 2,000 target particles (25 degrees of freedom;
+  /// 0.032 over those with >= 4,000). 0: the residuals alone.
+  double f_scatter = 0.03;
+  /// Relative 1-sigma uncertainty of Q_D* at which 3 window runs (>= 1 on each side) end the search,
+  /// dimensionless; 0: only 2 window runs on each side do.
+  double tolerance = 0.05;
 };
 
 /// One finished run.
@@ -56,9 +68,14 @@ struct Decision {
 /// Window bounds of the fit: runs with kWindowLo < f < kWindowHi are fitted.
 inline constexpr double kWindowLo = 0.1;
 inline constexpr double kWindowHi = 0.9;
+/// Q of a run that left 0 < M_lr/M_t < 0.1 over Q_D*: 1.4-3.1 in the 11 recorded searches that had one
+/// (geometric mean 2.1), where LS12's super-catastrophic branch predicts 3-10. The next Q is Q/2.5.
+inline constexpr double kShatteredJump = 2.5;
 
 /// The fit of the window runs (ok, finite, 0.1 < lr_fraction < 0.9); the Q*_RD fit uses the same runs.
-Estimate fit(const std::vector<Trial>& runs);
+/// f_scatter: the floor of the residual s in the uncertainties (SearchSpec::f_scatter); with 0, two
+/// window runs give no uncertainty (NaN).
+Estimate fit(const std::vector<Trial>& runs, double f_scatter = 0);
 /// For a resolution-limited stop whose window holds too few runs for a line (next_step then returns it): Q_D* where f = 1/2 on
 /// the straight line through the innermost bracketing ok runs (the largest Q with f >= 1/2 and the
 /// smallest larger Q with f < 1/2), whatever their f; the uncertainty is half the bracket (Q_D* lies
@@ -67,9 +84,11 @@ Estimate fit(const std::vector<Trial>& runs);
 Estimate bracket_estimate(const std::vector<Trial>& runs);
 
 /// The next step of the search. Done once the window holds >= 2 runs on each side of f = 1/2 and the
-/// fitted slope is negative. Otherwise: no ok run yet -> q_guess (then q_guess 1.25^k after k failures);
+/// fitted slope is negative, or >= 3 runs, >= 1 on each side, within the tolerance (see the top).
+/// Otherwise: no ok run yet -> q_guess (then q_guess 1.25^k after k failures);
 /// all ok runs on one side -> jump from the run nearest the bracket by the LS12 estimate Q*/Q clamped to
-/// [1.5, 10] ([3, 10] when that run has f > 0.9 or f < 0.1; 10 when f >= 1 or f <= 0); bracketed ->
+/// [1.5, 10] ([3, 10] when that run has f > 0.9; 10 when f >= 1 or f <= 0), or down by
+/// kShatteredJump when it has 0 < f < 0.1; bracketed ->
 /// the Q where the line through the window runs and the two innermost bracketing runs predicts
 /// f = 0.7 (f = 0.3) for a missing point above (below) 1/2 (0.8 / 0.2 or 0.6 / 0.4 for a second
 /// point), clamped to [Q*/4, 4 Q*]. A proposal is rounded to a whole multiple n >= 1 of q_quantum;

@@ -133,6 +133,7 @@ struct QdstarSearch {
   double speed = 0;           ///< m/s
   double angle_degrees = 0;   ///< degrees, [0, 90)
   int max_runs = 12;
+  double tolerance = 0.05;    ///< relative 1-sigma of Q_D* at which 3 window runs suffice, [0, 0.5]; 0: 2 + 2 runs
 };
 
 /// A self-gravitating body left alone after settling: the equilibrium test.
