@@ -99,7 +99,9 @@ void describe_setup(const Ctx& c, const scene::Collision& col, const Setup& s, b
                       (tb->settle_time > 0 ? "for 5 sound-crossing times with damping, " +
                                                  (boost > 1 ? "the first 2.5 under gravity raised " + fmt(boost, 3) +
                                                                   "-fold and stepped down (settle_schedule)"
-                                                            : std::string("all under the true gravity"))
+                                                            : std::string("all under the true gravity")) +
+                                                 " (target: " + std::to_string(tb->settle_steps) + " steps, tree gravity on " +
+                                                 std::to_string(tb->settle_gravity_passes) + ")"
                                            : col.target.settle ? "no (too few particles)" : "no (settle = false)"));
   r.physics.push_back("set-up: first contact, centres " + fmt(s.dist) + " m apart, impact parameter " + fmt(s.bimp) +
                       " m, centre-of-mass frame");

@@ -25,7 +25,7 @@ std::string body_key(const scene::Solver& s, double eta, double G, bool gravity,
   os << material << "|R=" << R << "|n=" << n << "|m=" << m_part << "|eta=" << eta << "|scheme=" << scene::name(s.scheme)
      << "|order=" << s.order << "|interp=" << scene::name(s.interpolation)
      << "|kernel=" << scene::name(scene::resolved_kernel(s.scheme, s.kernel)) << "|G=" << G << "|grav=" << gravity
-     << "|settle=2";
+     << "|settle=3";
   return os.str();
 }
 
@@ -106,6 +106,7 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
       Extras ex = extras_of(c);
       ex.damping_time = R / cs;
       ex.grav.G *= st.gravity_factor;
+      ex.gravity_reuse_drift = kSettleGravityDrift * R;
       Simulation<3> sim(std::move(p), Domain<3>{}, mats, c.sc.solver, c.eta, ex);
       sim.initialise();
       const double t_stage = st.crossing_times * t_cross, t_before = body->settle_time;
@@ -118,6 +119,7 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
       p = sim.particles();
       body->settle_time += sim.time();
       body->settle_steps += sim.steps();
+      body->settle_gravity_passes += sim.gravity_passes();
     }
   }
   for (int k = 0; k < 3; ++k) { std::fill(p.v[k].begin(), p.v[k].end(), 0.0); std::fill(p.a[k].begin(), p.a[k].end(), 0.0); }

@@ -24,13 +24,14 @@ struct SettledBody {
   double settle_time = 0;      ///< simulated relaxation time, s (0: not settled)
   double settle_wall = 0;      ///< wall time spent settling, s
   std::int64_t settle_steps = 0;
+  std::int64_t settle_gravity_passes = 0;  ///< tree-gravity passes made while settling (kSettleGravityDrift)
 
   /// The scalars above by checkpoint name (typed state, sim/checkpoint.hpp).
   template <class S, class V>
   static void visit(S& b, V&& v) {
     v("mass", b.mass); v("radius", b.radius); v("particle_mass", b.particle_mass); v("spacing", b.spacing);
     v("central_pressure", b.central_pressure); v("settle_time", b.settle_time); v("settle_wall", b.settle_wall);
-    v("settle_steps", b.settle_steps);
+    v("settle_steps", b.settle_steps); v("settle_gravity_passes", b.settle_gravity_passes);
   }
 };
 
@@ -65,6 +66,14 @@ struct SettleStage {
 /// tens of crossing times; the last 2.5 under the true gravity (docs/physics.md section 10b, "Bodies").
 std::vector<SettleStage> settle_schedule(double central_pressure, double bulk_modulus);
 
+/// While settling, the tree field is recomputed only once some particle has moved farther than this
+/// fraction of the body radius since the last pass (Extras::gravity_reuse_drift): the field then
+/// errs by at most 2 x 3 x 3e-4 = 1.8e-3 of the surface gravity (target and sources each moved <= 3e-4 R;
+/// the field's gradient is at most 4 pi G rho = 3 g_surface/R), near the tree's own force error, in a
+/// relaxation whose end state is checked undamped (Bodies.EquilibriumSphereStaysAtRest). A 10 km body
+/// moves less than that in a whole stage: its 2e4-particle settling makes 4 passes in 1,125 steps.
+inline constexpr double kSettleGravityDrift = 3e-4;
+
 /// Settled bodies by their parameters (material, radius, particle mass or count, solver, gravity).
 /// Thread-safe; the server may subclass it to keep bodies on disk.
 class BodyCache {
@@ -88,8 +97,8 @@ class BodyCache {
 
 /// The cache key of a settled body: every parameter that changes the settled particles (material,
 /// radius R in m, count n, particle mass in kg, eta, the solver, G in m^3/(kg s^2), gravity on/off) and
-/// the version of the settling procedure ("settle=2"). The scheme and the interpolation go in by name
-/// (scene::name), e.g. "basalt|R=10000|n=2000|m=...|eta=1|scheme=gsph|order=2|interp=linear|G=...|grav=1|settle=2".
+/// the version of the settling procedure ("settle=3": the field reused while settling). The scheme and the interpolation go in by name
+/// (scene::name), e.g. "basalt|R=10000|n=2000|m=...|eta=1|scheme=gsph|order=2|interp=linear|G=...|grav=1|settle=3".
 /// Keys written before the names (scheme=0, interp=1: up to commit 95ff8b1) are no longer found: such
 /// a body is settled again once and stored under its new key (the old file stays, unused).
 std::string body_key(const scene::Solver& solver, double eta, double G, bool gravity, const std::string& material,

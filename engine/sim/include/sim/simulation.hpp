@@ -72,6 +72,10 @@ struct Extras {
   gravity::Options grav;              ///< G, opening angle, relative criterion
   double h_max = std::numeric_limits<double>::infinity();  ///< largest smoothing length, m
   double damping_time = 0;            ///< > 0: dv/dt -= v / damping_time (relaxation only), s
+  /// > 0: the tree field is kept while no particle has moved farther than this since the pass that
+  /// computed it, m. For damped relaxation only (settling): the field then lags the positions, and the
+  /// positions of that pass are not in checkpoints. 0: a tree pass every step.
+  double gravity_reuse_drift = 0;
   /// Gravitational softening, m: > 0 one length for all; 0 each particle's h at initialise(), kept
   /// fixed so that the pair potential does not change in time and energy is conserved (an adaptive
   /// softening would need the Price & Monaghan 2007 correction terms).
@@ -228,6 +232,8 @@ class Simulation {
   const PhaseTimes& phase_times() const { return times_; }
   /// Number of neighbour-list builds so far.
   std::int64_t list_builds() const { return list_builds_; }
+  /// Number of tree-gravity passes made by this object (not saved in checkpoints).
+  std::int64_t gravity_passes() const { return gravity_passes_; }
 
  private:
   /// Neighbour lists, density and h, EOS, gradients at the current positions.
@@ -237,7 +243,7 @@ class Simulation {
     double drift = 0.0;
     {
       PhaseTimer pt(times_.lists);
-      drift = built_ ? max_drift() : 0.0;
+      drift = built_ ? max_drift(x_built_) : 0.0;
       if (!built_ || !fits(drift)) { build_lists(); drift = 0; }
     }
     // A retry after a rebuild starts h from the same values, so that h (Newton iteration) does not
@@ -281,7 +287,9 @@ class Simulation {
     }
     if (extras_.gravity) {
       PhaseTimer pt(times_.gravity);
-      self_gravity();
+      const bool reuse = extras_.gravity_reuse_drift > 0 && grav_.phi.size() == p_.size() &&
+                         x_grav_[0].size() == p_.size() && max_drift(x_grav_) <= extras_.gravity_reuse_drift;
+      if (!reuse) self_gravity();
     }
     PhaseTimer gt(times_.gradients);
     std::visit(
@@ -302,6 +310,8 @@ class Simulation {
       if (soft_.size() != n) soft_ = extras_.softening > 0 ? std::vector<double>(n, extras_.softening) : p_.h;
       gpts_.h = soft_;
       gtree_.build(gpts_, extras_.grav.leaf_size);
+      ++gravity_passes_;
+      if (extras_.gravity_reuse_drift > 0) x_grav_ = p_.x;
       if (grav_.phi.size() == n) {
         gref_ = gravity::magnitudes(grav_);  // |g| of the last step for the relative criterion
         gtree_.field_at_sources(extras_.grav, grav_, &gref_);
@@ -322,12 +332,13 @@ class Simulation {
     ++list_builds_;
   }
 
-  /// Largest displacement of any particle since the lists were built, m.
-  double max_drift() const {
+  /// Largest displacement of any particle from the positions `ref` (those of the list build or of the
+  /// last gravity pass), m.
+  double max_drift(const std::array<std::vector<double>, D>& ref) const {
     double d2max = 0;
     for (std::size_t i = 0; i < p_.size(); ++i) {
       Vec<D> a, b;
-      for (int k = 0; k < D; ++k) { a[k] = p_.x[k][i]; b[k] = x_built_[k][i]; }
+      for (int k = 0; k < D; ++k) { a[k] = p_.x[k][i]; b[k] = ref[k][i]; }
       const Vec<D> d = dom_.separation(a, b);
       double d2 = 0;
       for (int k = 0; k < D; ++k) d2 += d[k] * d[k];
@@ -476,9 +487,9 @@ class Simulation {
   neighbors::NeighborList nl_;
   sph::PairWorkspace<D> ws_;
   std::vector<double> radius_;
-  std::array<std::vector<double>, D> x_built_;
+  std::array<std::vector<double>, D> x_built_, x_grav_;  ///< positions at the list build / the last gravity pass
   bool built_ = false;
-  std::int64_t list_builds_ = 0;
+  std::int64_t list_builds_ = 0, gravity_passes_ = 0;
   /// Verlet skin, fraction of the search radius: small in 3D, where the lists dominate memory.
   static constexpr double kSkin = D == 3 ? 0.1 : 0.3;
   double t_ = 0, dt_prev_ = 0, e0_ = 0, boundary_work_ = 0, floor_energy_ = 0;
