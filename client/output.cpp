@@ -472,6 +472,16 @@ std::string sweep_details(const v1::Sweep& s) {
   return kv.str();
 }
 
+namespace {
+/// "-35.1% (5000)": the change of Q_D* from the next-lower stored resolution and its particle count.
+std::string resolution_change(const v1::CurvePoint& p) {
+  if (!p.has_resolution_change()) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%+.1f%% (%lld)", 100 * p.resolution_change(), static_cast<long long>(p.lower_particles()));
+  return buf;
+}
+}  // namespace
+
 std::string curve_table(const v1::QdstarCurve& curve) {
   const std::vector<Column> columns{{"RADIUS [km]", true},  // as the plot; the JSON keeps m
                                     {"Q_D* [J/kg]", true},
@@ -481,13 +491,14 @@ std::string curve_table(const v1::QdstarCurve& curve) {
                                     {"PARTICLES", true},
                                     {"STATUS"},
                                     {"RUNS", true},
+                                    {"VS LOWER N", true},  // Q_D* change from the next-lower stored resolution
                                     {"JOB"}};
   std::vector<std::vector<std::string>> rows;
   for (const auto& p : curve.points()) {
     rows.push_back({format_number(p.target_radius() / 1e3), format_number(p.qdstar()),
                     format_number(p.qdstar_uncertainty(), "%.2g"), format_number(p.q_rd_star()),
                     format_number(p.q_rd_star_uncertainty(), "%.2g"), std::to_string(p.particles()), p.status(),
-                    std::to_string(p.runs()), p.job_id()});
+                    std::to_string(p.runs()), resolution_change(p), p.job_id()});
   }
   std::string out = rows.empty() ? "" : format_table(columns, rows);
   const auto& f = curve.fit();

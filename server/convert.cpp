@@ -347,6 +347,10 @@ scene::QdstarSearch to_engine(const v1::QdstarSearch& m) {
   q.angle_degrees = m.angle_degrees();
   if (m.has_max_runs()) q.max_runs = m.max_runs();
   if (m.has_tolerance()) q.tolerance = m.tolerance();
+  if (m.has_q_first()) {
+    q.q_first = m.q_first();
+    q.q_first_source = "given in the scene";
+  }
   return q;
 }
 

@@ -18,9 +18,32 @@ v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
   const double tol = req.tolerance() > 0 ? req.tolerance() : 1e-6;
   if (!(tol < 0.5)) invalid("tolerance", "must be in (0, 0.5)");
   const auto pts = guarded([&] { return store_->query_points(req.material(), req.speed(), req.angle_degrees(), req.particles(), tol); });
+  // Each point's next-lower resolution, looked up among every stored resolution of the same target.
+  const auto all = req.particles() > 0
+                       ? guarded([&] { return store_->query_points(req.material(), req.speed(), req.angle_degrees(), 0, tol); })
+                       : pts;
+  std::vector<double> all_radius;
+  std::vector<long long> all_particles;
+  std::vector<std::string> all_impactor;
+  for (const auto& p : all) {
+    all_radius.push_back(p.target_radius);
+    all_particles.push_back(p.particles);
+    all_impactor.push_back(p.impactor_material);
+  }
+  const std::vector<long> lower = analysis::next_lower_resolution(all_radius, all_particles, all_impactor);
+  const auto lower_of = [&](const storage::QdstarPoint& p) -> const storage::QdstarPoint* {
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (all[i].job_id == p.job_id) return lower[i] >= 0 ? &all[static_cast<std::size_t>(lower[i])] : nullptr;
+    return nullptr;
+  };
   v1::QdstarCurve out;
   for (const auto& p : pts) {
     auto* c = out.add_points();
+    c->set_impactor_material(p.impactor_material);
+    if (const auto* lo = lower_of(p); lo && lo->qdstar > 0 && p.qdstar > 0) {
+      c->set_resolution_change(p.qdstar / lo->qdstar - 1.0);
+      c->set_lower_particles(lo->particles);
+    }
     c->set_target_radius(p.target_radius);
     c->set_qdstar(p.qdstar);
     c->set_qdstar_uncertainty(p.qdstar_uncertainty);

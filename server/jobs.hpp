@@ -112,6 +112,8 @@ class JobManager {
   void run_job(const storage::JobRecord& job);
   /// Next step of a search job: enqueue its next trial, or finish it with Q_D*.
   void advance_search(const std::string& id);
+  /// The stored Q_D* nearest in resolution to the search's target (scheduler.cpp), for its first trial.
+  std::optional<storage::QdstarPoint> stored_guess(const scene::QdstarSearch& s, const std::string& id);
   storage::JobRecord new_record(const v1::Scene& scene, const std::string& key, int priority,
                                 const google::protobuf::Map<std::string, std::string>& labels);
   void check_scene(const v1::Scene& scene, const std::string& field) const;

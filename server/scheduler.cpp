@@ -212,22 +212,39 @@ void JobManager::run_job(const storage::JobRecord& job) {
   if (!job.sweep_id.empty()) store_->refresh_sweep(job.sweep_id);
 }
 
+/// The stored Q_D* of the search's target (material, impactor material, radius, speed and angle equal
+/// to 1e-6) at the resolution nearest its own in ln N (the lower on a tie), other than its own count.
+std::optional<storage::QdstarPoint> JobManager::stored_guess(const scene::QdstarSearch& s, const std::string& id) {
+  const std::string impactor = s.impactor_material.empty() ? s.target.material : s.impactor_material;
+  std::optional<storage::QdstarPoint> best;
+  double best_d = 0;
+  for (const auto& p : store_->query_points(s.target.material, s.speed, s.angle_degrees, 0, 1e-6)) {
+    if (p.job_id == id || p.impactor_material != impactor || !(p.qdstar > 0) || p.particles == s.target.particles ||
+        p.particles <= 0 || std::abs(p.target_radius - s.target.radius) > 1e-6 * s.target.radius)
+      continue;
+    const double d = std::abs(std::log(static_cast<double>(p.particles) / static_cast<double>(s.target.particles)));
+    if (!best || d < best_d || (d == best_d && p.particles < best->particles)) {
+      best = p;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
 void JobManager::advance_search(const std::string& id) {
   std::lock_guard<std::mutex> lk(search_mu_);
   try {
     const auto job = store_->get_job(id);
     if (!job || storage::is_final_state(job->state)) return;
     v1::Scene msg;
-    const scene::Scene sc = stored_scene(job->scene_json, &msg);
-    const auto& search = std::get<scene::QdstarSearch>(sc.problem);
-    const sim::SearchPlan plan = sim::search_plan(sc);
+    scene::Scene sc = stored_scene(job->scene_json, &msg);
+    auto& search = std::get<scene::QdstarSearch>(sc.problem);
     storage::JobFilter f;
     f.parent_id = id;
     std::string next;
     const auto children = store_->list_jobs(f, 1000, "", next);
     std::vector<analysis::Trial> trials;
     sim::Result r;
-    r.physics.push_back(plan.first_line);
     for (const auto& c : children) {
       if (!storage::is_final_state(c.state)) return;  // a trial is still queued or running
       if (c.state == storage::kCancelled) return;      // the search is being cancelled
@@ -243,6 +260,24 @@ void JobManager::advance_search(const std::string& id) {
       if (std::isfinite(trial.wall_seconds)) r.wall_seconds += trial.wall_seconds;
       if (!ok) r.physics.push_back("run " + std::to_string(trials.size()) + " failed: " + c.error);
     }
+    // The first trial: the scene's q_first, else the stored Q_D* of the same target at the nearest other
+    // resolution, else LS12 (sim::search_plan). Once a trial ran, its Q stands for the guess (it only
+    // matters again if every run failed), so the choice does not change under a search that is running.
+    std::string first_event;
+    if (!(search.q_first > 0)) {
+      if (!trials.empty() && trials.front().q > 0) {
+        search.q_first = trials.front().q;
+        search.q_first_source = "the first trial's Q, chosen when the search started (its first event says why)";
+      } else if (const auto g = stored_guess(search, id)) {
+        search.q_first = g->qdstar;
+        search.q_first_source = "the stored Q_D* of the same target at " + std::to_string(g->particles) +
+                                " particles, job " + g->job_id;
+        first_event = "first trial near " + search.q_first_source;
+      }
+    }
+    const sim::SearchPlan plan = sim::search_plan(sc);
+    r.physics.insert(r.physics.begin(), plan.first_line);
+    if (trials.empty()) store_->add_event(id, "message", first_event.empty() ? plan.first_line : first_event);
     if (job->state == storage::kQueued) {
       store_->mark_running(id);
       if (!job->sweep_id.empty()) store_->refresh_sweep(job->sweep_id);

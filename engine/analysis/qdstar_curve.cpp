@@ -13,6 +13,20 @@
 
 namespace qdstar::analysis {
 
+std::vector<long> next_lower_resolution(const std::vector<double>& radius, const std::vector<long long>& particles,
+                                        const std::vector<std::string>& group, double rel_tol) {
+  const std::size_t n = std::min({radius.size(), particles.size(), group.size()});
+  std::vector<long> lower(n, -1);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      const bool same = group[j] == group[i] &&
+                        std::abs(radius[j] - radius[i]) <= rel_tol * std::max(std::abs(radius[i]), std::abs(radius[j]));
+      if (!same || particles[j] >= particles[i]) continue;
+      if (lower[i] < 0 || particles[j] >= particles[static_cast<std::size_t>(lower[i])]) lower[i] = static_cast<long>(j);
+    }
+  return lower;
+}
+
 Ba99GravityFit ba99_gravity_fit(const std::vector<double>& radius, const std::vector<double>& qdstar, double rho0) {
   Ba99GravityFit f;
   std::vector<double> lx, ly;

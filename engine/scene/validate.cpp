@@ -159,6 +159,7 @@ void validate(const Scene& s) {
     check_angle("qdstar.angle_degrees", q->angle_degrees);
     check_int("qdstar.max_runs", q->max_runs, 4, 40);
     check_range("qdstar.tolerance", q->tolerance, 0.0, 0.5);
+    if (q->q_first != 0) check_range("qdstar.q_first", q->q_first, 0.0, 1e12, true);
   } else if (const auto* sp = std::get_if<Sphere>(&s.problem)) {
     if (d != 3) throw InvalidInput("dimension", "the equilibrium sphere is three-dimensional: dimension must be 3");
     check_body("sphere.body", sp->body, true);

@@ -27,13 +27,16 @@ SearchPlan search_plan(const scene::Scene& sc) {
   plan.spec.q_quantum = 0.5 * (Mt / qs.target.particles) * v * v / Mt;
   plan.ls12_c19 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 1.9, 0.36);
   plan.ls12_c5 = analysis::ls12_qdstar_target(qs.target.radius, mt.till.rho0, v, angle, 5.0, 0.37);
-  plan.spec.q_guess = plan.ls12_c5;
+  plan.spec.q_guess = qs.q_first > 0 ? qs.q_first : plan.ls12_c5;
   plan.spec.max_runs = qs.max_runs;
   plan.spec.tolerance = qs.tolerance;
   plan.rho0 = mt.till.rho0;
-  plan.first_line = "Q_D* search: first trial at the Leinhardt & Stewart (2012) c* = 5 prediction " +
-                    fmt(plan.ls12_c5) + " J/kg; impactors of whole particles (Q quantum " +
-                    fmt(plan.spec.q_quantum) + " J/kg)";
+  plan.first_line = "Q_D* search: first trial at " +
+                    (qs.q_first > 0 ? fmt(qs.q_first) + " J/kg (" + (qs.q_first_source.empty() ? "q_first" : qs.q_first_source) +
+                                          "; the Leinhardt & Stewart (2012) c* = 5 prediction is " + fmt(plan.ls12_c5) + " J/kg)"
+                                    : "the Leinhardt & Stewart (2012) c* = 5 prediction " + fmt(plan.ls12_c5) + " J/kg") +
+                    "; impactors of whole particles (Q quantum " + fmt(plan.spec.q_quantum) + " J/kg); stop at 2 window runs on "
+                    "each side of 1/2, or 3 within " + fmt(100 * qs.tolerance) + "% (1 sigma)";
   return plan;
 }
 

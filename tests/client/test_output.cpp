@@ -157,6 +157,29 @@ TEST(ClientTables, JobsTableRow) {
             "M_lr/M_t~0.610\n");
 }
 
+TEST(ClientTables, CurveTableSaysHowConverged) {
+  v1::QdstarCurve c;
+  auto* lo = c.add_points();
+  lo->set_target_radius(1e4);
+  lo->set_qdstar(9000);
+  lo->set_particles(5000);
+  lo->set_status("converged");
+  lo->set_runs(3);
+  lo->set_job_id("job-a");
+  auto* hi = c.add_points();
+  *hi = *lo;
+  hi->set_qdstar(6000);
+  hi->set_particles(20000);
+  hi->set_resolution_change(6000.0 / 9000.0 - 1.0);
+  hi->set_lower_particles(5000);
+  hi->set_job_id("job-b");
+  const std::string t = curve_table(c);
+  EXPECT_NE(t.find("VS LOWER N"), std::string::npos) << t;
+  EXPECT_NE(t.find("-33.3% (5000)"), std::string::npos) << t;
+  const auto first_row = t.substr(t.find('\n') + 1, t.find("job-a") - t.find('\n'));
+  EXPECT_NE(first_row.find(" - "), std::string::npos) << first_row;  // no lower resolution: a dash
+}
+
 TEST(ClientTables, ResultReadThroughTheTypedSummary) {
   // A list's brief summary and a whole one go through the same mapping (common/results).
   v1::Job collision;

@@ -837,6 +837,56 @@ TEST_F(Validation, CurveCarriesTheReferenceLaws) {
   EXPECT_TRUE(std::isnan(at(m_->curve(r).references(2), 1e6)));
 }
 
+TEST_F(Validation, CurvePointsSayHowConverged) {
+  // Three resolutions of one target and one of another radius: each point's change from the
+  // next-lower stored resolution of the same target, also when the query keeps one resolution.
+  const auto add = [&](const std::string& id, double radius, std::int64_t n, double qdstar) {
+    storage::JobRecord j;
+    j.id = id;
+    j.kind = "qdstar";
+    j.scene_json = "{}";
+    j.scene_hash = "hash-" + id;
+    j.particles = n;
+    j.runs_on_worker = false;
+    m_->store().submit_job(j, 0);
+    m_->store().mark_running(id);
+    storage::QdstarPoint p;
+    p.job_id = id;
+    p.material = p.impactor_material = "basalt";
+    p.target_radius = radius;
+    p.speed = 3000;
+    p.angle_degrees = 45;
+    p.particles = n;
+    p.qdstar = qdstar;
+    p.rho0 = 2700;
+    p.status = "converged";
+    p.runs = 3;
+    m_->store().finish_job(id, storage::kCompleted, "", "{}", p);
+  };
+  add("job-conv-5k", 1e4, 5000, 9.0e3);
+  add("job-conv-20k", 1e4, 20000, 6.0e3);
+  add("job-conv-100k", 1e4, 100000, 5.4e3);
+  add("job-conv-100km", 1e5, 20000, 2.0e5);
+  v1::QueryCurveRequest r;
+  r.set_material("basalt");
+  r.set_speed(3000);
+  r.set_angle_degrees(45);
+  std::map<std::string, v1::CurvePoint> by_job;
+  const v1::QdstarCurve all = m_->curve(r);
+  for (const auto& p : all.points()) by_job[p.job_id()] = p;
+  ASSERT_EQ(by_job.size(), 4u);
+  EXPECT_FALSE(by_job["job-conv-5k"].has_resolution_change());
+  EXPECT_FALSE(by_job["job-conv-100km"].has_resolution_change());  // no other resolution of that target
+  EXPECT_DOUBLE_EQ(by_job["job-conv-20k"].resolution_change(), 6.0 / 9.0 - 1.0);
+  EXPECT_EQ(by_job["job-conv-20k"].lower_particles(), 5000);
+  EXPECT_DOUBLE_EQ(by_job["job-conv-100k"].resolution_change(), 5.4 / 6.0 - 1.0);
+  EXPECT_EQ(by_job["job-conv-100k"].lower_particles(), 20000);
+  r.set_particles(100000);
+  const v1::QdstarCurve one = m_->curve(r);
+  ASSERT_EQ(one.points_size(), 1);
+  EXPECT_DOUBLE_EQ(one.points(0).resolution_change(), 5.4 / 6.0 - 1.0);
+}
+
 TEST_F(Validation, QueueLimitAndDrainAreReported) {
   // A second manager on the same directory with a queue of one: the baseline job fills it.
   m_.reset();

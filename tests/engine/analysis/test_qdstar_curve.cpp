@@ -105,5 +105,22 @@ TEST(ReferenceLaws, SampleTheLawsTwentyPerDecade) {
   EXPECT_EQ(reference_laws(0, 3000, 45, 1e6).size(), 2u);  // no density: no LS12
 }
 
+TEST(NextLowerResolution, TheMostParticlesBelowOnTheSameTarget) {
+  // Radii 1e4 (three resolutions, two at 2e4), 1e5 (one), and 1e4 with another impactor material.
+  const std::vector<double> radius{1e4, 1e4, 1e4, 1e5, 1e4 * (1 + 1e-9), 1e4, 1e4};
+  const std::vector<long long> n{5000, 20000, 100000, 5000, 20000, 1000, 2000};
+  const std::vector<std::string> group{"basalt", "basalt", "basalt", "basalt", "basalt", "ice", "basalt"};
+  const std::vector<long> lower = next_lower_resolution(radius, n, group);
+  ASSERT_EQ(lower.size(), radius.size());
+  EXPECT_EQ(lower[0], 6);   // 5000 <- 2000 (the ice impactor's 1000 is another target)
+  EXPECT_EQ(lower[1], 0);   // 20000 <- 5000
+  EXPECT_EQ(lower[2], 4);   // 100000 <- the last of the two 20000 (radius equal within 1e-6)
+  EXPECT_EQ(lower[3], -1);  // the only 100 km point
+  EXPECT_EQ(lower[4], 0);
+  EXPECT_EQ(lower[5], -1);  // the only ice-impactor point
+  EXPECT_EQ(lower[6], -1);  // the lowest basalt resolution
+  EXPECT_EQ(next_lower_resolution(radius, n, group, 0.0)[2], 1);  // exact radii: the 1e4 (1 + 1e-9) is another target
+}
+
 }  // namespace
 }  // namespace qdstar::analysis

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -123,10 +124,17 @@ TEST(QdstarRecorded, NoMoreRunsThanRecordedAndFewerOnTheMedian) {
     const Replay r = replay(c);
     const int n = static_cast<int>(r.runs.size()), n0 = static_cast<int>(c.runs.size());
     EXPECT_LE(n, n0) << name(c) << ": " << r.last.reason;
+    // The table of docs/benchmarks.md ("Fewer runs per search").
+    std::printf("| %s | %d | %.4g | %d | %.4g +- %.2g | %s |\n", name(c).c_str(), n0, c.qdstar, n, r.last.estimate.qdstar,
+                r.last.estimate.qdstar_uncertainty, r.last.kind == Decision::Kind::kDone ? "done" : r.last.reason.substr(0, 18).c_str());
     before.push_back(n0);
     after.push_back(n);
   }
-  // Measured: 113 runs in all before, 89 after; the median 4 before, 3 after; the longest 8 before, 6 after.
+  // Measured: 114 runs in all before, 88 after; the median 4 before, 3 after; the longest 8 before, 6 after.
+  double total0 = 0, total = 0;
+  for (std::size_t k = 0; k < before.size(); ++k) { total0 += before[k]; total += after[k]; }
+  std::printf("runs: %.0f before, %.0f after; median %.1f before, %.1f after\n", total0, total, median(before), median(after));
+  EXPECT_LT(total, total0);
   EXPECT_EQ(median(before), 4.0);
   EXPECT_LT(median(after), median(before));
   EXPECT_LE(*std::max_element(after.begin(), after.end()), 6.0);
@@ -134,7 +142,7 @@ TEST(QdstarRecorded, NoMoreRunsThanRecordedAndFewerOnTheMedian) {
 
 TEST(QdstarRecorded, TheSameQdstarWithinTheUncertainties) {
   // Every search that ended with an estimate ends with one again, within the combined 1-sigma
-  // uncertainty x 2 of the recorded one (measured: at most 1.1 combined sigma, 4.2% of Q_D*).
+  // uncertainty x 2 of the recorded one (measured: at most 0.81 combined sigma, 4.4% of Q_D*).
   int compared = 0;
   for (const Recorded& c : recorded()) {
     const Replay r = replay(c);

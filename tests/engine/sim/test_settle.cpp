@@ -135,6 +135,6 @@ TEST(Settle, GravityFieldReusedWhileTheDriftIsSmall) {
   EXPECT_LT(some.passes, kSteps + 1);
   EXPECT_LT(some.stale, 2 * 3 * 3e-2);
   EXPECT_GT(never.stale, some.stale);
-  std::printf("passes %lld / %lld / %lld; stale field %.2e / %.2e / %.2e\n", (long long)every.passes,
-              (long long)some.passes, (long long)never.passes, every.stale, some.stale, never.stale);
+  std::printf("passes %lld / %lld / %lld; stale field %.2e / %.2e / %.2e\n", static_cast<long long>(every.passes),
+              static_cast<long long>(some.passes), static_cast<long long>(never.passes), every.stale, some.stale, never.stale);
 }

@@ -23,6 +23,14 @@ struct Ba99GravityFit {
 /// The fit of Q_D* (J/kg) against target radius (m) at density rho0 (kg/m^3).
 Ba99GravityFit ba99_gravity_fit(const std::vector<double>& radius, const std::vector<double>& qdstar, double rho0);
 
+/// How converged stored points are: for each point i, the index of the point of the same target
+/// (radius within the relative tolerance rel_tol, the same `group`, e.g. the impactor material) with
+/// the most particles below particles[i] (the last such in the given order), or -1 where none is
+/// stored. Q_D*_i / Q_D*_j - 1 is then the change from the next-lower resolution (docs/benchmarks.md,
+/// "Resolution study").
+std::vector<long> next_lower_resolution(const std::vector<double>& radius, const std::vector<long long>& particles,
+                                        const std::vector<std::string>& group, double rel_tol = 1e-6);
+
 /// A reference law sampled for a plot: Q_D* (J/kg; NaN where the law has no value) at target radii (m).
 struct ReferenceLaw {
   std::string label;  ///< e.g. "BA99 basalt, 3 km/s"

@@ -134,6 +134,8 @@ struct QdstarSearch {
   double angle_degrees = 0;   ///< degrees, [0, 90)
   int max_runs = 12;
   double tolerance = 0.05;    ///< relative 1-sigma of Q_D* at which 3 window runs suffice, [0, 0.5]; 0: 2 + 2 runs
+  double q_first = 0;         ///< first trial Q, J/kg; 0: the LS12 c* = 5 prediction
+  std::string q_first_source; ///< what q_first is, in words, for the physics line (not a scene field)
 };
 
 /// A self-gravitating body left alone after settling: the equilibrium test.
