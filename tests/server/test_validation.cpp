@@ -8,6 +8,7 @@
 
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -493,6 +494,8 @@ Rows bad_input_table() {
   submit(t, "qdstar.max_runs 100", qd_with([](S& s) { s.mutable_qdstar()->set_max_runs(100); }), {"qdstar.max_runs"});
   submit(t, "qdstar.tolerance 0.6", qd_with([](S& s) { s.mutable_qdstar()->set_tolerance(0.6); }), {"qdstar.tolerance"});
   submit(t, "qdstar.tolerance -0.01", qd_with([](S& s) { s.mutable_qdstar()->set_tolerance(-0.01); }), {"qdstar.tolerance"});
+  submit(t, "qdstar.q_first -5", qd_with([](S& s) { s.mutable_qdstar()->set_q_first(-5); }), {"qdstar.q_first"});
+  submit(t, "qdstar.q_first NaN", qd_with([](S& s) { s.mutable_qdstar()->set_q_first(kNaN); }), {"qdstar.q_first"});
   submit(t, "qdstar.impactor_material unknown", qd_with([](S& s) { s.mutable_qdstar()->set_impactor_material("cheese"); }),
          {"qdstar.impactor_material"});
   submit(t, "qdstar.target.radius NaN", qd_with([](S& s) { s.mutable_qdstar()->mutable_target()->set_radius(kNaN); }),
@@ -837,10 +840,8 @@ TEST_F(Validation, CurveCarriesTheReferenceLaws) {
   EXPECT_TRUE(std::isnan(at(m_->curve(r).references(2), 1e6)));
 }
 
-TEST_F(Validation, CurvePointsSayHowConverged) {
-  // Three resolutions of one target and one of another radius: each point's change from the
-  // next-lower stored resolution of the same target, also when the query keeps one resolution.
-  const auto add = [&](const std::string& id, double radius, std::int64_t n, double qdstar) {
+/// A finished search's stored Q_D* point (basalt, 3 km/s, 45 deg) in `store`.
+void store_point(storage::Store& store, const std::string& id, double radius, std::int64_t n, double qdstar) {
     storage::JobRecord j;
     j.id = id;
     j.kind = "qdstar";
@@ -848,8 +849,8 @@ TEST_F(Validation, CurvePointsSayHowConverged) {
     j.scene_hash = "hash-" + id;
     j.particles = n;
     j.runs_on_worker = false;
-    m_->store().submit_job(j, 0);
-    m_->store().mark_running(id);
+    store.submit_job(j, 0);
+    store.mark_running(id);
     storage::QdstarPoint p;
     p.job_id = id;
     p.material = p.impactor_material = "basalt";
@@ -861,7 +862,14 @@ TEST_F(Validation, CurvePointsSayHowConverged) {
     p.rho0 = 2700;
     p.status = "converged";
     p.runs = 3;
-    m_->store().finish_job(id, storage::kCompleted, "", "{}", p);
+    store.finish_job(id, storage::kCompleted, "", "{}", p);
+}
+
+TEST_F(Validation, CurvePointsSayHowConverged) {
+  // Three resolutions of one target and one of another radius: each point's change from the
+  // next-lower stored resolution of the same target, also when the query keeps one resolution.
+  const auto add = [&](const std::string& id, double radius, std::int64_t n, double qdstar) {
+    store_point(m_->store(), id, radius, n, qdstar);
   };
   add("job-conv-5k", 1e4, 5000, 9.0e3);
   add("job-conv-20k", 1e4, 20000, 6.0e3);
@@ -885,6 +893,41 @@ TEST_F(Validation, CurvePointsSayHowConverged) {
   const v1::QdstarCurve one = m_->curve(r);
   ASSERT_EQ(one.points_size(), 1);
   EXPECT_DOUBLE_EQ(one.points(0).resolution_change(), 5.4 / 6.0 - 1.0);
+}
+
+TEST_F(Validation, SearchStartsFromTheStoredQdstarOfTheSameTarget) {
+  // The search's first trial (queued at submission) at the stored Q_D* of the same target at the
+  // nearest other resolution; else the scene's q_first; else LS12 c* = 5 (8,362 J/kg for 10 km at
+  // 3 km/s, 45 deg). Quantum at 2,000 particles: v^2/(2 N) = 2,250 J/kg.
+  const auto first_q = [&](const v1::Scene& scene) {
+    v1::SubmitJobRequest req;
+    *req.mutable_scene() = scene;
+    const std::string id = m_->submit_job(req).job().id();
+    storage::JobFilter f;
+    f.parent_id = id;
+    std::string next;
+    const auto children = m_->store().list_jobs(f, 10, "", next);
+    EXPECT_EQ(children.size(), 1u);
+    if (children.empty()) return std::make_pair(0.0, std::string());
+    const auto trial = nlohmann::json::parse(children[0].scene_json);
+    std::string events;
+    for (const auto& e : m_->store().events(id)) events += e.message + "\n";
+    return std::make_pair(trial["collision"]["mass_ratio"].get<double>() * 3000.0 * 3000.0 / 2.0, events);
+  };
+  const auto ls12 = first_q(qdstar_scene());
+  EXPECT_NEAR(ls12.first, 9000, 1e-6 * 9000);  // 8362 -> 4 quanta
+  EXPECT_NE(ls12.second.find("Leinhardt & Stewart"), std::string::npos) << ls12.second;
+  store_point(m_->store(), "job-guess-8k", 1e4, 8000, 6.0e3);
+  store_point(m_->store(), "job-guess-300", 1e4, 300, 2.0e4);   // farther in ln N than 8,000
+  store_point(m_->store(), "job-guess-100km", 1e5, 2000, 9e4);  // another target
+  const auto stored = first_q(with(qdstar_scene(), [](v1::Scene& s) { s.mutable_qdstar()->set_speed(3000.0000001); }));
+  EXPECT_NEAR(stored.first, 6750, 1e-6 * 6750);  // 6000 -> 3 quanta
+  EXPECT_NE(stored.second.find("8000 particles, job job-guess-8k"), std::string::npos) << stored.second;
+  const auto given = first_q(with(qdstar_scene(), [](v1::Scene& s) {
+    s.mutable_qdstar()->set_q_first(15000);
+    s.mutable_qdstar()->set_speed(3000.0000002);
+  }));
+  EXPECT_NEAR(given.first, 15750, 1e-6 * 15750);  // 7 quanta
 }
 
 TEST_F(Validation, QueueLimitAndDrainAreReported) {
