@@ -161,5 +161,32 @@ TEST(QdstarRecorded, TheSameQdstarWithinTheUncertainties) {
   EXPECT_GE(compared, 18);
 }
 
+TEST(QdstarRecorded, AStoredGuessSavesRuns) {
+  // The server's first trial (JobManager::stored_guess): the recorded Q_D* of the same target at the
+  // nearest other resolution in ln N (the lower on a tie), against LS12 c* = 5, on the searches that
+  // have one. The oracle is the same; only the first trial moves.
+  int with_ls12 = 0, with_stored = 0, searches = 0;
+  for (const Recorded& c : recorded()) {
+    const Recorded* best = nullptr;
+    for (const Recorded& o : recorded()) {
+      if (&o == &c || o.qdstar == 0 || o.radius_km != c.radius_km || o.speed != c.speed || o.angle != c.angle) continue;
+      const double d = std::abs(std::log(static_cast<double>(o.particles) / c.particles));
+      const double db = best ? std::abs(std::log(static_cast<double>(best->particles) / c.particles)) : 0;
+      if (!best || d < db || (d == db && o.particles < best->particles)) best = &o;
+    }
+    if (!best) continue;
+    Recorded g = c;
+    g.q_guess = best->qdstar;
+    const int n0 = static_cast<int>(replay(c).runs.size()), n1 = static_cast<int>(replay(g).runs.size());
+    std::printf("%s: first trial at the Q_D* of N %d: %d runs (LS12 first: %d)\n", name(c).c_str(), best->particles, n1, n0);
+    with_ls12 += n0;
+    with_stored += n1;
+    ++searches;
+  }
+  std::printf("%d searches: %d runs with LS12 first, %d with the stored Q_D* first\n", searches, with_ls12, with_stored);
+  EXPECT_GE(searches, 20);
+  EXPECT_LT(with_stored, with_ls12);
+}
+
 }  // namespace
 }  // namespace qdstar::analysis
