@@ -81,6 +81,39 @@ Search drive(const SearchSpec& s, double amp, int seed, const std::set<int>& fai
   return out;
 }
 
+/// Coverage of 400 noisy searches (200 noise seeds, both first guesses kQs/30 and 30 kQs) under a rule.
+struct Coverage {
+  int searches = 0, within1 = 0, within3 = 0, runs = 0, three = 0;
+  double mean_error = 0;  ///< mean of (Q_D* - kQs)/kQs
+  double c1() const { return static_cast<double>(within1) / searches; }
+  double c3() const { return static_cast<double>(within3) / searches; }
+};
+
+void expect_quantised_and_distinct(const std::vector<Trial>& runs);
+
+/// Every search must end done, with an uncertainty, within `max_error` x kQs of the truth.
+Coverage coverage(SearchSpec (*rule)(double), double amp, double max_error) {
+  Coverage c;
+  for (int seed = 0; seed < 200; ++seed) {
+    for (double guess : {kQs / 30.0, kQs * 30.0}) {
+      const Search r = drive(rule(guess), amp, seed);
+      EXPECT_EQ(r.last.kind, Decision::Kind::kDone) << "seed " << seed << ": " << r.last.reason;
+      const Estimate& e = r.last.estimate;
+      EXPECT_GT(e.qdstar_uncertainty, 0.0) << "seed " << seed;
+      EXPECT_NEAR(e.qdstar, kQs, max_error * kQs) << "seed " << seed;
+      const double z = std::abs(e.qdstar - kQs) / e.qdstar_uncertainty;
+      ++c.searches;
+      c.within1 += z < 1;
+      c.within3 += z < 3;
+      c.three += e.points_above + e.points_below == 3;
+      c.runs += static_cast<int>(r.runs.size());
+      c.mean_error += (e.qdstar - kQs) / kQs / 400.0;
+      if (seed < 10) expect_quantised_and_distinct(r.runs);
+    }
+  }
+  return c;
+}
+
 void expect_quantised_and_distinct(const std::vector<Trial>& runs) {
   std::set<long long> seen;
   for (const Trial& t : runs) {
@@ -153,65 +186,29 @@ TEST(QdstarSearch, NoisyTruthWithinThreeSigma) {
   // around the t prediction (measured: 89.3% and 57.8%). Each search must also finish within max_runs
   // and land within 10% (noise +-0.03 in f moves a 4-point crossing by at most ~8%, measured).
   // The residual-only rule (f_scatter = 0, tolerance = 0).
-  int searches = 0, within1 = 0, within3 = 0;
-  double mean_error = 0;
-  for (int seed = 0; seed < 200; ++seed) {
-    for (double guess : {kQs / 30.0, kQs * 30.0}) {
-      const SearchSpec s = residual_only(guess);
-      const Search r = drive(s, 0.03, seed);
-      ASSERT_EQ(r.last.kind, Decision::Kind::kDone) << "seed " << seed << ": " << r.last.reason;
-      const Estimate& e = r.last.estimate;
-      ASSERT_GT(e.qdstar_uncertainty, 0.0);
-      EXPECT_NEAR(e.qdstar, kQs, 0.1 * kQs) << "seed " << seed;
-      const double z = std::abs(e.qdstar - kQs) / e.qdstar_uncertainty;
-      ++searches;
-      within1 += z < 1;
-      within3 += z < 3;
-      mean_error += (e.qdstar - kQs) / kQs;
-      if (seed < 10) expect_quantised_and_distinct(r.runs);
-    }
-  }
-  const double c1 = static_cast<double>(within1) / searches, c3 = static_cast<double>(within3) / searches;
-  EXPECT_GT(c3, 0.85);
-  EXPECT_LT(c3, 0.96);
-  EXPECT_GT(c1, 0.50);
-  EXPECT_LT(c1, 0.66);
+  const Coverage c = coverage(residual_only, 0.03, 0.1);
+  EXPECT_GT(c.c3(), 0.85);
+  EXPECT_LT(c.c3(), 0.96);
+  EXPECT_GT(c.c1(), 0.50);
+  EXPECT_LT(c.c1(), 0.66);
   // Unbiased to well below the noise: measured +0.25%.
-  EXPECT_LT(std::abs(mean_error / searches), 0.01);
+  EXPECT_LT(std::abs(c.mean_error), 0.01);
 }
 
 TEST(QdstarSearch, NoisyTruthWithTheScatterPrior) {
   // The default rule on noise whose standard deviation is the prior's f_scatter = 0.03 (uniform in
   // +-0.052 = 0.03 sqrt 3): sigma assumes at least the true scatter, so 1 and 3 sigma cover at least
   // the normal 68.3% and 99.7%, less 3 binomial standard deviations of 400 searches (2.3% and 0.3%),
-  // whether the search stopped at 3 window runs or at 2 on each side. It needs fewer runs than the
-  // residual-only rule on the same noise.
+  // whether the search stopped at 3 window runs or at 2 on each side. Each lands within 15% (3 sigma of
+  // a 3-run stop at the 5% tolerance). It needs fewer runs than the residual-only rule on the same noise.
   const double amp = 0.03 * std::sqrt(3.0);
-  int searches = 0, within1 = 0, within3 = 0, runs = 0, runs_residual = 0, three = 0;
-  for (int seed = 0; seed < 200; ++seed) {
-    for (double guess : {kQs / 30.0, kQs * 30.0}) {
-      const Search r = drive(spec(guess), amp, seed);
-      ASSERT_EQ(r.last.kind, Decision::Kind::kDone) << "seed " << seed << ": " << r.last.reason;
-      const Estimate& e = r.last.estimate;
-      ASSERT_GT(e.qdstar_uncertainty, 0.0);
-      EXPECT_NEAR(e.qdstar, kQs, 0.15 * kQs) << "seed " << seed;
-      const double z = std::abs(e.qdstar - kQs) / e.qdstar_uncertainty;
-      ++searches;
-      within1 += z < 1;
-      within3 += z < 3;
-      three += e.points_above + e.points_below == 3;
-      runs += static_cast<int>(r.runs.size());
-      runs_residual += static_cast<int>(drive(residual_only(guess), amp, seed).runs.size());
-      if (seed < 10) expect_quantised_and_distinct(r.runs);
-    }
-  }
-  const double c1 = static_cast<double>(within1) / searches, c3 = static_cast<double>(within3) / searches;
-  EXPECT_GT(c1, 0.683 - 0.023) << "1-sigma coverage";
-  EXPECT_GT(c3, 0.997 - 0.003) << "3-sigma coverage";
-  EXPECT_LT(runs, runs_residual);
-  EXPECT_GT(three, 0);
-  std::printf("coverage 1 sigma %.3f, 3 sigma %.3f; runs %d (residual-only %d); 3-run stops %d of %d\n", c1, c3,
-              runs, runs_residual, three, searches);
+  const Coverage c = coverage(spec, amp, 0.15), old = coverage(residual_only, amp, 0.15);
+  EXPECT_GT(c.c1(), 0.683 - 0.023) << "1-sigma coverage";
+  EXPECT_GT(c.c3(), 0.997 - 0.003) << "3-sigma coverage";
+  EXPECT_LT(c.runs, old.runs);
+  EXPECT_GT(c.three, 0);
+  std::printf("coverage 1 sigma %.3f, 3 sigma %.3f; runs %d (residual-only %d); 3-run stops %d of %d\n", c.c1(), c.c3(),
+              c.runs, old.runs, c.three, c.searches);
 }
 
 TEST(QdstarSearch, NoisyFixedSeedWithinThreeSigma) {

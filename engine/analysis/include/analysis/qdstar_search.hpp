@@ -3,8 +3,9 @@
 // which Q to run next, or that the search is done (with the estimate) or has failed.
 //  - Q = m_p v^2/(2 M_t) (Benz & Asphaug 1999); Q_D* is the Q with M_lr/M_t = 1/2.
 //  - Q_R = mu v^2/(2 M_tot) (Leinhardt & Stewart 2012); Q*_RD is the Q_R with M_lr/M_tot = 1/2.
-//  - Bracketing uses the LS12 universal law f = 1 - Q/(2 Q*) (and its super-catastrophic branch
-//    f = 0.1 (Q/(1.8 Q*))^-1.5 for f < 0.1) to estimate Q* from the run nearest to the bracket.
+//  - Bracketing uses the LS12 universal law f = 1 - Q/(2 Q*) to estimate Q* from the run nearest to the
+//    bracket; below f = 0.1, where the recorded runs fall off faster than LS12's super-catastrophic
+//    branch, a fixed step down (kShatteredJump).
 //  - The estimate: ordinary least squares of f against Q over the window runs (0.1 < f < 0.9, ok runs),
 //    solved for f = 1/2, with the delta-method 1-sigma uncertainty from the fit covariance:
 //    sigma(Q_D*) = (s/|b|) sqrt(1/n + (Q_D* - Qbar)^2/Sxx) (b the slope, Qbar the mean Q,
