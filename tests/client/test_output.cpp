@@ -178,6 +178,7 @@ TEST(ClientTables, CurveTableSaysHowConverged) {
   EXPECT_NE(t.find("-33.3% (5000)"), std::string::npos) << t;
   const auto first_row = t.substr(t.find('\n') + 1, t.find("job-a") - t.find('\n'));
   EXPECT_NE(first_row.find(" - "), std::string::npos) << first_row;  // no lower resolution: a dash
+  EXPECT_EQ(first_row.find('%'), std::string::npos) << first_row;
 }
 
 TEST(ClientTables, ResultReadThroughTheTypedSummary) {

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "analysis/line_fit.hpp"
 #include "analysis/qdstar_search.hpp"
 
 namespace qdstar::analysis {
@@ -186,6 +187,50 @@ TEST(QdstarRecorded, AStoredGuessSavesRuns) {
   std::printf("%d searches: %d runs with LS12 first, %d with the stored Q_D* first\n", searches, with_ls12, with_stored);
   EXPECT_GE(searches, 20);
   EXPECT_LT(with_stored, with_ls12);
+}
+
+TEST(QdstarRecorded, WhereTheConstantsComeFrom) {
+  // SearchSpec::f_scatter: the residual s of the window line, pooled over the recorded searches with
+  // >= 3 window runs (SSR summed over sum of n - 2). kShatteredJump: Q/Q_D* of the runs that left
+  // 0 < M_lr/M_t < 0.1 in searches with an estimate.
+  const auto pooled = [](int min_particles) {
+    double ssr = 0;
+    int dof = 0;
+    for (const Recorded& c : recorded()) {
+      if (c.particles < min_particles) continue;
+      std::vector<double> x, y;
+      for (const auto& [q, f] : c.runs)
+        if (f > kWindowLo && f < kWindowHi) { x.push_back(q); y.push_back(f); }
+      if (x.size() < 3) continue;
+      ssr += least_squares(x, y).ssr;
+      dof += static_cast<int>(x.size()) - 2;
+    }
+    std::printf("pooled s over N >= %d: %.4f (%d degrees of freedom)\n", min_particles, std::sqrt(ssr / dof), dof);
+    return std::sqrt(ssr / dof);
+  };
+  EXPECT_NEAR(pooled(2000), SearchSpec{}.f_scatter, 0.002);  // evaluated 0.0293
+  EXPECT_NEAR(pooled(4000), SearchSpec{}.f_scatter, 0.003);  // evaluated 0.0316
+  EXPECT_GT(pooled(1000), SearchSpec{}.f_scatter);           // the 1,000-particle rows scatter more (0.040)
+  double lo = 1e300, hi = 0, log_sum = 0;
+  int runs = 0, searches = 0;
+  for (const Recorded& c : recorded()) {
+    if (c.qdstar == 0) continue;
+    bool any = false;
+    for (const auto& [q, f] : c.runs)
+      if (f > 0 && f < kWindowLo) {
+        lo = std::min(lo, q / c.qdstar);
+        hi = std::max(hi, q / c.qdstar);
+        log_sum += std::log(q / c.qdstar);
+        ++runs;
+        any = true;
+      }
+    searches += any;
+  }
+  std::printf("%d runs in %d searches left 0 < M_lr/M_t < 0.1 at Q/Q_D* %.2f-%.2f, geometric mean %.2f\n", runs, searches, lo,
+              hi, std::exp(log_sum / runs));
+  // Evaluated: 19 runs in 13 searches, 1.24-3.09, geometric mean 1.87.
+  EXPECT_GT(kShatteredJump, lo);
+  EXPECT_LT(kShatteredJump, hi);
 }
 
 }  // namespace

@@ -69,8 +69,9 @@ struct Decision {
 /// Window bounds of the fit: runs with kWindowLo < f < kWindowHi are fitted.
 inline constexpr double kWindowLo = 0.1;
 inline constexpr double kWindowHi = 0.9;
-/// Q of a run that left 0 < M_lr/M_t < 0.1 over Q_D*: 1.4-3.1 in the 11 recorded searches that had one
-/// (geometric mean 2.1), where LS12's super-catastrophic branch predicts 3-10. The next Q is Q/2.5.
+/// Q of a run that left 0 < M_lr/M_t < 0.1 over Q_D*: 1.24-3.09 for the 19 such runs of 13 recorded
+/// searches (geometric mean 1.87; QdstarRecorded.WhereTheConstantsComeFrom), where LS12's
+/// super-catastrophic branch predicts 3-10. The next Q is Q/2.5.
 inline constexpr double kShatteredJump = 2.5;
 
 /// The fit of the window runs (ok, finite, 0.1 < lr_fraction < 0.9); the Q*_RD fit uses the same runs.
