@@ -270,6 +270,7 @@ scene::Solver to_engine(const v1::Solver& m) {
   if (m.has_sph_symmetric_work()) s.sph_symmetric_work = m.sph_symmetric_work();
   if (m.has_dt_min()) s.dt_min = m.dt_min();
   if (m.has_threads()) s.threads = m.threads();
+  if (m.has_time_bins()) s.time_bins = m.time_bins();
   return s;
 }
 

@@ -251,6 +251,7 @@ void to_json(json& j, const Result& r) {
   j["ok"] = r.ok;
   if (!r.ok || !r.error.empty()) j["error"] = r.error;
   j["steps"] = r.steps;
+  if (r.particle_updates > 0) j["particle_updates"] = r.particle_updates;
   j["wall_seconds"] = number(r.wall_seconds);
   j["particles"] = r.particles;
   j["t_end"] = number(r.t_end);
@@ -271,6 +272,7 @@ void from_json(const json& j, Result& r) {
   r.ok = j.contains("ok") && j["ok"].is_boolean() && j["ok"].get<bool>();
   if (j.contains("error") && j["error"].is_string()) r.error = j["error"].get<std::string>();
   r.steps = integer(j, "steps");
+  r.particle_updates = integer(j, "particle_updates");
   r.wall_seconds = num(j, "wall_seconds");
   r.particles = integer(j, "particles");
   r.t_end = num(j, "t_end");

@@ -96,6 +96,9 @@ void validate(const Scene& s) {
   check_range("solver.conductivity_alpha", v.conductivity_alpha, 0.0, 10.0);
   check_range("solver.dt_min", v.dt_min, 0.0, s.t_end);
   check_int("solver.threads", v.threads, 0, 1024);
+  check_int("solver.time_bins", v.time_bins, 0, 16);
+  if (v.time_bins > 0 && v.scheme == Scheme::kSPH)
+    throw InvalidInput("solver.time_bins", "individual time steps need solver.scheme \"gsph\"; 0 for standard SPH");
   const int d = s.dimension;
   if (const auto* t = std::get_if<ShockTube>(&s.problem)) {
     const bool material = !t->material.empty();

@@ -241,6 +241,7 @@ bool Collision::hydro_phase() {
       if (c_.obs.want_checkpoint()) c_.obs.on_checkpoint(checkpoint_base(1));
       if (c_.obs.should_stop()) throw NumericalFailure("cancelled at t = " + fmt(sim.time()) + " s");
     }
+    sim.synchronise();  // the hand-off reads every particle at t_hydro
   } catch (const NumericalFailure& e) {
     r.ok = false;
     r.error = e.what();
@@ -355,11 +356,13 @@ CollisionRun Collision::run() {
   const bool resumed_in_phase2 = loop_.phase == 2;
   if (!resumed_in_phase2) c_.obs.on_snapshot(make_snapshot(sim));
   r.steps = sim.steps();
+  r.particle_updates = sim.particle_updates();
   r.energy_relative_error = sim.energy_relative_error();
   const double t_hydro = sim.time();
   r.physics.push_back("hydro phase: 0 to " + fmt(t_hydro) + " s (" + fmt(t_hydro / t_cross_) +
                       " crossing times 2R/c), ended: " + loop_.hydro_end + "; peak pressure " + fmt(loop_.p_peak) +
                       " Pa");
+  r.physics.push_back("hydro phase " + describe_steps(sim.time_bins(), sim.steps(), sim.moving()));
   r.physics.push_back("hydro phase " + sim.phase_times().describe());
   r.physics.push_back("detached particles (h at h_max = " + fmt(ex_.h_max) + " m, no hydro neighbours): at most " +
                       std::to_string(loop_.detached_max));

@@ -275,6 +275,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
     r.error = e.what();
   }
   record_end(r, sim);
+  r.physics.push_back(describe_steps(sim.time_bins(), sim.steps(), sim.moving()));
   r.physics.push_back(sim.phase_times().describe());
   auto& hydro = r.as<results::HydroResult>();
   hydro.boundary_work = sim.boundary_work();

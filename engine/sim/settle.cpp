@@ -107,7 +107,9 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
       ex.damping_time = R / cs;
       ex.grav.G *= st.gravity_factor;
       ex.gravity_reuse_drift = kSettleGravityDrift * R;
-      Simulation<3> sim(std::move(p), Domain<3>{}, mats, c.sc.solver, c.eta, ex);
+      scene::Solver solver = c.sc.solver;
+      solver.time_bins = 0;  // damped relaxation on one global step (the body cache is shared)
+      Simulation<3> sim(std::move(p), Domain<3>{}, mats, solver, c.eta, ex);
       sim.initialise();
       const double t_stage = st.crossing_times * t_cross, t_before = body->settle_time;
       while (sim.time() < t_stage * (1 - 1e-12)) {

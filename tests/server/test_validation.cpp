@@ -441,6 +441,15 @@ Rows bad_input_table() {
   submit(t, "solver.eta -1", collision_with([](S& s) { s.mutable_solver()->set_eta(-1); }), {"solver.eta"});
   submit(t, "solver.eta NaN", collision_with([](S& s) { s.mutable_solver()->set_eta(kNaN); }), {"solver.eta"});
   submit(t, "solver.threads -1", collision_with([](S& s) { s.mutable_solver()->set_threads(-1); }), {"solver.threads"});
+  submit(t, "solver.time_bins -1", collision_with([](S& s) { s.mutable_solver()->set_time_bins(-1); }),
+         {"solver.time_bins", "[0, 16]"});
+  submit(t, "solver.time_bins 17", collision_with([](S& s) { s.mutable_solver()->set_time_bins(17); }),
+         {"solver.time_bins", "[0, 16]"});
+  submit(t, "solver.time_bins with SPH", collision_with([](S& s) {
+           s.mutable_solver()->set_time_bins(4);
+           s.mutable_solver()->set_scheme(v1::Solver::SPH);
+         }),
+         {"solver.time_bins", "gsph"});
   submit(t, "solver.force_factor 0", collision_with([](S& s) { s.mutable_solver()->set_force_factor(0); }),
          {"solver.force_factor"});
   submit(t, "solver.av_alpha -1", collision_with([](S& s) { s.mutable_solver()->set_av_alpha(-1); }), {"solver.av_alpha"});

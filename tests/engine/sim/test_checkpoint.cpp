@@ -3,6 +3,7 @@
 // each of its two phases. A checkpoint of another kind is refused with a reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <functional>
 #include <optional>
@@ -79,7 +80,8 @@ sc::Scene small_collision() {
 
 /// Uninterrupted run, then a run stopped at the checkpoint `when` picks and a resumed one.
 /// `phase`: the collision phase the checkpoint must be in (0: not a collision).
-void check_resume(const sc::Scene& scene, std::function<bool(const sm::Progress&)> when, int phase = 0) {
+void check_resume_into(const sc::Scene& scene, std::function<bool(const sm::Progress&)> when, int phase,
+                       sm::Checkpoint& taken) {
   sm::BodyCache cache;
   Recorder full;
   const auto a = sm::run(scene, full, cache);
@@ -94,6 +96,7 @@ void check_resume(const sc::Scene& scene, std::function<bool(const sm::Progress&
     EXPECT_EQ(first.checkpoint->scalars.at("phase"), phase);
   }
 
+  taken = *first.checkpoint;
   Recorder second;
   const auto b = sm::run(scene, second, cache, &*first.checkpoint);
   ASSERT_TRUE(b.ok) << b.error;
@@ -115,6 +118,13 @@ void check_resume(const sc::Scene& scene, std::function<bool(const sm::Progress&
     EXPECT_TRUE(ca.history[i] == cb.history[i]) << i;
 }
 
+/// check_resume_into(); returns the checkpoint the resumed run started from.
+sm::Checkpoint check_resume(const sc::Scene& scene, std::function<bool(const sm::Progress&)> when, int phase = 0) {
+  sm::Checkpoint taken;
+  check_resume_into(scene, std::move(when), phase, taken);
+  return taken;
+}
+
 }  // namespace
 
 TEST(Checkpoint, ShockTubeResumesBitForBit) {
@@ -131,6 +141,22 @@ TEST(Checkpoint, ShockTubeWithStandardSphResumesBitForBit) {
 
 TEST(Checkpoint, CollisionResumesInTheHydroPhase) {
   check_resume(small_collision(), [](const sm::Progress& p) { return p.step == 40; }, 1);
+}
+
+// Individual time steps (docs/physics.md section 6b): a checkpoint taken inside a cycle, with the
+// particles in several bins and some of them inactive, carries the bins, the tick and the cycle's
+// position; the resumed run ends bit for bit where the uninterrupted one does.
+TEST(Checkpoint, CollisionWithTimeBinsResumesFromMixedBins) {
+  sc::Scene s = small_collision();
+  s.solver.time_bins = 4;
+  const sm::Checkpoint cp = check_resume(s, [](const sm::Progress& p) { return p.step == 41; }, 1);
+  const std::vector<double>& bins = cp.arrays.at("sim.bins.bin");
+  const auto [lo, hi] = std::minmax_element(bins.begin(), bins.end());
+  EXPECT_GE(*hi - *lo, 1) << "the checkpoint's particles are all in one bin";
+  const double now = cp.scalars.at("sim.bins.now"), cycle = cp.scalars.at("sim.bins.cycle");
+  EXPECT_GT(now, 0);
+  EXPECT_LT(now, cycle) << "the checkpoint fell on a cycle's end (every particle due)";
+  EXPECT_EQ(cp.scalars.at("sim.bins.fresh"), 0);
 }
 
 TEST(Checkpoint, CollisionResumesInTheGravityPhase) {

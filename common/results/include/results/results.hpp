@@ -165,6 +165,9 @@ struct Result {
   bool ok = false;
   std::string error;                 ///< reason when !ok
   std::int64_t steps = 0;
+  /// Rate updates of moving particles (hydro runs and a collision's hydro phase): N x steps on one
+  /// global step, fewer with individual time steps.
+  std::int64_t particle_updates = 0;
   double wall_seconds = 0;           ///< s
   std::int64_t particles = 0;
   double t_end = 0;                  ///< time reached, s

@@ -71,6 +71,12 @@ struct Solver {
                                     ///< default) instead of P_i/rho_i^2 alone
   double dt_min = 0;              ///< fail below this dt, s; 0 = 1e-9 of t_end
   int threads = 0;                ///< OpenMP threads; 0 = all
+  /// Individual time steps (GSPH): steps up to 2^time_bins times the shortest, in power-of-two bins
+  /// (docs/physics.md section 6b), [0, 16]; 0 = one global step.
+  int time_bins = 0;
+  /// With time_bins: the Saitoh & Makino limiter and the wake-up. Not a scene field: off only in the
+  /// test that shows what goes wrong without them.
+  bool time_bin_limiter = true;
 };
 
 /// One side of a tube. Ideal gas: density, velocity, pressure. Material tube: density, velocity,

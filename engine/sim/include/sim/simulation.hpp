@@ -25,6 +25,7 @@
 #include "neighbors/kdtree.hpp"
 #include "scene/scene.hpp"
 #include "sim/checkpoint.hpp"
+#include "sim/time_bins.hpp"
 #include "scene/hydro_options.hpp"
 #include "sph/scheme.hpp"
 
@@ -91,6 +92,10 @@ class Simulation {
         scheme_(scene::hydro_scheme(solver)), hydro_(scene::hydro_options(solver)) {
     if (extras_.gravity && D != 3) throw InvalidInput("physics.self_gravity", "self-gravity needs dimension 3");
     support_ = std::visit([](auto s) { return decltype(s)::kForceSupport; }, scheme_);
+    bins_.max_bin = solver.time_bins;
+    bins_.limiter = solver.time_bin_limiter;
+    if (bins_.max_bin > 0 && !std::visit([](auto s) { return decltype(s)::kIndividualSteps; }, scheme_))
+      throw InvalidInput("solver.time_bins", "individual time steps need solver.scheme \"gsph\"");
     p_.shrink_to_fit();
   }
 
@@ -100,10 +105,12 @@ class Simulation {
     prepare();
     forces(0.0);
     e0_ = total_energy();
+    fresh_ = true;
   }
 
   /// Advance by one step of at most dt_max (s). Returns the dt taken; throws NumericalFailure.
   double step(double dt_max, double dt_min) {
+    if (bins_.max_bin > 0) return step_bins(dt_max, dt_min);
     double dt;
     {
       PhaseTimer pt(times_.other);
@@ -144,6 +151,10 @@ class Simulation {
   void save(Checkpoint& cp, const std::string& prefix) const {
     save_particles(p_, prefix + "p.", cp);
     save_state(cp, prefix, *this);
+    if (bins_.max_bin > 0) {
+      save_state(cp, prefix + "bins.", bins_);
+      cp.scalars[prefix + "bins.fresh"] = fresh_ ? 1 : 0;
+    }
   }
 
   /// Resume from save() instead of initialise(): the same state, lists rebuilt at once. Throws
@@ -153,6 +164,11 @@ class Simulation {
     if (q.size() != p_.size()) throw NumericalFailure("checkpoint: particle count differs from the scene's");
     p_ = std::move(q);
     restore_state(cp, prefix, *this);
+    if (bins_.max_bin > 0) {
+      restore_state(cp, prefix + "bins.", bins_);
+      if (bins_.bin.size() != p_.size()) throw NumericalFailure("checkpoint: bins.bin not of the particle count");
+      fresh_ = checkpoint_scalar(cp, prefix + "bins.fresh") != 0;
+    }
     build_lists();
     detached_ = 0;
     for (std::size_t i = 0; i < p_.size(); ++i) detached_ += p_.h[i] >= extras_.h_max ? 1 : 0;
@@ -219,13 +235,32 @@ class Simulation {
     return P;
   }
 
-  /// Forces at the current state with step dt (exposed for tests).
-  void forces(double dt) {
+  /// Forces at the current state with step dt (exposed for tests); set: individual time steps.
+  void forces(double dt, const sph::StepSet* set = nullptr) {
     PhaseTimer pt(times_.force);
     const std::array<std::vector<double>, D>* ext = nullptr;
     if constexpr (D == 3)
       if (extras_.gravity) ext = &grav_.a;
-    std::visit([&](auto s) { decltype(s)::template force<D>(p_, dom_, nl_, mats_, hydro_, dt, ws_, ext); }, scheme_);
+    std::visit([&](auto s) { decltype(s)::template force<D>(p_, dom_, nl_, mats_, hydro_, dt, ws_, ext, set); },
+               scheme_);
+  }
+  /// Every field at the current t (individual time steps: density, h and gradients of the particles
+  /// that the last substeps did not read), e.g. before an analysis or a snapshot between cycles.
+  void synchronise() {
+    if (fresh_) return;
+    prepare();
+    fresh_ = true;
+  }
+  /// The time bins (individual time steps; max_bin 0 for one global step).
+  const TimeBins& time_bins() const { return bins_; }
+  /// Particle rate updates so far (moving particles): with individual steps the active ones of each
+  /// substep, else every moving particle at every step.
+  std::int64_t particle_updates() const { return bins_.max_bin > 0 ? bins_.updates : steps_ * moving(); }
+  /// Moving (not fixed) particles.
+  std::int64_t moving() const {
+    std::int64_t m = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) m += p_.fixed[i] ? 0 : 1;
+    return m;
   }
   const neighbors::NeighborList& neighbor_list() const { return nl_; }
   /// Wall time per phase so far (not saved in checkpoints: a resumed run counts from the resume).
@@ -236,8 +271,98 @@ class Simulation {
   std::int64_t gravity_passes() const { return gravity_passes_; }
 
  private:
-  /// Neighbour lists, density and h, EOS, gradients at the current positions.
-  void prepare() {
+  /// step() with individual time steps (sim/time_bins.hpp; docs/physics.md section 6b): plan the bins,
+  /// density and gradients where the active particles read them, their rates, then every particle
+  /// advanced over the substep with its latest rates. At a cycle's end every field is recomputed.
+  double step_bins(double dt_max, double dt_min) {
+    std::int64_t ticks;
+    {
+      PhaseTimer pt(times_.lists);
+      if (!fits(max_drift(x_built_))) build_lists();
+    }
+    {
+      PhaseTimer pt(times_.other);
+      own_steps();
+      ticks = plan_bins(bins_, p_, dom_, nl_, support_, own_, dt_max);
+    }
+    for (int attempt = 0;; ++attempt) {
+      const double h = static_cast<double>(ticks) * bins_.tick;
+      if (!(h >= dt_min)) {
+        std::ostringstream os;
+        os << "time step " << h << " s fell below the minimum " << dt_min << " s at step " << steps_ << ", t = " << t_
+           << " s (limited by particle " << p_.id[limiter_] << ", " << limiter_reason_ << ")";
+        throw NumericalFailure(os.str());
+      }
+      refresh();
+      const sph::StepSet set = bins_.set(2 * bins_.n_active < p_.size());
+      forces(bins_.tick, &set);
+      PhaseTimer pt(times_.other);
+      std::vector<std::size_t> bad;
+      for (std::size_t i = 0; i < p_.size(); ++i)
+        if (bins_.active[i] && !p_.fixed[i] && energy_goes_negative(i, bins_.dt[i])) bad.push_back(i);
+      if (bad.empty() || attempt == 20) break;
+      const std::size_t active_before = bins_.n_active;
+      ticks = shorten(bins_, bad, p_, dom_, nl_, support_);
+      if (bins_.n_active != active_before) fresh_ = false;  // woken particles: their neighbourhoods again
+      limiter_ = bad.front();
+      limiter_reason_ = "internal energy would become negative";
+    }
+    const double h = static_cast<double>(ticks) * bins_.tick;
+    {
+      PhaseTimer pt(times_.other);
+      update(h);
+    }
+    t_ += h;
+    ++steps_;
+    dt_prev_ = h;
+    bins_.now += ticks;
+    bins_.updates += static_cast<std::int64_t>(bins_.n_active);
+    fresh_ = bins_.now >= bins_.cycle;
+    if (fresh_) prepare();  // a synchronisation point: every field at t
+    return h;
+  }
+
+  /// Density, h and gradients of the particles a substep reads (those of the active particles and
+  /// their neighbours), EOS and gravity of all; nothing where every field is already at t.
+  void refresh() {
+    if (fresh_) return;
+    if (bins_.n_active == static_cast<std::size_t>(moving())) {
+      prepare();
+    } else {
+      {
+        PhaseTimer pt(times_.other);
+        mark_fresh(bins_, p_, dom_, nl_, support_);
+      }
+      prepare(bins_.fresh.data());
+    }
+    fresh_ = true;  // until the substep's update moves the particles
+  }
+
+  /// Each moving particle's own step from its last rates (Courant with the signal speed, force
+  /// criterion), s, into own_; limiter_ names the shortest.
+  void own_steps() {
+    const std::size_t n = p_.size();
+    own_.assign(n, std::numeric_limits<double>::infinity());
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p_.fixed[i]) continue;
+      const double dc = solver_.cfl * p_.h[i] / p_.vsig[i];
+      double a2 = 0;
+      for (int k = 0; k < D; ++k) a2 += p_.a[k][i] * p_.a[k][i];
+      const double df = a2 > 0 ? solver_.force_factor * std::sqrt(p_.h[i] / std::sqrt(a2))
+                               : std::numeric_limits<double>::infinity();
+      own_[i] = std::min(dc, df);
+      if (own_[i] < best) {
+        best = own_[i];
+        limiter_ = i;
+        limiter_reason_ = dc <= df ? "CFL" : "force criterion";
+      }
+    }
+  }
+
+  /// Neighbour lists, density and h, EOS, gradients at the current positions; mask: density, h and
+  /// gradients only where mask[i] != 0 (individual time steps).
+  void prepare(const std::uint8_t* mask = nullptr) {
     // Verlet lists: built with a skin and reused while every force support plus twice the largest
     // drift since the build still fits inside the radius used for it.
     double drift = 0.0;
@@ -255,7 +380,7 @@ class Simulation {
       const std::size_t bad = std::visit(
           [&](auto s) {
             using Kernel = typename decltype(s)::template DensityKernel<D>;
-            return sph::density_pass<D, Kernel>(p_, dom_, nl_, eta_, extras_.h_max);
+            return sph::density_pass<D, Kernel>(p_, dom_, nl_, eta_, extras_.h_max, mask);
           },
           scheme_);
       pt.reset();
@@ -295,7 +420,8 @@ class Simulation {
     std::visit(
         [&](auto s) {
           using S = decltype(s);
-          if (S::needs_gradients(hydro_)) sph::gradient_pass<D, typename S::template DensityKernel<D>>(p_, dom_, nl_);
+          if (S::needs_gradients(hydro_))
+            sph::gradient_pass<D, typename S::template DensityKernel<D>>(p_, dom_, nl_, mask);
         },
         scheme_);
   }
@@ -376,15 +502,16 @@ class Simulation {
   /// The first moving particle whose u + dt du/dt would fall below what the cold floor absorbs,
   /// or size() if none.
   std::size_t energy_goes_negative(double dt) const {
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      if (p_.fixed[i]) continue;
-      const double un = p_.u[i] + dt * p_.du[i];
-      if (un >= 0) continue;
-      const eos::Material& mat = mats_[p_.mat[i]];
-      if (mat.kind == eos::Kind::kTillotson && un > -kColdFloor * mat.till.A / mat.till.rho0) continue;
-      return i;
-    }
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (!p_.fixed[i] && energy_goes_negative(i, dt)) return i;
     return p_.size();
+  }
+  /// Particle i's u + dt du/dt would fall below what the cold floor absorbs.
+  bool energy_goes_negative(std::size_t i, double dt) const {
+    const double un = p_.u[i] + dt * p_.du[i];
+    if (un >= 0) return false;
+    const eos::Material& mat = mats_[p_.mat[i]];
+    return !(mat.kind == eos::Kind::kTillotson && un > -kColdFloor * mat.till.A / mat.till.rho0);
   }
 
   void update(double dt) {
@@ -496,6 +623,9 @@ class Simulation {
   std::int64_t steps_ = 0;
   std::size_t limiter_ = 0;
   std::string limiter_reason_;
+  TimeBins bins_;
+  std::vector<double> own_;  ///< each particle's own step (individual time steps), s
+  bool fresh_ = false;       ///< density, h and gradients of every particle are at the current t
 };
 
 }  // namespace qdstar::sim

@@ -47,6 +47,7 @@ Snapshot make_snapshot(const Simulation<D>& s) {
 template <int D>
 void record_end(Result& r, const Simulation<D>& s) {
   r.steps = s.steps();
+  r.particle_updates = s.particle_updates();
   r.t_end = s.time();
   r.energy_relative_error = s.energy_relative_error();
 }

@@ -19,9 +19,11 @@ namespace qdstar::sph {
 /// Solve rho_i and h_i together by Newton iteration on rho_sum(h) = m (eta/h)^d. Fixed particles
 /// keep their density. Returns the index of the first particle whose iteration did not reach a
 /// relative residual of 1e-6 in 30 steps (its rho and h are then those of the last step), or n.
+/// mask: where not null, only the particles with mask[i] != 0 (individual time steps).
 template <int D, class K>
 std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, double eta,
-                         double h_max = std::numeric_limits<double>::infinity()) {
+                         double h_max = std::numeric_limits<double>::infinity(),
+                         const std::uint8_t* mask = nullptr) {
   const std::size_t n = p.size();
   std::size_t unconverged = n;
 #pragma omp parallel
@@ -29,7 +31,7 @@ std::size_t density_pass(Particles<D>& p, const Domain<D>& dom, const neighbors:
     std::vector<double> r2s, ms, scratch;
 #pragma omp for schedule(dynamic, 64) reduction(min : unconverged)
     for (std::size_t i = 0; i < n; ++i) {
-      if (p.fixed[i]) continue;
+      if (p.fixed[i] || (mask != nullptr && mask[i] == 0)) continue;
       const Vec<D> xi = p.pos(i);
       const std::size_t nn = nl.count(i);
       r2s.resize(nn);

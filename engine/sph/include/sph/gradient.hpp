@@ -62,9 +62,11 @@ inline Vec<D> apply_correction(const std::array<std::array<double, D>, D>& Minv,
 /// grad W_ij, M = sum_j V_j (x_j - x_i) (x) grad W_ij (falls back to M = I where M is singular). In
 /// 3D the neighbours inside the support are gathered, in list order, and summed by the vectorised
 /// detail::gradient_sums, so that the result does not depend on the lists' skin; in 1D and 2D (few
-/// neighbours) they are summed one by one.
+/// neighbours) they are summed one by one. mask: where not null, only the particles with
+/// mask[i] != 0 (individual time steps).
 template <int D, class K>
-void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl) {
+void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
+                   const std::uint8_t* mask = nullptr) {
   const std::size_t n = p.size();
   std::vector<double> vol(D == 3 ? n : 0);  // 3D: each particle's volume m / rho, m^3
 #pragma omp parallel
@@ -79,6 +81,7 @@ void gradient_pass(Particles<D>& p, const Domain<D>& dom, const neighbors::Neigh
     }
 #pragma omp for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
+      if (mask != nullptr && mask[i] == 0) continue;
       const Vec<D> xi = p.pos(i);
       const double h = p.h[i];
       std::array<std::array<double, D>, D> M{};

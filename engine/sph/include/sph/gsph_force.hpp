@@ -13,6 +13,7 @@
 #include "sph/gsph_block.hpp"
 #include "sph/gsph_pair.hpp"
 #include "sph/pair_workspace.hpp"
+#include "sph/step_set.hpp"
 #include "sph/kernel_sums.hpp"
 #include "sph/vec.hpp"
 
@@ -44,9 +45,13 @@ inline GsphSide<D> gsph_side(const Particles<D>& p, const eos::MaterialTable& ma
 /// j > i within reach of a force kernel (r^2 <= outside h_max^2) are gathered, in list order, into a
 /// block (structure of arrays) that detail::gsph_block evaluates with vectorised passes; the block's
 /// sums go to i, its per-pair results are scattered to the j.
+/// With a StepSet (individual time steps): only pairs with an active particle, each block traced with
+/// its owner's own step where the owner is active (else the pass's dt); with set->gather, each active
+/// particle's whole list, nothing scattered (its own side only).
 template <class K, class Acc>
 void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::NeighborList& nl, const eos::MaterialTable& mats,
-                 const std::vector<double>& tillotson, const GsphOptions& opt, double dt, Acc& A, double outside) {
+                 const std::vector<double>& tillotson, const GsphOptions& opt, double dt, Acc& A, double outside,
+                 const StepSet* set) {
   const bool gradients = opt.needs_gradients();
   // Arrays of the block: r (3), r2, v (3), m, rho, p, c, h, gamma, tillotson, gradients (15),
   // the outputs a_j (3), s_j, vsig, and the block's scratch.
@@ -56,14 +61,19 @@ void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::Neighbo
   const std::size_t n = p.size();
 #pragma omp for schedule(static, 256)
   for (std::size_t i = 0; i < n; ++i) {
+    const bool own = updates(set, i), gather = set != nullptr && set->gather;
+    if (gather && !own) continue;
     const Vec<3> xi = p.pos(i);
     const GsphSide<3> si = gsph_side<3>(p, mats, i, gradients);
-    // The list is sorted by index: the pairs j > i are its tail.
+    // The list is sorted by index: the pairs j > i are its tail (gathering: the whole list, i
+    // itself dropped by the reach test below).
     const std::uint32_t* first = nl.index.get() + nl.begin(i);
     const std::uint32_t* last = nl.index.get() + nl.end(i);
-    const std::uint32_t* tail = std::upper_bound(first, last, static_cast<std::uint32_t>(i));
+    const std::uint32_t* tail = gather ? first : std::upper_bound(first, last, static_cast<std::uint32_t>(i));
     const std::size_t cap = static_cast<std::size_t>(last - tail);
     if (cap == 0) continue;
+    const std::uint8_t* on = set != nullptr && !own ? set->active : nullptr;  // pairs with an active j only
+    const auto self = static_cast<std::uint32_t>(i);
     if (buf.size() < kArrays * cap) buf.resize(kArrays * cap);
     if (js.size() < cap) js.resize(cap);
     auto arr = [&](std::size_t k) { return buf.data() + k * cap; };
@@ -75,7 +85,8 @@ void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::Neighbo
     const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), tail, cap, r, r2, js.data(),
                                                 [=](double d2, std::uint32_t j) {  // within reach
                                                   const double hmax = std::max(hi, h[j]);
-                                                  return !(d2 > outside * hmax * hmax);
+                                                  return !(d2 > outside * hmax * hmax) && j != self &&
+                                                         (on == nullptr || on[j] != 0);
                                                 });
     if (m == 0) continue;
     detail::GsphBlock b;
@@ -106,10 +117,11 @@ void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::Neighbo
       detail::gather_columns(src, kZero, gradients ? 25 : 10, js.data(), m, dst);
     }
     detail::GsphBlockSums sums;
-    detail::gsph_block(K::Density::kFamily, si, b, opt, dt, sums);
+    detail::gsph_block(K::Density::kFamily, si, b, opt, own && set != nullptr ? set->step(i, dt) : dt, sums);
     for (int k = 0; k < 3; ++k) A.a[k][i] += sums.a[k];
     A.S[i] += sums.s;
     A.vsig[i] = std::max(A.vsig[i], sums.vsig);
+    if (gather) continue;
     for (std::size_t s = 0; s < m; ++s) {
       const std::uint32_t j = js[s];
       for (int k = 0; k < 3; ++k) A.a[k][j] += b.a_j[k][s];
@@ -126,11 +138,13 @@ void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::Neighbo
 /// the pairs suffices; each pair is solved once (j > i) and scattered to both particles through
 /// per-thread accumulators (static schedule: deterministic for a given thread count).
 /// Fixed particles get a and du too (not applied): they measure the boundary work.
-/// ext: an external acceleration (self-gravity) added to a, m/s^2.
+/// ext: an external acceleration (self-gravity) added to a, m/s^2. set (individual time steps,
+/// sph/step_set.hpp): only the active particles get new a, du/dt and vsig, each with its own dt in
+/// xdot*; the others keep theirs.
 template <int D, class K = GaussianGsphKernel<D>>
 void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
                 const eos::MaterialTable& mats, const GsphOptions& opt, double dt, PairWorkspace<D>& ws,
-                const std::array<std::vector<double>, D>* ext = nullptr) {
+                const std::array<std::vector<double>, D>* ext = nullptr, const StepSet* set = nullptr) {
   const std::size_t n = p.size();
   const bool gradients = opt.needs_gradients();
   // r^2 / h_max^2 above which both force kernels vanish (K::kSupport h), with a margin so that
@@ -144,39 +158,45 @@ void gsph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::Neighbor
     if constexpr (D == 3) {
 #pragma omp for schedule(static)
       for (std::size_t j = 0; j < n; ++j) ws.tillotson[j] = mats[p.mat[j]].kind == eos::Kind::kTillotson ? 1.0 : 0.0;
-      block_pairs<K>(p, dom, nl, mats, ws.tillotson, opt, dt, A, kOutside);
+      block_pairs<K>(p, dom, nl, mats, ws.tillotson, opt, dt, A, kOutside, set);
     } else {
+    const bool gather = set != nullptr && set->gather;
 #pragma omp for schedule(static, 256)
     for (std::size_t i = 0; i < n; ++i) {
+      const bool own = updates(set, i);
+      if (gather && !own) continue;
       const Vec<D> xi = p.pos(i);
       const GsphSide<D> si = gsph_side<D>(p, mats, i, gradients);
+      const double dti = own && set != nullptr ? set->step(i, dt) : dt;
       for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
         const auto j = nl.index[s];
-        if (j <= i) continue;
+        if (gather ? j == i : j <= i) continue;
+        if (!own && !updates(set, j)) continue;  // neither particle is updated
         const Vec<D> r = dom.separation(xi, p.pos(j));  // x_i - x_j
         const double r2 = dot<D>(r, r), hmax = std::max(si.h, p.h[j]);
         if (r2 > kOutside * hmax * hmax) continue;  // beyond both force kernels: skip the gather
-        const GsphPairRates<D> pr = gsph_pair<D, K>(si, gsph_side<D>(p, mats, j, gradients), r, r2, dt, opt);
+        const GsphPairRates<D> pr = gsph_pair<D, K>(si, gsph_side<D>(p, mats, j, gradients), r, r2, dti, opt);
         if (!pr.active) continue;
-        for (int k = 0; k < D; ++k) {
-          A.a[k][i] += pr.a_i[k];
-          A.a[k][j] += pr.a_j[k];
-        }
+        for (int k = 0; k < D; ++k) A.a[k][i] += pr.a_i[k];
         A.S[i] += pr.s_i;
-        A.S[j] += pr.s_j;
         A.vsig[i] = std::max(A.vsig[i], pr.vsig);
+        if (gather) continue;
+        for (int k = 0; k < D; ++k) A.a[k][j] += pr.a_j[k];
+        A.S[j] += pr.s_j;
         A.vsig[j] = std::max(A.vsig[j], pr.vsig);
       }
     }
     }
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
+      if (!updates(set, i)) continue;
+      const double dti = set != nullptr ? set->step(i, dt) : dt;
       double xa = 0;
       for (int k = 0; k < D; ++k) {
         const double a = ws.a(k, i);
         const double at = ext ? a + (*ext)[k][i] : a;  // with gravity: xdot* uses the total acceleration
         p.a[k][i] = at;
-        xa += (p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dt * at)) * a;
+        xa += (p.v[k][i] + (p.fixed[i] ? 0.0 : 0.5 * dti * at)) * a;
       }
       p.du[i] = -ws.S(i) - xa;
       p.vsig[i] = ws.vsig(i, p.c[i]);

@@ -20,6 +20,7 @@
 #include "sph/gsph_kernel.hpp"
 #include "sph/kernel.hpp"
 #include "sph/sph_force.hpp"
+#include "sph/step_set.hpp"
 
 namespace qdstar::sph {
 
@@ -55,9 +56,11 @@ struct GsphScheme {
   template <int D>
   static void force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
                     const eos::MaterialTable& mats, const HydroOptions& o, double dt, PairWorkspace<D>& ws,
-                    ExtAcceleration<D> ext) {
-    gsph_force<D, F<D>>(p, dom, nl, mats, o.gsph, dt, ws, ext);
+                    ExtAcceleration<D> ext, const StepSet* set = nullptr) {
+    gsph_force<D, F<D>>(p, dom, nl, mats, o.gsph, dt, ws, ext, set);
   }
+  /// Individual time steps (sph/step_set.hpp) are supported.
+  static constexpr bool kIndividualSteps = true;
 };
 
 struct SphScheme {
@@ -78,9 +81,12 @@ struct SphScheme {
   template <int D>
   static void force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl,
                     const eos::MaterialTable& /*mats*/, const HydroOptions& o, double dt, PairWorkspace<D>& ws,
-                    ExtAcceleration<D> ext) {
+                    ExtAcceleration<D> ext, const StepSet* /*set*/ = nullptr) {
     sph_force<D>(p, dom, nl, o.sph, dt, ext, &ws);
   }
+  /// Individual time steps are not supported (its second pass reads both particles' xdot*):
+  /// scene validation and sim::Simulation refuse them.
+  static constexpr bool kIndividualSteps = false;
 };
 
 /// The scheme of a run; std::visit it with a generic lambda to get the traits type.
