@@ -312,6 +312,9 @@ std::string progress_text(const v1::Progress& p) {
     s += " dt=" + printf_string("%.2e", p.dt()) + " s";
     s += " dE=" + printf_string("%.1e", p.energy_relative_error());
   }
+  if (p.has_particle_updates() && p.global_updates() > 0)
+    s += " updates " + printf_string("%.2f", static_cast<double>(p.particle_updates()) /
+                                                 static_cast<double>(p.global_updates())) + " of N x steps";
   return s;
 }
 

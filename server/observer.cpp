@@ -42,6 +42,10 @@ void JobObserver::on_progress(const sim::Progress& p) {
   g.set_energy_relative_error(p.energy_relative_error);
   g.set_phase(p.phase);
   if (p.largest_remnant_mass_fraction >= 0) g.set_largest_remnant_mass_fraction(p.largest_remnant_mass_fraction);
+  if (p.particle_updates >= 0) {
+    g.set_particle_updates(p.particle_updates);
+    g.set_global_updates(p.global_updates);
+  }
   // Stalled: dt 1e4 below the median of the first 20 steps (taken once).
   if (early_dt_.size() < 20) {
     early_dt_.push_back(p.dt);

@@ -40,6 +40,8 @@ std::string ProgressDisplay::plain_line(const std::string& label, const sim::Pro
   line += " step " + std::to_string(p.step);
   line += printf_string(" dt=%.3e", p.dt);
   line += printf_string(" energy_error=%.2e", p.energy_relative_error);
+  if (p.particle_updates >= 0 && p.global_updates > 0)
+    line += printf_string(" updates=%.2f", static_cast<double>(p.particle_updates) / static_cast<double>(p.global_updates));
   line += " eta " + format_duration(eta_seconds);
   return line;
 }

@@ -235,9 +235,11 @@ bool Collision::hydro_phase() {
       }
       if (t >= t_max) { loop_.hydro_end = "6 crossing times (pressure had not decayed)"; break; }
       const double dt = sim.step(std::min(t_end_, t_max) - t, 1e-9 * t_cross_);
-      c_.obs.on_progress(Progress{sim.steps(), sim.time(), dt, std::isfinite(t_end_) ? t_end_ : t_max,
-                                  sim.energy_relative_error(), wall_before_ + since(t0_), "hydro",
-                                  history().empty() ? -1.0 : history().back().largest_remnant_mass_fraction});
+      Progress pg{sim.steps(), sim.time(), dt, std::isfinite(t_end_) ? t_end_ : t_max,
+                  sim.energy_relative_error(), wall_before_ + since(t0_), "hydro",
+                  history().empty() ? -1.0 : history().back().largest_remnant_mass_fraction};
+      report_updates(sim, pg);
+      c_.obs.on_progress(pg);
       if (c_.obs.want_checkpoint()) c_.obs.on_checkpoint(checkpoint_base(1));
       if (c_.obs.should_stop()) throw NumericalFailure("cancelled at t = " + fmt(sim.time()) + " s");
     }

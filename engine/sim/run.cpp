@@ -258,6 +258,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
         ++next;
       }
       Progress pg{sim.steps(), sim.time(), dt, sc.t_end, sim.energy_relative_error(), wall_before + elapsed()};
+      report_updates(sim, pg);
       obs.on_progress(pg);
       if (obs.want_checkpoint()) {
         Checkpoint cp;

@@ -258,6 +258,22 @@ TEST(ClientProgress, TextNamesEveryQuantity) {
   EXPECT_EQ(progress_text(p).substr(0, 17), "42.0% hydro ETA ?");
 }
 
+// Individual time steps: the particle-updates against N x steps at the smallest bin.
+TEST(ClientProgress, TextSaysWhatIndividualStepsSaved) {
+  v1::Progress p;
+  p.set_fraction(0.5);
+  p.set_phase("hydro");
+  p.set_step(10);
+  p.set_time(1);
+  p.set_t_end(2);
+  p.set_dt(0.1);
+  const std::string global = progress_text(p);
+  EXPECT_EQ(global.find("updates"), std::string::npos);
+  p.set_particle_updates(7570);
+  p.set_global_updates(10000);
+  EXPECT_EQ(progress_text(p), global + " updates 0.76 of N x steps");
+}
+
 TEST(ClientProgress, SweepLinesLimitedToTheTerminal) {
   v1::SweepUpdate u;
   u.mutable_sweep()->set_id("sweep-1");

@@ -67,6 +67,9 @@ struct Progress {
   double wall_seconds = 0;
   const char* phase = "";               ///< body scenes: "settle", "hydro", "gravity"
   double largest_remnant_mass_fraction = -1;  ///< collisions: M_lr/M_t at the last analysis (-1: none yet)
+  /// Individual time steps (hydro): particle rate updates so far, and N x steps at the smallest bin
+  /// (what one global step would have made); -1 on one global step.
+  std::int64_t particle_updates = -1, global_updates = -1;
 };
 
 class Observer {

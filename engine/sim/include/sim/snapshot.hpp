@@ -44,6 +44,14 @@ Snapshot make_snapshot(const Simulation<D>& s) {
 }
 
 /// Steps, time reached and energy error of a finished (or failed) run.
+/// Individual time steps: the particle-updates so far and N x steps into a progress report.
+template <int D>
+void report_updates(const Simulation<D>& s, Progress& p) {
+  if (s.time_bins().max_bin == 0) return;
+  p.particle_updates = s.particle_updates();
+  p.global_updates = s.steps() * s.moving();
+}
+
 template <int D>
 void record_end(Result& r, const Simulation<D>& s) {
   r.steps = s.steps();

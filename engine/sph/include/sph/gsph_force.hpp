@@ -82,12 +82,17 @@ void block_pairs(Particles<3>& p, const Domain<3>& dom, const neighbors::Neighbo
     const double* x[3] = {p.x[0].data(), p.x[1].data(), p.x[2].data()};
     const double hi = si.h;
     const double* h = p.h.data();
-    const std::size_t m = detail::gather_within(x, xi.data(), dom.box.data(), tail, cap, r, r2, js.data(),
-                                                [=](double d2, std::uint32_t j) {  // within reach
-                                                  const double hmax = std::max(hi, h[j]);
-                                                  return !(d2 > outside * hmax * hmax) && j != self &&
-                                                         (on == nullptr || on[j] != 0);
-                                                });
+    auto within = [=](double d2, std::uint32_t j) {  // within reach
+      const double hmax = std::max(hi, h[j]);
+      return !(d2 > outside * hmax * hmax);
+    };
+    const std::size_t m =
+        set == nullptr
+            ? detail::gather_within(x, xi.data(), dom.box.data(), tail, cap, r, r2, js.data(), within)
+            : detail::gather_within(x, xi.data(), dom.box.data(), tail, cap, r, r2, js.data(),
+                                    [=](double d2, std::uint32_t j) {
+                                      return within(d2, j) && j != self && (on == nullptr || on[j] != 0);
+                                    });
     if (m == 0) continue;
     detail::GsphBlock b;
     b.n = m;
