@@ -3,3 +3,4 @@ qdstar_add_test(test_settle SOURCES test_settle.cpp LIBS qdstar::engine LABELS u
 qdstar_add_test(test_particle_fields SOURCES test_particle_fields.cpp LIBS qdstar::engine LABELS unit)
 qdstar_add_test(test_gravity_phase SOURCES test_gravity_phase.cpp LIBS qdstar::engine LABELS unit)
 qdstar_add_test(test_remnant_history SOURCES test_remnant_history.cpp LIBS qdstar::engine LABELS unit)
+qdstar_add_test(test_time_bins SOURCES test_time_bins.cpp LIBS qdstar::engine LABELS unit)
