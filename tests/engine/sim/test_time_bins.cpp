@@ -82,12 +82,19 @@ TEST(TimeBins, ShorterStepHalvesTheTickAndWakesTheNeighbours) {
   EXPECT_EQ(b.active[kHot + 1], 1);
   EXPECT_EQ(b.bin[kHot + 1], 2);
   EXPECT_EQ(l.violations(b), 0);
-  // A woken step starts at this tick, so its bin divides 8: at most 3. The next ring (bin 7) is then
-  // more than 2 above it and is woken in turn, and so on along the line: every particle.
-  EXPECT_EQ(b.bin[kHot + 5], 3);
-  EXPECT_EQ(b.wakes, static_cast<std::int64_t>(kN - 1));
+  // Every bin moved 3 levels up, the hot one back down: each ring of 4 particles is woken, 2 bins
+  // above the ring inside it, until a ring's bin fits: rings 1-6 on each side. A woken step is cut
+  // here and the next one ends at its bin's next tick: ring 2 in bin 4 is due at tick 16, 8 ticks on.
+  EXPECT_EQ(b.bin[kHot + 5], 4);
+  EXPECT_EQ(b.dt[kHot + 5], 8 * b.tick);
+  EXPECT_EQ(b.bin[kHot + 24], 12);
+  EXPECT_EQ(b.active[kHot + 25], 0);
+  EXPECT_EQ(b.bin[kHot + 25], 13);
+  EXPECT_EQ(b.wakes, 48);
+  EXPECT_EQ(b.active[0], 0);
+  // Every step ends on a tick of its bin.
   for (std::size_t i = 0; i < kN; ++i)
-    if (b.active[i]) EXPECT_EQ(b.now % TimeBins::span(b.bin[i]), 0) << "active particle " << i << " off its bin's ticks";
+    EXPECT_EQ((b.now + b.due_in(i)) % TimeBins::span(b.bin[i]), 0) << "particle " << i;
 }
 
 TEST(TimeBins, NoStepPastTheOutputTime) {

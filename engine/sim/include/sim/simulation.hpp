@@ -6,6 +6,7 @@
 //   4. neighbours, density and h, EOS, gradients at the new positions; self-gravity (tree, 3D) at
 //      the new positions; NaN / sign checks
 // With self-gravity the total energy is sum m (v^2/2 + u) + W, W = 1/2 sum m phi (tree potential).
+// solver.time_bins > 0: individual time steps instead (step_bins(); docs/physics.md section 6b).
 #pragma once
 #include <chrono>
 #include <cmath>
@@ -25,63 +26,13 @@
 #include "neighbors/kdtree.hpp"
 #include "scene/scene.hpp"
 #include "sim/checkpoint.hpp"
+#include "sim/extras.hpp"
+#include "sim/phase_times.hpp"
 #include "sim/time_bins.hpp"
 #include "scene/hydro_options.hpp"
 #include "sph/scheme.hpp"
 
 namespace qdstar::sim {
-
-/// Wall time per phase of the steps so far, s (the profile that docs/benchmarks.md tabulates).
-struct PhaseTimes {
-  double lists = 0;      ///< neighbour search (Verlet lists with a skin, rebuilt when needed)
-  double density = 0;    ///< density and h (Newton iteration)
-  double eos = 0;        ///< pressure and sound speed
-  double gradients = 0;  ///< corrected gradients (GSPH second order)
-  double gravity = 0;    ///< tree build and walk
-  double force = 0;      ///< pair forces (Riemann solves)
-  double other = 0;      ///< time step, update, checks
-  double total() const { return lists + density + eos + gradients + gravity + force + other; }
-  /// One line: each phase's share of the total.
-  std::string describe() const {
-    const double t = std::max(total(), 1e-300);
-    std::ostringstream os;
-    os.precision(1);
-    os << std::fixed << "time per phase: lists " << 100 * lists / t << "%, density " << 100 * density / t
-       << "%, EOS " << 100 * eos / t << "%, gradients " << 100 * gradients / t << "%, gravity "
-       << 100 * gravity / t << "%, force " << 100 * force / t << "%, other " << 100 * other / t << "% of "
-       << total() << " s";
-    return os.str();
-  }
-};
-
-/// Adds the wall time from construction to destruction to one phase's seconds.
-class PhaseTimer {
- public:
-  explicit PhaseTimer(double& sink) : sink_(sink), t0_(std::chrono::steady_clock::now()) {}
-  ~PhaseTimer() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-  PhaseTimer(const PhaseTimer&) = delete;
-  PhaseTimer& operator=(const PhaseTimer&) = delete;
-
- private:
-  double& sink_;
-  std::chrono::steady_clock::time_point t0_;
-};
-
-/// What a scene adds to the hydro: self-gravity, a cap on h, velocity damping (settling bodies).
-struct Extras {
-  bool gravity = false;               ///< self-gravity by the tree (3D only)
-  gravity::Options grav;              ///< G, opening angle, relative criterion
-  double h_max = std::numeric_limits<double>::infinity();  ///< largest smoothing length, m
-  double damping_time = 0;            ///< > 0: dv/dt -= v / damping_time (relaxation only), s
-  /// > 0: the tree field is kept while no particle has moved farther than this since the pass that
-  /// computed it, m. For damped relaxation only (settling): the field then lags the positions, and the
-  /// positions of that pass are not in checkpoints. 0: a tree pass every step.
-  double gravity_reuse_drift = 0;
-  /// Gravitational softening, m: > 0 one length for all; 0 each particle's h at initialise(), kept
-  /// fixed so that the pair potential does not change in time and energy is conserved (an adaptive
-  /// softening would need the Price & Monaghan 2007 correction terms).
-  double softening = 0;
-};
 
 template <int D>
 class Simulation {
@@ -282,7 +233,9 @@ class Simulation {
     }
     {
       PhaseTimer pt(times_.other);
-      own_steps();
+      const OwnSteps shortest = own_steps(p_, solver_.cfl, solver_.force_factor, own_);
+      limiter_ = shortest.particle;
+      limiter_reason_ = shortest.cfl ? "CFL" : "force criterion";
       ticks = plan_bins(bins_, p_, dom_, nl_, support_, own_, dt_max);
     }
     for (int attempt = 0;; ++attempt) {
@@ -336,28 +289,6 @@ class Simulation {
       prepare(bins_.fresh.data());
     }
     fresh_ = true;  // until the substep's update moves the particles
-  }
-
-  /// Each moving particle's own step from its last rates (Courant with the signal speed, force
-  /// criterion), s, into own_; limiter_ names the shortest.
-  void own_steps() {
-    const std::size_t n = p_.size();
-    own_.assign(n, std::numeric_limits<double>::infinity());
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < n; ++i) {
-      if (p_.fixed[i]) continue;
-      const double dc = solver_.cfl * p_.h[i] / p_.vsig[i];
-      double a2 = 0;
-      for (int k = 0; k < D; ++k) a2 += p_.a[k][i] * p_.a[k][i];
-      const double df = a2 > 0 ? solver_.force_factor * std::sqrt(p_.h[i] / std::sqrt(a2))
-                               : std::numeric_limits<double>::infinity();
-      own_[i] = std::min(dc, df);
-      if (own_[i] < best) {
-        best = own_[i];
-        limiter_ = i;
-        limiter_reason_ = dc <= df ? "CFL" : "force criterion";
-      }
-    }
   }
 
   /// Neighbour lists, density and h, EOS, gradients at the current positions; mask: density, h and

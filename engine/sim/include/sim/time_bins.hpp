@@ -12,7 +12,8 @@
 //     all;
 //   - limiter (Saitoh & Makino 2009): no particle's bin more than 2 above (4x the step of) a
 //     neighbour's within reach; an inactive particle that a shorter neighbour puts above that is woken
-//     (its step cut at this tick; Durier & Dalla Vecchia 2012).
+//     (its step cut at this tick; Durier & Dalla Vecchia 2012), and its next step ends at the next
+//     tick of its new bin.
 #pragma once
 #include <algorithm>
 #include <atomic>
@@ -52,10 +53,42 @@ struct TimeBins {
     v("bin", s.bin);
   }
   static std::int64_t span(double b) { return std::int64_t{1} << static_cast<int>(b); }
-  /// Particle i's step, s.
-  double step(std::size_t i) const { return tick * static_cast<double>(span(bin[i])); }
+  /// Ticks from now to particle i's next tick: its whole bin where its step starts now, less where it
+  /// was woken between its bin's ticks (a partial step).
+  std::int64_t due_in(std::size_t i) const { return span(bin[i]) - now % span(bin[i]); }
+  /// Particle i's step from now, s.
+  double step(std::size_t i) const { return tick * static_cast<double>(due_in(i)); }
   sph::StepSet set(bool gather) const { return sph::StepSet{active.data(), dt.data(), gather}; }
 };
+
+/// The shortest of the own steps: its particle, and whether the Courant condition set it.
+struct OwnSteps {
+  std::size_t particle = 0;
+  bool cfl = true;
+};
+
+/// Each moving particle's own step from its last rates, min(C_cfl h/vsig, C_f sqrt(h/|a|)) (docs/
+/// physics.md section 6), s, into own (fixed particles: infinity).
+template <int D>
+OwnSteps own_steps(const Particles<D>& p, double cfl, double force_factor, std::vector<double>& own) {
+  const std::size_t n = p.size();
+  own.assign(n, std::numeric_limits<double>::infinity());
+  OwnSteps out;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.fixed[i]) continue;
+    const double dc = cfl * p.h[i] / p.vsig[i];
+    double a2 = 0;
+    for (int k = 0; k < D; ++k) a2 += p.a[k][i] * p.a[k][i];
+    const double df = a2 > 0 ? force_factor * std::sqrt(p.h[i] / std::sqrt(a2)) : std::numeric_limits<double>::infinity();
+    own[i] = std::min(dc, df);
+    if (own[i] < best) {
+      best = own[i];
+      out = {i, dc <= df};
+    }
+  }
+  return out;
+}
 
 /// i and j interact (force kernels, density and gradient supports): |x_i - x_j| <= support max(h_i, h_j).
 /// A test on the state, not on list membership, so that a resumed run (lists rebuilt elsewhere) plans
@@ -78,13 +111,6 @@ inline void refine(TimeBins& b, int s) {
   b.now <<= s;
   b.cycle <<= s;
   for (double& v : b.bin) v += s;
-}
-
-/// The largest bin <= cap whose step starts at this tick.
-inline double aligned_bin(std::int64_t now, double cap) {
-  double b = cap;
-  while (b > 0 && now % TimeBins::span(b) != 0) b -= 1;
-  return b;
 }
 
 /// The limiter to its fixed point from the particles in `work` (whose bins changed): bins only move
@@ -119,10 +145,10 @@ void limit(TimeBins& b, const Particles<D>& p, const Domain<D>& dom, const neigh
       const double lo = std::min(b.bin[i], b.bin[j]);
       const std::size_t hi = b.bin[i] > b.bin[j] ? i : j;
       if (b.bin[hi] <= lo + 2 || !within_reach(p, dom, i, j, support)) continue;
-      if (b.active[hi]) {
-        b.bin[hi] = lo + 2;  // a shorter step starts at any tick where a longer one does
-      } else {
-        b.bin[hi] = detail::aligned_bin(b.now, lo + 2);  // wake-up: its step ends here
+      // Down to 2 above. A woken particle's step is cut here, and its next one ends at the next
+      // tick of its new bin (a partial step: TimeBins::due_in).
+      b.bin[hi] = lo + 2;
+      if (!b.active[hi]) {
         b.active[hi] = 1;
         ++b.wakes;
       }
@@ -144,8 +170,7 @@ std::int64_t substep_ticks(TimeBins& b, const Particles<D>& p) {
   for (std::size_t i = 0; i < n; ++i) {
     b.dt[i] = b.step(i);
     if (p.fixed[i]) continue;
-    const std::int64_t sp = TimeBins::span(b.bin[i]);
-    ticks = std::min(ticks, sp - b.now % sp);
+    ticks = std::min(ticks, b.due_in(i));
     b.n_active += b.active[i];
   }
   return std::max<std::int64_t>(ticks, 1);
@@ -164,7 +189,10 @@ std::int64_t plan_bins(TimeBins& b, const Particles<D>& p, const Domain<D>& dom,
   const bool sync = first || b.now >= b.cycle ||
                     static_cast<double>(b.cycle - b.now) * b.tick > dt_max * (1 + 1e-12);
   std::vector<std::size_t> work;
-  auto want = [&](std::size_t i) { return first ? own[i] : std::min(own[i], 2.0 * b.step(i)); };
+  // Own step, at most twice the last (the whole bin's; read before any bin changes here).
+  auto want = [&](std::size_t i) {
+    return first ? own[i] : std::min(own[i], 2.0 * b.tick * static_cast<double>(TimeBins::span(b.bin[i])));
+  };
   if (sync) {
     // A new cycle: every particle is due (a cut-short cycle wakes every particle here).
     double tick = dt_max;

@@ -1,0 +1,25 @@
+// qdstar engine: what a scene adds to a simulation's hydro (sim/simulation.hpp).
+#pragma once
+#include <limits>
+
+#include "gravity/gravity.hpp"
+
+namespace qdstar::sim {
+
+/// What a scene adds to the hydro: self-gravity, a cap on h, velocity damping (settling bodies).
+struct Extras {
+  bool gravity = false;               ///< self-gravity by the tree (3D only)
+  gravity::Options grav;              ///< G, opening angle, relative criterion
+  double h_max = std::numeric_limits<double>::infinity();  ///< largest smoothing length, m
+  double damping_time = 0;            ///< > 0: dv/dt -= v / damping_time (relaxation only), s
+  /// > 0: the tree field is kept while no particle has moved farther than this since the pass that
+  /// computed it, m. For damped relaxation only (settling): the field then lags the positions, and the
+  /// positions of that pass are not in checkpoints. 0: a tree pass every step.
+  double gravity_reuse_drift = 0;
+  /// Gravitational softening, m: > 0 one length for all; 0 each particle's h at initialise(), kept
+  /// fixed so that the pair potential does not change in time and energy is conserved (an adaptive
+  /// softening would need the Price & Monaghan 2007 correction terms).
+  double softening = 0;
+};
+
+}  // namespace qdstar::sim
