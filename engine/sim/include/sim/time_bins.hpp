@@ -186,13 +186,23 @@ std::int64_t plan_bins(TimeBins& b, const Particles<D>& p, const Domain<D>& dom,
   if (b.bin.size() != n) { b.bin.assign(n, 0.0); b.cycle = 0; }
   b.active.assign(n, 0);
   const bool first = b.cycle == 0;
-  const bool sync = first || b.now >= b.cycle ||
-                    static_cast<double>(b.cycle - b.now) * b.tick > dt_max * (1 + 1e-12);
-  std::vector<std::size_t> work;
+  bool sync = first || b.now >= b.cycle || static_cast<double>(b.cycle - b.now) * b.tick > dt_max * (1 + 1e-12);
   // Own step, at most twice the last (the whole bin's; read before any bin changes here).
   auto want = [&](std::size_t i) {
     return first ? own[i] : std::min(own[i], 2.0 * b.tick * static_cast<double>(TimeBins::span(b.bin[i])));
   };
+  std::vector<std::size_t> work;
+  int s = 0;  // halvings of the tick that some active particle needs (inside a cycle)
+  if (!sync) {
+    for (std::size_t i = 0; i < n; ++i) {
+      b.active[i] = p.fixed[i] || b.now % TimeBins::span(b.bin[i]) == 0 ? 1 : 0;
+      if (!b.active[i] || p.fixed[i]) continue;
+      const double w = want(i);
+      if (w < b.tick) s = std::max(s, static_cast<int>(std::ceil(std::log2(b.tick / w))));
+    }
+    // Ticks are 64-bit counts: a cycle whose tick has halved this often starts anew instead.
+    if (std::log2(static_cast<double>(b.cycle)) + s > 60) sync = true;
+  }
   if (sync) {
     // A new cycle: every particle is due (a cut-short cycle wakes every particle here).
     double tick = dt_max;
@@ -210,13 +220,6 @@ std::int64_t plan_bins(TimeBins& b, const Particles<D>& p, const Domain<D>& dom,
     if (b.limiter)
       for (std::size_t i = 0; i < n; ++i) work.push_back(i);
   } else {
-    int s = 0;  // halvings of the tick that some active particle needs
-    for (std::size_t i = 0; i < n; ++i) {
-      b.active[i] = p.fixed[i] || b.now % TimeBins::span(b.bin[i]) == 0 ? 1 : 0;
-      if (!b.active[i] || p.fixed[i]) continue;
-      const double w = want(i);
-      if (w < b.tick) s = std::max(s, static_cast<int>(std::ceil(std::log2(b.tick / w))));
-    }
     detail::refine(b, s);
     const double depth = std::log2(static_cast<double>(b.cycle));
     for (std::size_t i = 0; i < n; ++i) {
