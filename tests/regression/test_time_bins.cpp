@@ -75,16 +75,16 @@ TEST(TimeBins, SedovMatchesTheGlobalStep) {
   EXPECT_NEAR(b.r.l1->density, g.r.l1->density, 0.05 * g.r.l1->density);
   // Energy: the global step conserves it to round-off; individual steps exchange pair work between
   // particles refreshed at different times (docs/physics.md section 6b).
-  // Measured 1.2e-3 (steps 2^10 apart at the start).
+  // Measured 1.4e-3 (steps 2^9 apart at the start).
   EXPECT_LT(g.r.energy_relative_error, 1e-10);
   EXPECT_LT(b.r.energy_relative_error, 2e-3);
-  EXPECT_LT(b.r.particle_updates, g.r.particle_updates / 2);  // measured 250,254 against 544,000
+  EXPECT_LT(b.r.particle_updates, g.r.particle_updates / 2);  // measured 238,278 against 544,000
 }
 
 // Saitoh & Makino 2009: without the limiter the cold medium's particles sleep through the shock's
 // arrival (steps up to 2^9 longer than the blast's), so the blast's work on them is done by one side
 // of each pair only: the energy is not conserved and the medium is set moving too late. With the
-// limiter (and the wake-up) neither happens. Measured at 20^3: energy error 2.4e-2 without, 1.2e-3
+// limiter (and the wake-up) neither happens. Measured at 20^3: energy error 2.4e-2 without, 1.4e-3
 // with; mean speed 6.6% below the global step's without, 0.2% with.
 TEST(TimeBins, SaitohMakinoPointExplosionNeedsTheLimiter) {
   const Outcome g = run_scene(sedov(20, 0)), with = run_scene(sedov(20, 10, true)),
