@@ -200,8 +200,9 @@ std::int64_t plan_bins(TimeBins& b, const Particles<D>& p, const Domain<D>& dom,
       const double w = want(i);
       if (w < b.tick) s = std::max(s, static_cast<int>(std::ceil(std::log2(b.tick / w))));
     }
-    // Ticks are 64-bit counts: a cycle whose tick has halved this often starts anew instead.
-    if (std::log2(static_cast<double>(b.cycle)) + s > 60) sync = true;
+    // Tick counts stay below 2^52 (checkpoints keep them in doubles, exact below 2^53): a cycle
+    // whose tick has halved this often starts anew instead.
+    if (std::log2(static_cast<double>(b.cycle)) + s > 52) sync = true;
   }
   if (sync) {
     // A new cycle: every particle is due (a cut-short cycle wakes every particle here).
