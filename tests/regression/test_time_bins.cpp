@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <utility>
 #include <vector>
 
@@ -63,12 +64,21 @@ scene::Scene sedov(int n, int bins, bool limiter = true) {
   return s;
 }
 
+/// sedov(20, bins, limiter), run once per process: both Sedov tests read the same runs.
+const Outcome& sedov20(int bins, bool limiter = true) {
+  static std::map<std::pair<int, bool>, Outcome> runs;
+  const auto key = std::make_pair(bins, limiter);
+  auto it = runs.find(key);
+  if (it == runs.end()) it = runs.emplace(key, run_scene(sedov(20, bins, limiter))).first;
+  return it->second;
+}
+
 double shock_radius(const Outcome& r) { return r.r.get<results::HydroResult>()->shock_radius.value(); }
 
 // The Sedov blast (background pressure 1e-5 of the blast's: steps differ by about 2^9 between the
 // centre and the medium) on 20^3 particles, bins up to 2^10.
 TEST(TimeBins, SedovMatchesTheGlobalStep) {
-  const Outcome g = run_scene(sedov(20, 0)), b = run_scene(sedov(20, 10));
+  const Outcome &g = sedov20(0), &b = sedov20(10);
   ASSERT_TRUE(g.r.ok) << g.r.error;
   ASSERT_TRUE(b.r.ok) << b.r.error;
   EXPECT_NEAR(shock_radius(b), shock_radius(g), 0.01 * shock_radius(g));
@@ -87,8 +97,7 @@ TEST(TimeBins, SedovMatchesTheGlobalStep) {
 // limiter (and the wake-up) neither happens. Measured at 20^3: energy error 2.4e-2 without, 1.4e-3
 // with; mean speed 6.6% below the global step's without, 0.2% with.
 TEST(TimeBins, SaitohMakinoPointExplosionNeedsTheLimiter) {
-  const Outcome g = run_scene(sedov(20, 0)), with = run_scene(sedov(20, 10, true)),
-                without = run_scene(sedov(20, 10, false));
+  const Outcome &g = sedov20(0), &with = sedov20(10, true), &without = sedov20(10, false);
   ASSERT_TRUE(g.r.ok && with.r.ok) << g.r.error << with.r.error;
   const double e_with = with.r.energy_relative_error, v_g = mean_speed(g.last);
   EXPECT_LT(e_with, 2e-3);

@@ -70,12 +70,7 @@ class Simulation {
     // A step that would drive some internal energy negative (e.g. a cold particle struck by a
     // blast: du = -S - xdot*.a loses a^2 dt/2) is retried with half the dt.
     for (int attempt = 0;; ++attempt) {
-      if (!(dt >= dt_min)) {
-        std::ostringstream os;
-        os << "time step " << dt << " s fell below the minimum " << dt_min << " s at step " << steps_ << ", t = " << t_
-           << " s (limited by particle " << p_.id[limiter_] << ", " << limiter_reason_ << ")";
-        throw NumericalFailure(os.str());
-      }
+      if (!(dt >= dt_min)) fail_step(dt, dt_min);
       forces(dt);
       PhaseTimer pt(times_.other);
       const std::size_t bad = energy_goes_negative(dt);
@@ -240,12 +235,7 @@ class Simulation {
     }
     for (int attempt = 0;; ++attempt) {
       const double h = static_cast<double>(ticks) * bins_.tick;
-      if (!(h >= dt_min)) {
-        std::ostringstream os;
-        os << "time step " << h << " s fell below the minimum " << dt_min << " s at step " << steps_ << ", t = " << t_
-           << " s (limited by particle " << p_.id[limiter_] << ", " << limiter_reason_ << ")";
-        throw NumericalFailure(os.str());
-      }
+      if (!(h >= dt_min)) fail_step(h, dt_min);
       refresh();
       const sph::StepSet set = bins_.set(2 * bins_.n_active < p_.size());
       forces(bins_.tick, &set);
@@ -417,14 +407,9 @@ class Simulation {
     limiter_ = 0;
     for (std::size_t i = 0; i < p_.size(); ++i) {
       if (p_.fixed[i]) continue;
-      const double dc = solver_.cfl * p_.h[i] / p_.vsig[i];
-      if (dc < dt) { dt = dc; limiter_ = i; limiter_reason_ = "CFL"; }
-      double a2 = 0;
-      for (int k = 0; k < D; ++k) a2 += p_.a[k][i] * p_.a[k][i];
-      if (a2 > 0) {
-        const double df = solver_.force_factor * std::sqrt(p_.h[i] / std::sqrt(a2));
-        if (df < dt) { dt = df; limiter_ = i; limiter_reason_ = "force criterion"; }
-      }
+      const StepCriteria c = step_criteria(p_, i, solver_.cfl, solver_.force_factor);
+      if (c.courant < dt) { dt = c.courant; limiter_ = i; limiter_reason_ = "CFL"; }
+      if (c.force < dt) { dt = c.force; limiter_ = i; limiter_reason_ = "force criterion"; }
     }
     if (dt_prev_ > 0 && dt > 1.5 * dt_prev_ && dt < dt_max) { dt = 1.5 * dt_prev_; limiter_reason_ = "growth limit"; }
     return dt;
@@ -487,6 +472,13 @@ class Simulation {
     floor_energy_ += fe;
     damped_energy_ += de;
     check_state();
+  }
+
+  [[noreturn]] void fail_step(double dt, double dt_min) const {
+    std::ostringstream os;
+    os << "time step " << dt << " s fell below the minimum " << dt_min << " s at step " << steps_ << ", t = " << t_
+       << " s (limited by particle " << p_.id[limiter_] << ", " << limiter_reason_ << ")";
+    throw NumericalFailure(os.str());
   }
 
   [[noreturn]] void fail(std::size_t i, const std::string& field, double value) const {

@@ -67,8 +67,21 @@ struct OwnSteps {
   bool cfl = true;
 };
 
-/// Each moving particle's own step from its last rates, min(C_cfl h/vsig, C_f sqrt(h/|a|)) (docs/
-/// physics.md section 6), s, into own (fixed particles: infinity).
+/// Particle i's two step criteria from its last rates (docs/physics.md section 6), s: Courant
+/// C_cfl h/vsig and force C_f sqrt(h/|a|) (infinite where a = 0). One global step and the bins both
+/// read them.
+struct StepCriteria {
+  double courant, force;
+};
+template <int D>
+StepCriteria step_criteria(const Particles<D>& p, std::size_t i, double cfl, double force_factor) {
+  double a2 = 0;
+  for (int k = 0; k < D; ++k) a2 += p.a[k][i] * p.a[k][i];
+  return {cfl * p.h[i] / p.vsig[i],
+          a2 > 0 ? force_factor * std::sqrt(p.h[i] / std::sqrt(a2)) : std::numeric_limits<double>::infinity()};
+}
+
+/// Each moving particle's own step, the smaller criterion, s, into own (fixed particles: infinity).
 template <int D>
 OwnSteps own_steps(const Particles<D>& p, double cfl, double force_factor, std::vector<double>& own) {
   const std::size_t n = p.size();
@@ -77,14 +90,11 @@ OwnSteps own_steps(const Particles<D>& p, double cfl, double force_factor, std::
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
     if (p.fixed[i]) continue;
-    const double dc = cfl * p.h[i] / p.vsig[i];
-    double a2 = 0;
-    for (int k = 0; k < D; ++k) a2 += p.a[k][i] * p.a[k][i];
-    const double df = a2 > 0 ? force_factor * std::sqrt(p.h[i] / std::sqrt(a2)) : std::numeric_limits<double>::infinity();
-    own[i] = std::min(dc, df);
+    const StepCriteria c = step_criteria(p, i, cfl, force_factor);
+    own[i] = std::min(c.courant, c.force);
     if (own[i] < best) {
       best = own[i];
-      out = {i, dc <= df};
+      out = {i, c.courant <= c.force};
     }
   }
   return out;
