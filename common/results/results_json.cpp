@@ -190,6 +190,8 @@ void put(json& j, json& m, const SphereResult& s) {
   j["lifted_particles"] = count(s.lifted_particles);
   j["escape_speed"] = number(s.escape_speed);
   j["crossing_time"] = number(s.crossing_time);
+  j["settle_crossing_times"] = number(s.settle_crossing_times);
+  j["settle_rest_speed"] = number(s.settle_rest_speed);
   m["central_pressure_model"] = number(s.central_pressure_model);
   m["settle_seconds"] = number(s.settle_seconds);
 }
@@ -201,6 +203,8 @@ SphereResult sphere_of(const json& j, const json& m) {
   s.lifted_particles = integer(j, "lifted_particles");
   s.escape_speed = num(j, "escape_speed");
   s.crossing_time = num(j, "crossing_time");
+  s.settle_crossing_times = num(j, "settle_crossing_times");
+  s.settle_rest_speed = num(j, "settle_rest_speed");
   s.central_pressure_model = num(m, "central_pressure_model");
   s.settle_seconds = num(m, "settle_seconds");
   return s;

@@ -92,16 +92,10 @@ void describe_setup(const Ctx& c, const scene::Collision& col, const Setup& s, b
                       "% of the escape speed over 6 crossing times, off below " + fmt(100 * kHydroGravity, 2) +
                       "% if the impact is faster than 10 escape speeds)");
   const auto& tb = s.tb;
-  const double boost = settle_schedule(tb->central_pressure, material_of(col.target.material).till.A)[0].gravity_factor;
   r.physics.push_back("bodies: target " + std::to_string(tb->particles.size()) + " particles (R = " + fmt(tb->radius) +
                       " m), impactor " + std::to_string(s.np) + " particles (R = " + fmt(s.ib->radius, 4) +
-                      " m), equal particle mass " + fmt(tb->particle_mass) + " kg; settled " +
-                      (tb->settle_time > 0 ? "for 5 sound-crossing times with damping, " +
-                                                 (boost > 1 ? "the first 2.5 under gravity raised " + fmt(boost, 3) +
-                                                                  "-fold and stepped down (settle_schedule)"
-                                                            : std::string("all under the true gravity")) +
-                                                 " (target: " + std::to_string(tb->settle_steps) + " steps, tree gravity on " +
-                                                 std::to_string(tb->settle_gravity_passes) + ")"
+                      " m), equal particle mass " + fmt(tb->particle_mass) + " kg; target settled " +
+                      (tb->settle_time > 0 ? describe_settling(*tb, material_of(col.target.material))
                                            : col.target.settle ? "no (too few particles)" : "no (settle = false)"));
   r.physics.push_back("set-up: first contact, centres " + fmt(s.dist) + " m apart, impact parameter " + fmt(s.bimp) +
                       " m, centre-of-mass frame");

@@ -1,6 +1,7 @@
 // qdstar engine: settling (docs/physics.md, section 10b, "Bodies"). A lattice body remapped to the
-// hydrostatic profile, relaxed with velocity damping for five sound-crossing times 2R/c
-// (c = sqrt(A/rho0)), the first half under raised gravity (settle_schedule), cached by its parameters.
+// hydrostatic profile, relaxed with velocity damping for at most five sound-crossing times 2R/c
+// (c = sqrt(A/rho0)), the first half under raised gravity, the last stage ending once the body is at
+// rest (settle_schedule), cached by its parameters.
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -15,7 +16,7 @@ namespace qdstar::sim {
 
 std::vector<SettleStage> settle_schedule(double central_pressure, double bulk_modulus) {
   const double k = std::clamp(0.01 * bulk_modulus / std::max(central_pressure, 1e-300), 1.0, 20.0);
-  return {{k, 1.5}, {std::max(1.0, k / 4), 0.5}, {std::max(1.0, k / 10), 0.5}, {1, 2.5}};
+  return {{k, 1.5}, {std::max(1.0, k / 4), 0.5}, {std::max(1.0, k / 10), 0.5}, {1, 2.5, kSettleRestSpeed, kSettleMinFinal}};
 }
 
 std::string body_key(const scene::Solver& s, double eta, double G, bool gravity, const std::string& material,
@@ -25,11 +26,18 @@ std::string body_key(const scene::Solver& s, double eta, double G, bool gravity,
   os << material << "|R=" << R << "|n=" << n << "|m=" << m_part << "|eta=" << eta << "|scheme=" << scene::name(s.scheme)
      << "|order=" << s.order << "|interp=" << scene::name(s.interpolation)
      << "|kernel=" << scene::name(scene::resolved_kernel(s.scheme, s.kernel)) << "|G=" << G << "|grav=" << gravity
-     << "|settle=3";
+     << "|settle=4";
   return os.str();
 }
 
 namespace {
+
+/// rms speed of the particles, m/s.
+double rms_speed(const Particles<3>& p) {
+  double s = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) s += p.v[0][i] * p.v[0][i] + p.v[1][i] * p.v[1][i] + p.v[2][i] * p.v[2][i];
+  return p.size() ? std::sqrt(s / static_cast<double>(p.size())) : 0.0;
+}
 
 /// Specific energy on the reference isentrope of the cold Tillotson branch, u(mu) =
 /// (1/rho0) int_0^mu (A m + B m^2)/(1 + m)^2 dm (du = P/rho^2 drho), J/kg: a compressed particle at
@@ -98,6 +106,7 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
     eos::MaterialTable mats;
     mats.add(mat);
     const double cs = sound_speed(mat.till), t_cross = 2 * R / cs;
+    const double v_esc = std::sqrt(2 * c.grav.G * body->mass / R);  // m/s
     const auto stages = settle_schedule(body->central_pressure, mat.till.A);
     double t_total = 0;
     for (const SettleStage& st : stages) t_total += st.crossing_times * t_cross;
@@ -112,13 +121,19 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
       Simulation<3> sim(std::move(p), Domain<3>{}, mats, solver, c.eta, ex);
       sim.initialise();
       const double t_stage = st.crossing_times * t_cross, t_before = body->settle_time;
+      const double t_min = st.min_crossing_times * t_cross, v_rest = st.rest_speed * v_esc;
       while (sim.time() < t_stage * (1 - 1e-12)) {
         const double dt = sim.step(t_stage - sim.time(), 1e-9 * t_stage);
         c.obs.on_progress(Progress{body->settle_steps + sim.steps(), t_before + sim.time(), dt, t_total, 0.0,
                                    since(t0), "settle"});
         if (c.obs.should_stop()) throw NumericalFailure("cancelled while settling a body");
+        if (v_rest > 0 && sim.time() >= t_min && rms_speed(sim.particles()) < v_rest) {
+          body->at_rest = true;
+          break;
+        }
       }
       p = sim.particles();
+      body->rest_speed = v_esc > 0 ? rms_speed(p) / v_esc : 0.0;
       body->settle_time += sim.time();
       body->settle_steps += sim.steps();
       body->settle_gravity_passes += sim.gravity_passes();
@@ -129,6 +144,17 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
   body->settle_wall = since(t0);
   c.cache.store(key, body);
   return body;
+}
+
+std::string describe_settling(const SettledBody& b, const eos::Material& mat) {
+  const double t_cross = 2 * b.radius / sound_speed(mat.till);
+  const double boost = settle_schedule(b.central_pressure, mat.till.A)[0].gravity_factor;
+  return "for " + fmt(b.settle_time / t_cross, 3) + " sound-crossing times 2R/c with damping, " +
+         (boost > 1 ? "the first 2.5 under gravity raised " + fmt(boost, 3) + "-fold and stepped down (settle_schedule)"
+                    : std::string("all under the true gravity")) +
+         (b.at_rest ? ", the last stage ended at rest" : ", the last stage ran its whole length") + " (rms speed " + fmt(b.rest_speed, 2) +
+         " of the escape speed, test " + fmt(kSettleRestSpeed) + "; " + std::to_string(b.settle_steps) +
+         " steps, tree gravity on " + std::to_string(b.settle_gravity_passes) + ")";
 }
 
 std::shared_ptr<const SettledBody> target_body(const Ctx& c, const scene::Body& b) {

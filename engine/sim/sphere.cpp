@@ -68,13 +68,14 @@ Result run_sphere(const Ctx& c, const scene::Sphere& sp) {
   out.lifted_particles = lifted;
   out.escape_speed = v_esc;
   out.crossing_time = t_cross;
+  out.settle_crossing_times = b->settle_time / t_cross;
+  out.settle_rest_speed = b->rest_speed;
   out.central_pressure_model = b->central_pressure;
   out.settle_seconds = b->settle_wall;
   r.physics.push_back("self-gravity: on (tree, theta " + fmt(c.grav.theta) + ")");
-  r.physics.push_back("body: " + std::to_string(p.size()) + " particles, settled for " + fmt(b->settle_time) +
-                      " s with damping (" + std::to_string(b->settle_steps) + " steps, tree gravity on " +
-                      std::to_string(b->settle_gravity_passes) + "), then evolved undamped for " + fmt(r.t_end) + " s (" + fmt(r.t_end / t_cross) +
-                      " crossing times 2R/c)");
+  r.physics.push_back("body: " + std::to_string(p.size()) + " particles, settled " +
+                      (b->settle_time > 0 ? describe_settling(*b, mat) : std::string("no")) + ", then evolved undamped for " +
+                      fmt(r.t_end) + " s (" + fmt(r.t_end / t_cross) + " crossing times 2R/c)");
   r.wall_seconds = since(t0);
   return r;
 }

@@ -84,6 +84,37 @@ TEST(Bodies, EquilibriumSphereStaysAtRest) {
   EXPECT_EQ(sphere(r).lifted_particles, 0);
   // Hydrostatic model: central pressure 1.02e7 Pa (docs/physics.md section 10b, "Bodies").
   EXPECT_NEAR(sphere(r).central_pressure_model, 1.02e7, 0.02e7);
+  // Its surface layer is still creeping when the schedule ends (damped rms speed 4.4e-3 of v_esc, above
+  // the rest test's 1e-3): it settles for the whole five crossing times, as before the test existed.
+  EXPECT_DOUBLE_EQ(sphere(r).settle_crossing_times, 5);
+  EXPECT_GT(sphere(r).settle_rest_speed, sm::kSettleRestSpeed);
+}
+
+TEST(Bodies, SmallBodyEndsSettlingAtRest) {
+  // Basalt, R = 10 km, 2000 particles: surface gravity 7.5e-3 m/s^2 against a bulk modulus of 2.67e10
+  // Pa. The last, true-gravity stage ends at the rest test (sim::kSettleRestSpeed) after its minimum
+  // half crossing time, and the released body stays at rest as the full schedule left it.
+  sc::Scene s;
+  s.dimension = 3;
+  sc::Sphere sp;
+  sp.body = {1e4, "basalt", 2000};
+  sp.crossing_times = 10;
+  s.problem = sp;
+  sm::Observer obs;
+  const auto r = sm::run(s, obs);
+  ASSERT_TRUE(r.ok) << r.error;
+  std::printf("settled %.3f crossing times (rest speed %.2e); released: rms speed / v_esc %.3e, radius change %.3e\n",
+              sphere(r).settle_crossing_times, sphere(r).settle_rest_speed, sphere(r).rms_speed_over_escape,
+              sphere(r).radius_change);
+  EXPECT_GE(sphere(r).settle_crossing_times, 2.5 + sm::kSettleMinFinal - 1e-9);
+  EXPECT_LT(sphere(r).settle_crossing_times, 4.0);
+  EXPECT_LT(sphere(r).settle_rest_speed, sm::kSettleRestSpeed);
+  // Released: measured RELEASED_RMS here; the whole schedule left RELEASED_FULL.
+  // Released: measured 3.51e-3 of v_esc and a radius change of -1.73e-4 (settled 3.15 crossing times);
+  // the whole five crossing times left 3.48e-3 and -1.70e-4. Allowed: 10% above the whole schedule's.
+  EXPECT_LT(sphere(r).rms_speed_over_escape, 1.1 * 3.48e-3);
+  EXPECT_LT(std::abs(sphere(r).radius_change), 1e-3);
+  EXPECT_EQ(sphere(r).lifted_particles, 0);
 }
 
 // Evrard (1988) collapse through the bounce (t = 1.2; thermal energy peaks at t = 1.07 in the 1D

@@ -1,5 +1,5 @@
-// The settling schedule (sim::settle_schedule): five crossing times in all, the last 2.5 under the true
-// gravity, and a gravity boost that keeps the boosted central compression P_c k / A below 1%.
+// The settling schedule (sim::settle_schedule): five crossing times at most, the last 2.5 under the true
+// gravity (ending early at rest), and a gravity boost that keeps the boosted central compression P_c k / A below 1%.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -32,6 +32,10 @@ TEST(Settle, ScheduleBoostsGravityWhereTheBodyIsStiff) {
   EXPECT_DOUBLE_EQ(s.back().crossing_times, 2.5);
   EXPECT_DOUBLE_EQ(total_time(s), 5);
   for (std::size_t i = 1; i < s.size(); ++i) EXPECT_LE(s[i].gravity_factor, s[i - 1].gravity_factor);
+  // Only the last stage, under the true gravity, may end early at rest, after half a crossing time.
+  for (std::size_t i = 0; i + 1 < s.size(); ++i) EXPECT_EQ(s[i].rest_speed, 0);
+  EXPECT_DOUBLE_EQ(s.back().rest_speed, sm::kSettleRestSpeed);
+  EXPECT_DOUBLE_EQ(s.back().min_crossing_times, 0.5);
 }
 
 TEST(Settle, ScheduleKeepsTheBoostedCompressionBelowOnePercent) {
@@ -51,7 +55,7 @@ TEST(Settle, BodyKeyNamesTheSchemeAndInterpolation) {
   const auto key = sm::body_key(s, 1.0, 6.674e-11, true, "basalt", 1e4, 2000, 1e13);
   EXPECT_NE(key.find("|scheme=gsph|"), std::string::npos) << key;
   EXPECT_NE(key.find("|interp=linear|"), std::string::npos) << key;
-  EXPECT_NE(key.find("|settle=3"), std::string::npos) << key;
+  EXPECT_NE(key.find("|settle=4"), std::string::npos) << key;
   s.scheme = qdstar::scene::Scheme::kSPH;
   s.interpolation = qdstar::scene::Interpolation::kCubic;
   const auto sph = sm::body_key(s, 1.0, 6.674e-11, true, "basalt", 1e4, 2000, 1e13);

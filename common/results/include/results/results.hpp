@@ -128,6 +128,8 @@ struct SphereResult {
   std::int64_t lifted_particles = 0; ///< beyond the initial outer radius + half a spacing
   double escape_speed = 0;           ///< m/s
   double crossing_time = 0;          ///< 2R/c, s
+  double settle_crossing_times = 0;  ///< how long the body settled, in crossing times 2R/c (at most 5)
+  double settle_rest_speed = 0;      ///< rms speed / escape speed when settling ended (damped)
   // Reported under "metrics":
   double central_pressure_model = 0; ///< hydrostatic model, Pa
   double settle_seconds = 0;         ///< wall time, s

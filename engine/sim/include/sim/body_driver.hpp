@@ -65,6 +65,10 @@ std::shared_ptr<const SettledBody> settled_body(const Ctx& c, const std::string&
                                                 double m_part, bool settle = true);
 /// Target of a scene: count from the scene, particle mass from the hydrostatic mass.
 std::shared_ptr<const SettledBody> target_body(const Ctx& c, const scene::Body& b);
+/// How a body was settled, for the physics lines: "for 2.95 sound-crossing times 2R/c with damping,
+/// the first 2.5 under gravity raised 20-fold and stepped down (settle_schedule), the last stage ended
+/// at rest (rms speed 9.9e-4 of the escape speed, test 0.001; 663 steps, tree gravity on 4)".
+std::string describe_settling(const SettledBody& b, const eos::Material& mat);
 /// Impactor of n particles of mass m_part: its radius from the hydrostatic profile.
 std::shared_ptr<const SettledBody> impactor_body(const Ctx& c, const std::string& material, long n, double m_part,
                                                  bool settle);

@@ -25,6 +25,8 @@ struct SettledBody {
   double settle_wall = 0;      ///< wall time spent settling, s
   std::int64_t settle_steps = 0;
   std::int64_t settle_gravity_passes = 0;  ///< tree-gravity passes made while settling (kSettleGravityDrift)
+  double rest_speed = 0;       ///< rms speed over the escape speed when settling ended (0: not settled)
+  bool at_rest = false;        ///< the last stage ended early, at rest (SettleStage::rest_speed)
 
   /// The scalars above by checkpoint name (typed state, sim/checkpoint.hpp).
   template <class S, class V>
@@ -32,6 +34,7 @@ struct SettledBody {
     v("mass", b.mass); v("radius", b.radius); v("particle_mass", b.particle_mass); v("spacing", b.spacing);
     v("central_pressure", b.central_pressure); v("settle_time", b.settle_time); v("settle_wall", b.settle_wall);
     v("settle_steps", b.settle_steps); v("settle_gravity_passes", b.settle_gravity_passes);
+    v("rest_speed", b.rest_speed); v("at_rest", b.at_rest);
   }
 };
 
@@ -53,17 +56,30 @@ inline SettledBody body_from_checkpoint(const Checkpoint& cp) {
 }
 
 /// One stage of settling: gravity scaled by `gravity_factor` for `crossing_times` sound-crossing
-/// times 2R/c, with velocity damping.
+/// times 2R/c, with velocity damping. A stage with `rest_speed` > 0 ends early, after at least
+/// `min_crossing_times`, at the first step where the body's rms speed is below `rest_speed` times its
+/// escape speed sqrt(2GM/R) (true G).
 struct SettleStage {
   double gravity_factor = 1;
   double crossing_times = 0;
+  double rest_speed = 0;         ///< fraction of the escape speed; 0: the stage runs its whole length
+  double min_crossing_times = 0; ///< crossing times 2R/c before the rest test applies
 };
+
+/// The rest test of the last settling stage: rms speed below 1e-3 of the escape speed. Under damping
+/// dv/dt = a - v/tau a particle held by a steady residual acceleration a moves at v = a tau, so the rms
+/// speed measures the unbalanced force; released, the body rings at speeds of the same order (a 10 km
+/// body of 2e4 particles: damped 3.8e-4 after the whole stage, 1.09e-3 over the next ten crossing times
+/// undamped; the equilibrium test allows 1e-2). Docs/physics.md section 10b, "Bodies".
+inline constexpr double kSettleRestSpeed = 1e-3;
+inline constexpr double kSettleMinFinal = 0.5;  ///< crossing times under the true gravity before the rest test
 /// The settling schedule of a body whose hydrostatic central pressure is `central_pressure` (Pa) in a
-/// material of bulk modulus `bulk_modulus` (Tillotson A, Pa): five crossing times in all. The first
+/// material of bulk modulus `bulk_modulus` (Tillotson A, Pa): five crossing times at most. The first
 /// 2.5 run under gravity raised by k = min(20, 0.01 A / P_c) (at least 1; the boosted central
 /// compression stays below 1%), stepped down k, k/4, k/10, to compact the tension-free surface layer,
 /// whose particles (SPH density below rho0, P = 0) otherwise creep inward under the true gravity for
-/// tens of crossing times; the last 2.5 under the true gravity (docs/physics.md section 10b, "Bodies").
+/// tens of crossing times; the last 2.5 under the true gravity, ending early at rest (kSettleRestSpeed,
+/// after kSettleMinFinal) (docs/physics.md section 10b, "Bodies").
 std::vector<SettleStage> settle_schedule(double central_pressure, double bulk_modulus);
 
 /// While settling, the tree field is recomputed only once some particle has moved farther than this
@@ -97,8 +113,8 @@ class BodyCache {
 
 /// The cache key of a settled body: every parameter that changes the settled particles (material,
 /// radius R in m, count n, particle mass in kg, eta, the solver, G in m^3/(kg s^2), gravity on/off) and
-/// the version of the settling procedure ("settle=3": the field reused while settling). The scheme and the interpolation go in by name
-/// (scene::name), e.g. "basalt|R=10000|n=2000|m=...|eta=1|scheme=gsph|order=2|interp=linear|G=...|grav=1|settle=3".
+/// the version of the settling procedure ("settle=4": the last stage ends at rest). The scheme and the interpolation go in by name
+/// (scene::name), e.g. "basalt|R=10000|n=2000|m=...|eta=1|scheme=gsph|order=2|interp=linear|G=...|grav=1|settle=4".
 /// Keys written before the names (scheme=0, interp=1: up to commit 95ff8b1) are no longer found: such
 /// a body is settled again once and stored under its new key (the old file stays, unused).
 std::string body_key(const scene::Solver& solver, double eta, double G, bool gravity, const std::string& material,
