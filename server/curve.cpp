@@ -12,6 +12,7 @@ namespace qdstar::server {
 
 v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
   if (req.material().empty()) invalid("material", "required (e.g. basalt)");
+  if (req.material().size() > 64) invalid("material", "at most 64 characters (got " + std::to_string(req.material().size()) + ")");
   if (!(req.speed() > 0) || !(req.speed() <= 1e5)) invalid("speed", "must be in (0, 1e5] m/s");
   if (!(req.angle_degrees() >= 0) || !(req.angle_degrees() < 90)) invalid("angle_degrees", "must be in [0, 90)");
   if (req.particles() < 0) invalid("particles", "must be >= 0 (0 = all resolutions)");

@@ -47,6 +47,17 @@ std::vector<std::string> Hub::messages(const std::string& id, std::uint64_t& cur
   return out;
 }
 
+void Hub::retire(const std::string& id) {
+  std::lock_guard<std::mutex> lk(mu_);
+  retired_.push_back(id);
+  while (retired_.size() > kRetained) {
+    entries_.erase(retired_.front());
+    retired_.pop_front();
+  }
+}
+
+std::size_t Hub::size() const { std::lock_guard<std::mutex> lk(mu_); return entries_.size(); }
+
 void Hub::wake_all() {
   { std::lock_guard<std::mutex> lk(mu_); ++version_; }
   cv_.notify_all();

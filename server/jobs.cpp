@@ -5,12 +5,14 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
 
 #include <nlohmann/json.hpp>
 
 #include "convert.hpp"
+#include "files/atomic_file.hpp"
 #include "records.hpp"
 #include "storage/disk_body_cache.hpp"
 #include "storage/sha256.hpp"
@@ -32,7 +34,23 @@ std::string new_id(const char* prefix) {
 JobManager::JobManager(ServeConfig config) : cfg_(std::move(config)) {
   if (cfg_.workers < 1 || cfg_.workers > 256) throw std::runtime_error("workers must be in [1, 256]");
   std::filesystem::create_directories(cfg_.data / "jobs");
-  store_ = std::make_unique<storage::Store>(cfg_.data / "qdstar.sqlite");
+  const auto db = cfg_.data / "qdstar.sqlite";
+  std::error_code ec;
+  if (!std::filesystem::exists(db, ec) || std::filesystem::file_size(db, ec) == 0) {
+    // A new store beside the folders of jobs it does not know would orphan them (and reuse nothing).
+    std::size_t folders = 0;
+    for (const auto& e : std::filesystem::directory_iterator(cfg_.data / "jobs", ec))
+      folders += e.is_directory(ec) ? 1 : 0;
+    if (folders > 0)
+      throw std::runtime_error("the job store " + db.string() + " is missing or empty, but " + (cfg_.data / "jobs").string() +
+                               " holds " + std::to_string(folders) +
+                               " job folder(s): restore the store from a backup (docs/operations.md, \"Backup\"), or move "
+                               "the job folders away to start with an empty store");
+  }
+  // Temporary files of writes that a kill -9 interrupted (their writer's process is gone).
+  if (const auto removed = files::remove_orphan_temporaries(cfg_.data); removed > 0)
+    std::fprintf(stderr, "qdstard: removed %zu temporary file(s) left by an interrupted write\n", removed);
+  store_ = std::make_unique<storage::Store>(db);
   bodies_ = std::make_unique<storage::DiskBodyCache>(cfg_.data / "bodies");
   const auto requeued = store_->requeue_all_running("the server stopped while the job ran; it resumes from its last checkpoint");
   if (!requeued.empty()) std::fprintf(stderr, "qdstard: %zu job(s) requeued after a restart\n", requeued.size());
@@ -80,7 +98,7 @@ v1::SubmitJobResponse JobManager::submit_job(const v1::SubmitJobRequest& req) {
 }
 
 v1::Job JobManager::get_job(const std::string& id, bool events) {
-  if (id.empty()) invalid("id", "required");
+  check_id(id);
   const auto rec = guarded([&] { return store_->get_job(id); });
   if (!rec) throw ApiError{grpc::StatusCode::NOT_FOUND, "no job " + id};
   std::vector<storage::EventRecord> ev;
@@ -107,6 +125,7 @@ v1::ListJobsResponse JobManager::list_jobs(const v1::ListJobsRequest& req) {
   f.kind = req.kind();
   f.sweep_id = req.sweep_id();
   f.parent_id = req.parent_id();
+  check_key_priority_labels("", 0, req.labels());  // at most 32 label filters, each of bounded size
   for (const auto& [k, v] : req.labels()) f.labels[k] = v;
   std::string next;
   const auto jobs = guarded([&] { return store_->list_jobs(f, req.page_size() ? req.page_size() : 100, req.page_token(), next); });
@@ -133,7 +152,7 @@ v1::ListJobsResponse JobManager::list_jobs(const v1::ListJobsRequest& req) {
 }
 
 v1::Job JobManager::cancel_job(const std::string& id) {
-  if (id.empty()) invalid("id", "required");
+  check_id(id);
   const auto rec = guarded([&] { return store_->request_cancel(id); });
   if (rec.state == storage::kRunning) {
     if (rec.kind == "qdstar") {
@@ -156,16 +175,38 @@ v1::Job JobManager::cancel_job(const std::string& id) {
   }
   if (!rec.sweep_id.empty()) store_->refresh_sweep(rec.sweep_id);
   hub_.publish(id, nullptr, "cancel requested");
-  return get_job(id, false);
+  v1::Job out = get_job(id, false);
+  if (out.state() == v1::COMPLETED || out.state() == v1::FAILED || out.state() == v1::CANCELLED) hub_.retire(id);  // a queued job is cancelled at once; a running one retires when it stops
+  return out;
 }
 
-std::filesystem::path JobManager::snapshot_path(const std::string& job_id, const std::string& name) {
+JobManager::SnapshotFile JobManager::snapshot_file(const std::string& job_id, const std::string& name) {
+  namespace fs = std::filesystem;
   const v1::Job j = get_job(job_id, false);
   if (j.snapshots_size() == 0) throw ApiError{grpc::StatusCode::NOT_FOUND, "job " + job_id + " has no snapshots yet"};
   const std::string want = name.empty() ? j.snapshots(j.snapshots_size() - 1) : name;
-  for (const auto& s : j.snapshots())
-    if (s == want) return job_dir(job_id) / s;
-  throw ApiError{grpc::StatusCode::NOT_FOUND, "job " + job_id + " has no snapshot \"" + want.substr(0, 200) + "\""};
+  if (std::find(j.snapshots().begin(), j.snapshots().end(), want) == j.snapshots().end())
+    throw ApiError{grpc::StatusCode::NOT_FOUND, "job " + job_id + " has no snapshot \"" + want.substr(0, 200) + "\""};
+  SnapshotFile out;
+  out.path = job_dir(job_id) / want;
+  auto lost = [&](const std::string& why) {
+    return ApiError{grpc::StatusCode::DATA_LOSS, "snapshot " + want + " of job " + job_id + " " + why + ": not served"};
+  };
+  std::error_code ec;
+  const auto st = fs::symlink_status(out.path, ec);
+  if (ec || !fs::exists(st)) throw lost("is missing from the data directory");
+  if (!fs::is_regular_file(st)) throw lost("is not a regular file (a link or a folder)");
+  const fs::path real = fs::canonical(out.path, ec), root = fs::canonical(cfg_.data, ec);
+  const auto rel = real.lexically_relative(root);
+  if (ec || rel.empty() || *rel.begin() == "..") throw lost("lies outside the data directory");
+  if (const auto rec = store_->snapshot_record(job_id, fs::relative(out.path, cfg_.data, ec).string())) {
+    out.size = rec->first;
+    out.sha256 = rec->second;
+    const auto size = static_cast<std::int64_t>(fs::file_size(out.path, ec));
+    if (ec || size != out.size)
+      throw lost("is damaged (" + std::to_string(size) + " bytes, " + std::to_string(out.size) + " when written)");
+  }
+  return out;
 }
 
 }  // namespace qdstar::server

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -63,6 +64,12 @@ class Hub {
   /// Messages of `id` newer than `cursor` (updated).
   std::vector<std::string> messages(const std::string& id, std::uint64_t& cursor) const;
   void wake_all();
+  /// `id` reached a final state (its state and result are in the store from now on). Its entry
+  /// stays for late watchers while it is among the last kRetained retired, then it is dropped, so
+  /// the hub holds the running jobs and at most kRetained others however many jobs have run.
+  void retire(const std::string& id);
+  std::size_t size() const;  ///< entries held
+  static constexpr std::size_t kRetained = 256;
 
  private:
   struct Entry {
@@ -74,6 +81,7 @@ class Hub {
   std::condition_variable cv_;
   std::uint64_t version_ = 0;
   std::map<std::string, Entry> entries_;
+  std::deque<std::string> retired_;  ///< retired ids, oldest first
 };
 
 class JobManager {
@@ -100,8 +108,16 @@ class JobManager {
   v1::ListSweepsResponse list_sweeps(const v1::ListSweepsRequest& req);
   v1::Sweep cancel_sweep(const std::string& id);
   v1::QdstarCurve curve(const v1::QueryCurveRequest& req);
-  /// The snapshot file of a job (validated name), for FetchSnapshot.
-  std::filesystem::path snapshot_path(const std::string& job_id, const std::string& name);
+  /// A snapshot file to serve: its path and what was recorded when it was written.
+  struct SnapshotFile {
+    std::filesystem::path path;
+    std::int64_t size = -1;  ///< bytes as written; -1: not recorded (written before the record)
+    std::string sha256;      ///< hex, as written; "" where not recorded
+  };
+  /// The snapshot file of a job (validated name), for FetchSnapshot: a regular file (not a link or a
+  /// folder) inside the data directory, of its recorded size. ApiError NOT_FOUND (no such snapshot)
+  /// or DATA_LOSS (the file is missing, not such a file, or truncated) otherwise.
+  SnapshotFile snapshot_file(const std::string& job_id, const std::string& name);
 
   Hub& hub() { return hub_; }
   storage::Store& store() { return *store_; }

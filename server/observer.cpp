@@ -6,6 +6,7 @@
 
 #include "records.hpp"
 #include "storage/checkpoint_io.hpp"
+#include "storage/sha256.hpp"
 
 #ifndef QDSTAR_VERSION
 #define QDSTAR_VERSION "unknown"
@@ -81,7 +82,9 @@ void JobObserver::on_snapshot(const sim::Snapshot& s) {
   if (error_) return;
   try {
     const auto path = writer_.write(s);
-    m_.store().add_snapshot(job_.id, std::filesystem::relative(path, m_.config().data).string());
+    std::int64_t size = 0;
+    const std::string sha = storage::sha256_file_hex(path, size);  // FetchSnapshot serves only this file
+    m_.store().add_snapshot(job_.id, std::filesystem::relative(path, m_.config().data).string(), size, sha);
   } catch (const std::exception& e) {
     error_ = std::string("writing snapshot: ") + e.what();
   }
@@ -97,6 +100,7 @@ void JobObserver::on_checkpoint(const sim::Checkpoint& cp) {
     // The snapshots written so far: a resumed run numbers its next snapshot after them.
     sim::Checkpoint c = cp;
     c.scalars["server.snapshots"] = static_cast<double>(writer_.files().size());
+    c.strings["server.job_id"] = job_.id;  // a checkpoint copied into another job's folder is refused
     storage::write_checkpoint_hdf5(dir_ / "checkpoint.h5", c, {"qdstar", QDSTAR_VERSION, job_.scene_json});
     m_.store().set_checkpoint(job_.id, std::filesystem::relative(dir_ / "checkpoint.h5", m_.config().data).string());
     checkpoints_++;

@@ -28,6 +28,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Attempts in a row without a checkpoint (the server stopped during each) before a job is failed.
+/// Attempts that checkpointed do not count: a long job survives any number of restarts.
+constexpr int kMaxStalledAttempts = 5;
+
 /// A search's summary "runs" entry from a trial's stored summary (NaN where the trial wrote none).
 results::TrialRecord run_entry(const nlohmann::json& s, bool ok) {
   auto get = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::numeric_limits<double>::quiet_NaN(); };
@@ -120,6 +124,14 @@ void JobManager::run_job(const storage::JobRecord& job) {
     } catch (const std::exception& e) {
       store_->add_event(job.id, "message", std::string("checkpoint unreadable, starting from t = 0: ") + e.what());
     }
+    // Written for another job (a file copied over this one's): as unusable as an unreadable one.
+    // Checkpoints of versions before the job id was recorded carry none and are taken as this job's.
+    if (resume)
+      if (const auto it = resume->strings.find("server.job_id"); it != resume->strings.end() && it->second != job.id) {
+        store_->add_event(job.id, "message", "checkpoint not usable (written by " + it->second.substr(0, 64) +
+                                                 ", not this job), starting from t = 0");
+        resume.reset();
+      }
   }
   // Snapshots already written by earlier attempts stay; new ones continue the numbering.
   std::size_t first_snapshot = 0;
@@ -129,12 +141,16 @@ void JobManager::run_job(const storage::JobRecord& job) {
   if (job.cancel_requested) {  // cancelled while running, then drained or crashed
     store_->finish_job(job.id, storage::kCancelled, "cancelled by request", "");
     hub_.publish(job.id, nullptr, "cancelled");
+    hub_.retire(job.id);
     if (!job.parent_id.empty()) advance_search(job.parent_id);
     return;
   }
-  if (job.attempts > 5) {
-    store_->finish_job(job.id, storage::kFailed, "gave up after 5 attempts (the server stopped during each)", "");
-    hub_.publish(job.id, nullptr, "failed: too many attempts");
+  if (job.stalled_attempts > kMaxStalledAttempts) {
+    store_->finish_job(job.id, storage::kFailed,
+                       "gave up after " + std::to_string(kMaxStalledAttempts) +
+                           " attempts in a row that each ended (the server stopped) before a checkpoint", "");
+    hub_.publish(job.id, nullptr, "failed: too many attempts without progress");
+    hub_.retire(job.id);
     if (!job.parent_id.empty()) advance_search(job.parent_id);
     return;
   }
@@ -208,6 +224,7 @@ void JobManager::run_job(const storage::JobRecord& job) {
   }
   { std::lock_guard<std::mutex> lk(cancel_mu_); cancel_.erase(job.id); }
   hub_.publish(job.id, obs ? &obs->progress() : nullptr, "finished");
+  hub_.retire(job.id);
   if (!job.parent_id.empty()) advance_search(job.parent_id);
   if (!job.sweep_id.empty()) store_->refresh_sweep(job.sweep_id);
 }
@@ -340,11 +357,13 @@ void JobManager::advance_search(const std::string& id) {
                        s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), point);
     pg.set_fraction(1);
     hub_.publish(id, &pg, r.ok ? "Q_D* = " + std::to_string(d.estimate.qdstar) + " J/kg" : r.error);
+    hub_.retire(id);
     if (!job->sweep_id.empty()) store_->refresh_sweep(job->sweep_id);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qdstard: search %s: %s\n", id.c_str(), e.what());
     try { store_->finish_job(id, storage::kFailed, std::string("search scheduling failed: ") + e.what(), ""); } catch (...) {}
     hub_.publish(id, nullptr, e.what());
+    hub_.retire(id);
   }
 }
 

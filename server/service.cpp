@@ -7,14 +7,24 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <google/protobuf/stubs/logging.h>
 
+#include <fcntl.h>
+#include <pthread.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
-#include <pthread.h>
+#include <mutex>
+#include <string_view>
 #include <thread>
 
 #include "qdstar/v1/service.grpc.pb.h"
+#include "storage/sha256.hpp"
+#include "validation.hpp"
 
 namespace qdstar::server {
 namespace {
@@ -30,13 +40,34 @@ Status call(F&& f) {
     f();
     return Status::OK;
   } catch (const ApiError& e) {
-    return Status(e.code, e.message);
+    return Status(e.code, capped(e.message));
   } catch (const std::exception& e) {
-    return Status(StatusCode::INTERNAL, e.what());
+    return Status(StatusCode::INTERNAL, capped(e.what()));
   }
 }
 
 bool final_state(v1::State s) { return s == v1::COMPLETED || s == v1::FAILED || s == v1::CANCELLED; }
+
+/// libprotobuf's log lines (one for every request with invalid UTF-8 in a string, for instance) at
+/// most one per 10 s, with the count of those dropped since: a client cannot flood the server's log.
+/// The handler is the process's (libprotobuf has one); it serves only `qdstard serve`.
+void throttled_protobuf_log(google::protobuf::LogLevel level, const char* file, int line, const std::string& message) {
+  static std::mutex mu;
+  static std::chrono::steady_clock::time_point last{};
+  static long dropped = 0;
+  std::lock_guard<std::mutex> lk(mu);
+  const auto now = std::chrono::steady_clock::now();
+  if (level < google::protobuf::LOGLEVEL_FATAL && last != std::chrono::steady_clock::time_point{} &&
+      now - last < std::chrono::seconds(10)) {
+    ++dropped;
+    return;
+  }
+  std::fprintf(stderr, "qdstard: libprotobuf %s:%d: %s", file, line, capped(message).c_str());
+  if (dropped > 0) std::fprintf(stderr, " (%ld similar lines in the last 10 s not shown)", dropped);
+  std::fputc('\n', stderr);
+  last = now;
+  dropped = 0;
+}
 
 class Service final : public v1::QdstarService::Service {
  public:
@@ -140,26 +171,46 @@ class Service final : public v1::QdstarService::Service {
   Status FetchSnapshot(ServerContext* ctx, const v1::FetchSnapshotRequest* req, grpc::ServerWriter<v1::SnapshotChunk>* w) override {
     if (req->chunk_size() < 0 || req->chunk_size() > (4 << 20))
       return Status(StatusCode::INVALID_ARGUMENT, "chunk_size: must be in [0, 4194304] bytes");
-    std::filesystem::path path;
-    if (Status s = call([&] { path = m_.snapshot_path(req->job_id(), req->name()); }); !s.ok()) return s;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Status(StatusCode::NOT_FOUND, "snapshot file missing: " + path.filename().string());
-    std::error_code ec;
-    const auto total = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
+    JobManager::SnapshotFile file;
+    if (Status s = call([&] { file = m_.snapshot_file(req->job_id(), req->name()); }); !s.ok()) return s;
+    const std::string name = file.path.filename().string();
+    // The file checked by snapshot_file, opened without following a link swapped in since.
+    const int fd = ::open(file.path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    struct stat st {};
+    if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      if (fd >= 0) ::close(fd);
+      return Status(StatusCode::DATA_LOSS, "snapshot " + name + " cannot be opened as a regular file: not served");
+    }
+    const auto total = static_cast<std::int64_t>(st.st_size);
     const std::size_t chunk = req->chunk_size() > 0 ? static_cast<std::size_t>(req->chunk_size()) : (1u << 20);
     std::string buf(chunk, '\0');
+    storage::Sha256 sha;
     std::int64_t offset = 0;
+    Status out = Status::OK;
     do {
-      in.read(buf.data(), static_cast<std::streamsize>(chunk));
-      const auto got = in.gcount();
+      std::size_t got = 0;
+      while (got < chunk) {
+        const auto n = ::read(fd, buf.data() + got, chunk - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        got += static_cast<std::size_t>(n);
+      }
+      sha.update(std::string_view(buf.data(), got));
       v1::SnapshotChunk c;
-      c.set_name(path.filename().string());
+      c.set_name(name);
       c.set_total_size(total);
       c.set_offset(offset);
-      c.set_data(buf.data(), static_cast<std::size_t>(got));
-      if (ctx->IsCancelled() || !w->Write(c)) return Status(StatusCode::CANCELLED, "the reader went away");
-      offset += got;
-    } while (in && offset < total);
+      c.set_data(buf.data(), got);
+      if (ctx->IsCancelled() || !w->Write(c)) { out = Status(StatusCode::CANCELLED, "the reader went away"); break; }
+      offset += static_cast<std::int64_t>(got);
+      if (got < chunk) break;
+    } while (offset < total);
+    ::close(fd);
+    if (!out.ok()) return out;
+    if (offset != total) return Status(StatusCode::DATA_LOSS, "snapshot " + name + " changed while it was read");
+    // The client keeps the file only on OK: a file altered since it was written is refused at the end.
+    if (!file.sha256.empty() && storage::hex(sha.digest()) != file.sha256)
+      return Status(StatusCode::DATA_LOSS, "snapshot " + name + " is damaged (its SHA-256 differs from the one recorded when it was written): discard the download");
     return Status::OK;
   }
 
@@ -184,6 +235,7 @@ int serve(const ServeConfig& config) {
     std::fprintf(stderr, "qdstard: cannot open %s: %s\n", config.data.c_str(), e.what());
     return 1;
   }
+  google::protobuf::SetLogHandler(&throttled_protobuf_log);
   Service service(*manager);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

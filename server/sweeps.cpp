@@ -122,7 +122,7 @@ v1::SubmitSweepResponse JobManager::submit_sweep(const v1::SubmitSweepRequest& r
 }
 
 v1::Sweep JobManager::get_sweep(const std::string& id) {
-  if (id.empty()) invalid("id", "required");
+  check_id(id);
   const auto rec = guarded([&] { return store_->get_sweep(id); });
   if (!rec) throw ApiError{grpc::StatusCode::NOT_FOUND, "no sweep " + id};
   std::vector<storage::JobRecord> jobs;

@@ -25,6 +25,19 @@ ApiError from_store(const storage::StoreError& e) {
   }
 }
 
+void check_id(const std::string& id) {
+  if (id.empty()) invalid("id", "required");
+  if (id.size() > 64) invalid("id", "at most 64 characters (got " + std::to_string(id.size()) + "; ids are job- or sweep- and 16 hex digits)");
+}
+
+std::string capped(const std::string& message) {
+  constexpr std::size_t kMax = 1024;
+  if (message.size() <= kMax) return message;
+  std::size_t cut = kMax;
+  while (cut > 0 && (static_cast<unsigned char>(message[cut]) & 0xc0) == 0x80) --cut;  // not inside a UTF-8 sequence
+  return message.substr(0, cut) + "... (" + std::to_string(message.size() - cut) + " more bytes)";
+}
+
 void check_key_priority_labels(const std::string& key, int priority,
                                const pb::Map<std::string, std::string>& labels) {
   if (key.size() > 128) invalid("idempotency_key", "at most 128 characters (got " + std::to_string(key.size()) + ")");

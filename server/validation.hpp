@@ -13,6 +13,14 @@ namespace qdstar::server {
 /// INVALID_ARGUMENT naming `field`.
 [[noreturn]] void invalid(const std::string& field, const std::string& why);
 
+/// A job or sweep id: required, at most 64 characters (ids are "job-" or "sweep-" and 16 hex digits);
+/// a longer one is refused without being quoted.
+void check_id(const std::string& id);
+
+/// At most 1,024 bytes of `message` (cut at a character boundary, with how much was cut), so that a
+/// status quoting a huge input never outgrows the reply.
+std::string capped(const std::string& message);
+
 /// The status code of a store error.
 ApiError from_store(const storage::StoreError& e);
 

@@ -2,6 +2,8 @@
 #include "files/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/types.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -78,6 +80,31 @@ void write_file_atomic(const std::filesystem::path& final_path, std::string_view
     fail("cannot close", tmp, err);
   }
   commit_file(tmp, final_path);
+}
+
+long temporary_writer(const std::string& filename) {
+  const auto at = filename.rfind(".tmp-");
+  if (filename.size() < 2 || filename[0] != '.' || at == std::string::npos || at == 0) return 0;
+  const std::string digits = filename.substr(at + 5);
+  if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return 0;
+  return std::stol(digits);
+}
+
+std::size_t remove_orphan_temporaries(const std::filesystem::path& root) {
+  namespace fs = std::filesystem;
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(root, fs::directory_options::skip_permission_denied, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const long pid = temporary_writer(it->path().filename().string());
+    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    // kill(pid, 0) fails with ESRCH once no process has that id (EPERM: alive, another user's).
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code rm;
+    if (fs::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace qdstar::files

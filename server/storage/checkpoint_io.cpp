@@ -4,6 +4,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstring>
@@ -117,14 +118,29 @@ void string_attribute(hid_t obj, const char* name, const std::string& v) {
   write_attribute(obj, name, type.get(), type.get(), &p);
 }
 
-/// A dataset of `dims`; `data` holds the product of dims elements of `mem_type`.
+/// Elements per chunk of a checksummed dataset at most (8 MiB of doubles): each chunk carries its own
+/// Fletcher32 checksum.
+constexpr hsize_t kChunkElements = hsize_t{1} << 20;
+
+/// A dataset of `dims`; `data` holds the product of dims elements of `mem_type`. Datasets of numbers
+/// (not the variable-length strings, whose contents live in the heap) are chunked with HDF5's
+/// Fletcher32 filter: a flipped bit fails the read (H5Dread) instead of resuming a different run.
 void write_dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type, const void* data,
                    const std::vector<hsize_t>& dims) {
   Handle space = simple_space(dims);
-  Handle set(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-             H5Dclose, "create dataset " + name);
   hsize_t count = 1;
   for (hsize_t d : dims) count *= d;
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dataset creation properties of " + name);
+  if (count > 0 && H5Tis_variable_str(file_type) <= 0) {
+    std::vector<hsize_t> chunk = dims;
+    hsize_t rest = 1;  // elements of one row (the dimensions after the first)
+    for (std::size_t i = 1; i < chunk.size(); ++i) rest *= chunk[i];
+    chunk[0] = std::max<hsize_t>(1, std::min(chunk[0], kChunkElements / std::max<hsize_t>(1, rest)));
+    check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), "chunk dataset " + name);
+    check(H5Pset_fletcher32(dcpl.get()), "checksum dataset " + name);
+  }
+  Handle set(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+             H5Dclose, "create dataset " + name);
   if (count > 0) check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
   set.close("close dataset " + name);
 }

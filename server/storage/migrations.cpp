@@ -118,6 +118,21 @@ DROP TABLE qdstar_points;
 ALTER TABLE qdstar_points_v2 RENAME TO qdstar_points;
 CREATE INDEX qdstar_points_lookup ON qdstar_points(material, speed, angle_degrees);
 )sql",
+    // 3: claims of a job since its last checkpoint (attempts counts every claim): a job that keeps
+    // making progress across restarts is never given up on; the recorded size and checksum of each
+    // snapshot file.
+    R"sql(
+ALTER TABLE jobs ADD COLUMN stalled_attempts INTEGER NOT NULL DEFAULT 0;
+-- Each snapshot file's size and SHA-256 when it was written: FetchSnapshot serves only a file that
+-- still has them (not a truncated or altered one).
+CREATE TABLE snapshot_files (
+  job_id  TEXT    NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  path    TEXT    NOT NULL,                           -- relative to the data directory
+  size    INTEGER NOT NULL,                           -- bytes
+  sha256  TEXT    NOT NULL,                           -- hex
+  PRIMARY KEY (job_id, path)
+);
+)sql",
 };
 
 constexpr int kSchemaVersion = static_cast<int>(std::size(kMigrations));

@@ -2,6 +2,8 @@
 #include "storage/sha256.hpp"
 
 #include <algorithm>
+#include <fstream>
+#include <stdexcept>
 
 namespace qdstar::storage {
 namespace {
@@ -89,17 +91,37 @@ std::array<std::uint8_t, 32> Sha256::digest() {
   return out;
 }
 
-std::string sha256_hex(std::string_view data) {
-  Sha256 s;
-  s.update(data);
+std::string hex(const std::array<std::uint8_t, 32>& digest) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
   out.reserve(64);
-  for (std::uint8_t b : s.digest()) {
+  for (std::uint8_t b : digest) {
     out += kHex[b >> 4];
     out += kHex[b & 0xf];
   }
   return out;
+}
+
+std::string sha256_hex(std::string_view data) {
+  Sha256 s;
+  s.update(data);
+  return hex(s.digest());
+}
+
+std::string sha256_file_hex(const std::filesystem::path& path, std::int64_t& size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  Sha256 s;
+  std::string buf(1 << 20, '\0');
+  size = 0;
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const auto got = in.gcount();
+    s.update(std::string_view(buf.data(), static_cast<std::size_t>(got)));
+    size += got;
+  }
+  if (in.bad()) throw std::runtime_error("cannot read " + path.string());
+  return hex(s.digest());
 }
 
 }  // namespace qdstar::storage

@@ -29,6 +29,20 @@ using namespace rows;
 
 Store::Store(const std::filesystem::path& file)
     : db_(std::make_unique<sqlite::Connection>(file, "open job store " + file.string())), file_(file) {
+  const std::string op = "open job store " + file.string();
+  {
+    // Damage found now, not at the first write that touches it (which would fail a job's update).
+    Stmt s(db_->get(), "PRAGMA quick_check(5)", op + ": quick_check");
+    std::string found;
+    while (s.step()) {
+      const std::string row = s.text(0);
+      if (row == "ok") break;
+      found += (found.empty() ? "" : "; ") + row.substr(0, 200);
+    }
+    if (!found.empty())
+      throw StoreError(Code::kInternal, op + ": the file is damaged (quick_check: " + found +
+                                            "); restore it from a backup (docs/operations.md, \"Backup\")");
+  }
   migrations::upgrade(db_->get(), file.string());
 }
 
@@ -102,8 +116,9 @@ std::optional<JobRecord> Store::claim_next() {
   if (j.started_ms == 0) j.started_ms = now;
   j.state = kRunning;
   j.attempts += 1;
-  Stmt u(db_->get(), "UPDATE jobs SET state = 'RUNNING', started_ms = ?, attempts = ? WHERE id = ?", op);
-  u.bind(1, j.started_ms).bind(2, j.attempts).bind(3, j.id).run();
+  j.stalled_attempts += 1;
+  Stmt u(db_->get(), "UPDATE jobs SET state = 'RUNNING', started_ms = ?, attempts = ?, stalled_attempts = ? WHERE id = ?", op);
+  u.bind(1, j.started_ms).bind(2, j.attempts).bind(3, j.stalled_attempts).bind(4, j.id).run();
   insert_event(db_->get(), j.id, "state", kRunning, op);
   t.commit();
   return j;
@@ -167,21 +182,36 @@ void Store::set_progress(const std::string& id, const std::string& progress_json
 void Store::set_checkpoint(const std::string& id, const std::string& checkpoint) {
   std::lock_guard lk(mu_);
   Txn t(db_->get(), true, "set_checkpoint(" + id + ")");
-  Stmt s(db_->get(), "UPDATE jobs SET checkpoint = ? WHERE id = ?", t.op());
+  Stmt s(db_->get(), "UPDATE jobs SET checkpoint = ?, stalled_attempts = 0 WHERE id = ?", t.op());
   s.bind(1, checkpoint).bind(2, id).run();
   if (sqlite::changes(db_->get()) == 0) throw StoreError(Code::kNotFound, t.op() + ": no job " + id);
   insert_event(db_->get(), id, "checkpoint", checkpoint, t.op());
   t.commit();
 }
 
-void Store::add_snapshot(const std::string& id, const std::string& snapshot) {
+void Store::add_snapshot(const std::string& id, const std::string& snapshot, std::int64_t size, const std::string& sha256) {
   std::lock_guard lk(mu_);
   Txn t(db_->get(), true, "add_snapshot(" + id + ")");
   JobRecord j = require_job(db_->get(), id, t.op());
   j.snapshots.push_back(snapshot);
   Stmt s(db_->get(), "UPDATE jobs SET snapshots = ? WHERE id = ?", t.op());
   s.bind(1, strings_to_json(j.snapshots, "snapshot")).bind(2, id).run();
+  if (size >= 0) {
+    Stmt r(db_->get(), "INSERT OR REPLACE INTO snapshot_files (job_id, path, size, sha256) VALUES (?, ?, ?, ?)", t.op());
+    r.bind(1, id).bind(2, snapshot).bind(3, size).bind(4, sha256).run();
+  }
   t.commit();
+}
+
+std::optional<std::pair<std::int64_t, std::string>> Store::snapshot_record(const std::string& id, const std::string& snapshot) {
+  std::lock_guard lk(mu_);
+  Txn t(db_->get(), false, "snapshot_record(" + id + ")");
+  Stmt s(db_->get(), "SELECT size, sha256 FROM snapshot_files WHERE job_id = ? AND path = ?", t.op());
+  s.bind(1, id).bind(2, snapshot);
+  std::optional<std::pair<std::int64_t, std::string>> out;
+  if (s.step()) out = std::make_pair(s.int64(0), s.text(1));
+  t.commit();
+  return out;
 }
 
 void Store::add_event(const std::string& id, const std::string& kind, const std::string& message) {

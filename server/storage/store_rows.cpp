@@ -81,6 +81,7 @@ JobRecord job_from_row(const Stmt& s) {
   j.snapshots = strings_from_json(s.text(20), "job " + j.id + " snapshots");
   j.runs_on_worker = s.int64(21) != 0;
   j.cancel_requested = s.int64(22) != 0;
+  j.stalled_attempts = s.int32(23);
   return j;
 }
 
@@ -111,6 +112,7 @@ void insert_job(sqlite3* db, JobRecord& j, const std::string& op) {
   j.started_ms = 0;
   j.finished_ms = 0;
   j.attempts = 0;
+  j.stalled_attempts = 0;
   j.cancel_requested = false;
   if (!j.parent_id.empty()) {
     Stmt p(db, "SELECT 1 FROM jobs WHERE id = ?", op);

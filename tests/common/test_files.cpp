@@ -2,6 +2,7 @@
 #include "files/atomic_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -56,6 +57,46 @@ TEST(AtomicFile, CommitRenamesAndRemovesTheTemporaryOnFailure) {
   EXPECT_THROW(commit_file(tmp, dir.path / "missing" / "b.bin"), std::runtime_error);
   EXPECT_FALSE(fs::exists(tmp));
   EXPECT_EQ(read_text(p), std::string("x\0y", 3));  // the old file is untouched
+}
+
+
+// A process id that no process has any more: a child that has exited and been reaped.
+long dead_pid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return static_cast<long>(pid);
+}
+
+TEST(AtomicFile, TemporaryNamesCarryTheirWriter) {
+  EXPECT_EQ(temporary_writer(temporary_path_for("/d/checkpoint.h5").filename().string()), static_cast<long>(::getpid()));
+  EXPECT_EQ(temporary_writer(".snapshot_0001.hdf5.tmp-123"), 123);
+  for (const char* other : {"checkpoint.h5", "snapshot_0001.hdf5", "x.tmp-12", ".x.tmp-", ".x.tmp-12a", ".tmp-5", "."})
+    EXPECT_EQ(temporary_writer(other), 0) << other;
+}
+
+TEST(AtomicFile, OrphanTemporariesAreRemovedAndLiveOnesKept) {
+  // What a kill -9 mid-write leaves: DIR/jobs/ID/.checkpoint.h5.tmp-PID of a process that is gone.
+  TempDir dir;
+  const fs::path job = dir.path / "jobs" / "job-1";
+  fs::create_directories(job);
+  const long gone = dead_pid();
+  const fs::path orphan_cp = job / (".checkpoint.h5.tmp-" + std::to_string(gone));
+  const fs::path orphan_snap = job / (".snapshot_0002.hdf5.tmp-" + std::to_string(gone));
+  const fs::path orphan_top = dir.path / (".qdstar.sqlite.tmp-" + std::to_string(gone));
+  const fs::path mine = temporary_path_for(job / "summary.json");  // this process: a write in flight
+  const fs::path parent = job / (".x.tmp-" + std::to_string(::getppid()));  // alive
+  const fs::path keep = job / "checkpoint.h5";
+  for (const auto& p : {orphan_cp, orphan_snap, orphan_top, mine, parent, keep}) std::ofstream(p) << "x";
+  EXPECT_EQ(remove_orphan_temporaries(dir.path), 3u);
+  EXPECT_FALSE(fs::exists(orphan_cp));
+  EXPECT_FALSE(fs::exists(orphan_snap));
+  EXPECT_FALSE(fs::exists(orphan_top));
+  EXPECT_TRUE(fs::exists(mine));
+  EXPECT_TRUE(fs::exists(parent));
+  EXPECT_TRUE(fs::exists(keep));
+  EXPECT_EQ(remove_orphan_temporaries(dir.path / "missing"), 0u);
 }
 
 }  // namespace

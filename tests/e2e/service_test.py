@@ -4,7 +4,10 @@ submit, deduplicate, watch, complete, export a snapshot (read back with h5py, an
 kill -9 mid-job and restart (the result equals an uninterrupted `qdstard run`, bit for bit),
 SIGTERM drain (the running job is requeued, then completes after a restart), cancel, a small
 Q_D* sweep and its curve, bad input (INVALID_ARGUMENT naming the field, database unchanged),
-and SQLite integrity afterwards. Standard library only (h5py optional).
+and SQLite integrity afterwards; faults found under test (F2 temporaries of an interrupted write
+removed at start-up, F5 another job's checkpoint refused, F6 a fresh store beside job folders refused,
+F7 FetchSnapshot refusing truncated, altered, linked and folder snapshots). Standard library only
+(h5py optional).
 
 usage: service_test.py QDSTARD QDSTAR WORK_DIR
 """
@@ -208,7 +211,13 @@ while time.time() - t0 < 300:
 expect(j.get("state") == "RUNNING", f"job running with a checkpoint before the kill: {j.get('state')}")
 srv.kill9()
 expect(integrity(data) == "ok", "integrity_check after kill -9")
+# What a kill -9 in the middle of a checkpoint write leaves (F2): removed at the next start.
+gone = subprocess.Popen(["true"])
+gone.wait()
+orphan = os.path.join(data, "jobs", kj["id"], f".checkpoint.h5.tmp-{gone.pid}")
+open(orphan, "w").write("partial")
 srv = Server(data, "--checkpoint-seconds", "1").start()
+expect(not os.path.exists(orphan), "the temporary file of an interrupted checkpoint write is removed at start-up")
 j = wait_state(srv.addr, kj["id"], ("COMPLETED", "FAILED"), 600)
 resumed = any("resumed" in e.get("message", "") or e.get("kind") == "restart" for e in j.get("events", []))
 ref2_dir = os.path.join(WORK, "ref2")
@@ -250,6 +259,28 @@ expect(j.get("state") == "COMPLETED", f"the drained job completes after the rest
 if stale:
     expect(any("checkpoint not usable" in e.get("message", "") for e in j.get("events", [])),
            "a stale checkpoint restarts its job from t = 0 with an event saying so")
+
+# --- another job's checkpoint copied over a drained job's (F5): unusable, the job starts from t = 0 ----
+col5 = scene_file("collision5.json", dict(COLLISION, name="foreign checkpoint"))
+rc, fj, _ = submit(srv.addr, col5)
+t0 = time.time()
+while time.time() - t0 < 300:
+    j = get(srv.addr, fj["id"])
+    if j.get("state") == "RUNNING" and any(e.get("kind") == "checkpoint" for e in j.get("events", [])):
+        break
+    time.sleep(0.2)
+rc, took = srv.term()
+con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
+own_cp = con.execute("select checkpoint from jobs where id = ?", (fj["id"],)).fetchone()[0]
+other_cp = con.execute("select checkpoint from jobs where id = ?", (kj["id"],)).fetchone()[0]
+con.close()
+expect(bool(own_cp) and bool(other_cp), f"both jobs have checkpoints: {own_cp!r} {other_cp!r}")
+if own_cp and other_cp:
+    shutil.copyfile(os.path.join(data, other_cp), os.path.join(data, own_cp))
+srv = Server(data, "--checkpoint-seconds", "1").start()
+j = wait_state(srv.addr, fj["id"], ("COMPLETED", "FAILED"), 600)
+expect(j.get("state") == "COMPLETED" and any(f"written by {kj['id']}" in e.get("message", "") for e in j.get("events", [])),
+       f"another job's checkpoint is refused with an event and the job completes from t = 0: {j.get('state')} {j.get('error')}")
 
 # --- cancel --------------------------------------------------------------------------------------
 col4 = scene_file("collision4.json", dict(COLLISION, name="cancel"))
@@ -299,9 +330,50 @@ svg = open(os.path.join(WORK, "curve.svg")).read() if os.path.exists(os.path.joi
 expect(all(s in svg for s in ("BA99 basalt, 3 km/s", "LS12 c*=1.9", "LS12 c*=5")) and "references" not in out,
        "the plot draws the server's reference laws; the JSON leaves their samples out")
 
+# --- FetchSnapshot serves only the files it wrote (F7) ---------------------------------------------
+def export_fails(job_id, name, why):
+    out_file = os.path.join(WORK, f"refused_{name}")
+    rc, _, err = cli("export", job_id, "--name", name, "--out", out_file, server=srv.addr, check=False)
+    expect(rc != 0 and "DATA_LOSS" in err and not os.path.exists(out_file), f"export of {why} is refused: rc={rc} {err.strip()[:200]}")
+
+snaps = get(srv.addr, job["id"]).get("snapshots", [])
+expect(len(snaps) >= 2, f"the shock tube has two snapshots: {snaps}")
+if len(snaps) >= 2:
+    first = os.path.join(data, "jobs", job["id"], snaps[0])
+    with open(first, "r+b") as f:
+        f.truncate(os.path.getsize(first) // 2)
+    export_fails(job["id"], snaps[0], "a truncated snapshot")
+    second = os.path.join(data, "jobs", job["id"], snaps[1])
+    os.remove(second)
+    os.symlink("/etc/passwd", second)
+    export_fails(job["id"], snaps[1], "a link out of the data directory")
+    os.remove(second)
+    os.makedirs(second)
+    export_fails(job["id"], snaps[1], "a folder")
+csnaps = get(srv.addr, cj["id"]).get("snapshots", [])
+if csnaps:
+    last = os.path.join(data, "jobs", cj["id"], csnaps[-1])
+    with open(last, "r+b") as f:
+        f.seek(os.path.getsize(last) // 2)
+        b = f.read(1)
+        f.seek(os.path.getsize(last) // 2)
+        f.write(bytes([b[0] ^ 0x01]))
+    export_fails(cj["id"], csnaps[-1], "a snapshot with one byte altered (same size)")
+
 rc, took = srv.term()
 expect(rc == 0, f"final SIGTERM: rc={rc} in {took:.1f} s")
 expect(integrity(data) == "ok", "integrity_check at the end")
+left = [os.path.join(d, f) for d, _, fs in os.walk(data) for f in fs if ".tmp-" in f]
+expect(not left, f"no temporary files left in the data directory: {left[:5]}")
+
+# --- a fresh store beside job folders is refused at start-up (F6) ------------------------------------
+orphaned = os.path.join(WORK, "orphaned")
+shutil.copytree(os.path.join(data, "jobs"), os.path.join(orphaned, "jobs"))
+open(os.path.join(orphaned, "qdstar.sqlite"), "w").close()
+p = subprocess.run([QDSTARD, "serve", "--data", orphaned, "--listen", f"127.0.0.1:{free_port()}"], capture_output=True,
+                   text=True, timeout=60)
+expect(p.returncode != 0 and "missing or empty" in p.stderr and os.path.getsize(os.path.join(orphaned, "qdstar.sqlite")) == 0,
+       f"a 0-byte store beside job folders is refused: rc={p.returncode} {p.stderr.strip()[:200]}")
 print(f"collision job wall {collision_wall:.1f} s")
 if failures:
     print(f"{len(failures)} failure(s)", file=sys.stderr)

@@ -14,18 +14,22 @@ qdstar_add_test(test_sqlite SOURCES test_sqlite.cpp LIBS qdstar::options qdstar:
 qdstar_add_test(test_checkpoint_io SOURCES test_checkpoint_io.cpp
   LIBS qdstar::options qdstar::storage hdf5::hdf5 LABELS unit)
 
-# The bad-input table: JobManager (server/jobs.cpp and the files it is split into) fed malformed requests directly, without workers.
+# The job manager (server/jobs.cpp and the files it is split into) in-process, without the gRPC layer:
+# the bad-input table (test_validation.cpp: malformed requests, without workers) and the faults found
+# under test (test_faults.cpp, with workers where a job must run).
 if(TARGET qdstard)
   find_package(gRPC CONFIG REQUIRED)
   find_package(nlohmann_json CONFIG REQUIRED)
-  qdstar_add_test(test_validation SOURCES test_validation.cpp ${PROJECT_SOURCE_DIR}/server/jobs.cpp
-    ${PROJECT_SOURCE_DIR}/server/validation.cpp ${PROJECT_SOURCE_DIR}/server/sweeps.cpp ${PROJECT_SOURCE_DIR}/server/curve.cpp
-    ${PROJECT_SOURCE_DIR}/server/scheduler.cpp ${PROJECT_SOURCE_DIR}/server/observer.cpp ${PROJECT_SOURCE_DIR}/server/hub.cpp
-    ${PROJECT_SOURCE_DIR}/server/records.cpp ${PROJECT_SOURCE_DIR}/server/convert.cpp
-    LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage gRPC::grpc++ nlohmann_json::nlohmann_json
-         SQLite::SQLite3 LABELS unit)
-  target_include_directories(test_validation PRIVATE ${PROJECT_SOURCE_DIR}/server)
-  target_compile_definitions(test_validation PRIVATE QDSTAR_VERSION="test")
+  set(manager_dir ${PROJECT_SOURCE_DIR}/server)
+  foreach(name test_validation test_faults)
+    qdstar_add_test(${name} SOURCES ${name}.cpp ${manager_dir}/jobs.cpp ${manager_dir}/validation.cpp
+      ${manager_dir}/sweeps.cpp ${manager_dir}/curve.cpp ${manager_dir}/scheduler.cpp ${manager_dir}/observer.cpp
+      ${manager_dir}/hub.cpp ${manager_dir}/records.cpp ${manager_dir}/convert.cpp
+      LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage gRPC::grpc++ nlohmann_json::nlohmann_json
+           SQLite::SQLite3 LABELS unit)
+    target_include_directories(${name} PRIVATE ${manager_dir})
+    target_compile_definitions(${name} PRIVATE QDSTAR_VERSION="test")
+  endforeach()
 endif()
 qdstar_add_test(test_particle_fields_io SOURCES test_particle_fields_io.cpp
   LIBS qdstar::options qdstar::engine qdstar::storage hdf5::hdf5 LABELS unit)

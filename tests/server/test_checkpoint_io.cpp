@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cstdint>
@@ -280,6 +281,44 @@ TEST(CheckpointIo, ReadErrorsNameTheFile) {
 
   m = message(d.path());
   EXPECT_NE(m.find("not a regular file"), std::string::npos) << m;
+}
+
+// F4: one bit flipped in an array's data (a failing disk, a stray write) must fail the read, not
+// resume a different run. The array is found in the file by its distinctive bit pattern.
+TEST(CheckpointIo, FlippedBitInAnArrayFailsTheRead) {
+  TempDir d;
+  for (const std::size_t n : {std::size_t{3}, std::size_t{3000}, std::size_t{1} << 21}) {  // one chunk, many
+    sim::Checkpoint cp = full_checkpoint();
+    const std::uint64_t pattern = 0x5a17c0de5a17c0deULL;
+    cp.arrays["sim.u"] = std::vector<double>(n, bits(pattern));
+    const auto path = d.path() / ("flip" + std::to_string(n) + ".h5");
+    write_checkpoint_hdf5(path, cp, Provenance{});
+    expect_same(read_checkpoint_hdf5(path), cp);
+    std::string bytes(static_cast<std::size_t>(fs::file_size(path)), '\0');
+    {
+      std::ifstream in(path, std::ios::binary);
+      in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      ASSERT_TRUE(in) << path;
+    }
+    char pat[8];
+    std::memcpy(pat, &pattern, 8);
+    const auto at = bytes.find(std::string(pat, 8));
+    ASSERT_NE(at, std::string::npos);
+    {
+      std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+      const std::size_t pos = at + 8 * (std::min<std::size_t>(n, std::size_t{1} << 20) / 2) + 3;  // mid first chunk
+      f.seekp(static_cast<std::streamoff>(pos));
+      f.put(static_cast<char>(bytes[pos] ^ 0x10));
+    }
+    try {
+      (void)read_checkpoint_hdf5(path);
+      ADD_FAILURE() << n << " values: the damaged checkpoint was read (before checksums: silently, with another value)";
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(path.string()), std::string::npos) << m;
+      EXPECT_NE(m.find("/arrays/sim.u"), std::string::npos) << m;
+    }
+  }
 }
 
 constexpr const char* kLoopEnv = "QDSTAR_CHECKPOINT_LOOP_FILE";

@@ -297,7 +297,11 @@ void curve(Rows& rows, std::string d, std::function<void(v1::QueryCurveRequest&)
 
 std::map<std::string, std::string> many_labels(int n) {
   std::map<std::string, std::string> out;
-  for (int i = 0; i < n; ++i) out["label" + std::to_string(i)] = "v";
+  for (int i = 0; i < n; ++i) {
+    std::string key = "label";  // built in place: GCC 12 warns (-Wrestrict, falsely) on operator[] = "v"
+    key += std::to_string(i);
+    out.emplace(std::move(key), std::string(1, 'v'));
+  }
   return out;
 }
 
@@ -621,6 +625,19 @@ Rows bad_input_table() {
   t.push_back({"cancel_job with an empty id", [](JobManager& m) { (void)m.cancel_job(""); }, StatusCode::INVALID_ARGUMENT, {"id"}});
   t.push_back({"cancel_job unknown id", [](JobManager& m) { (void)m.cancel_job("job-00000000deadbeef"); }, StatusCode::NOT_FOUND,
                {"job-00000000deadbeef"}});
+  // F11: inputs of a megabyte are refused without being quoted back (the reply would outgrow its limit).
+  const std::string huge(1 << 20, 'x');
+  t.push_back({"get_job with a 1 MB id", [huge](JobManager& m) { (void)m.get_job(huge); }, StatusCode::INVALID_ARGUMENT,
+               {"id", "64 characters"}});
+  t.push_back({"cancel_job with a 1 MB id", [huge](JobManager& m) { (void)m.cancel_job(huge); }, StatusCode::INVALID_ARGUMENT,
+               {"id", "64 characters"}});
+  t.push_back({"get_sweep with a 1 MB id", [huge](JobManager& m) { (void)m.get_sweep(huge); }, StatusCode::INVALID_ARGUMENT,
+               {"id"}});
+  list_jobs(t, "list_jobs with 10,000 label filters", [](v1::ListJobsRequest& r) {
+              for (const auto& [k, v] : many_labels(10000)) (*r.mutable_labels())[k] = v;
+            }, {"labels", "32"});
+  list_jobs(t, "list_jobs label filter of 1 MB", [huge](v1::ListJobsRequest& r) { (*r.mutable_labels())["k"] = huge; }, {"labels"});
+  curve(t, "curve with a 1 MB material", [huge](v1::QueryCurveRequest& r) { r.set_material(huge); }, {"material", "64"});
   t.push_back({"get_sweep unknown id", [](JobManager& m) { (void)m.get_sweep("sweep-00000000deadbeef"); }, StatusCode::NOT_FOUND,
                {"sweep-00000000deadbeef"}});
   t.push_back({"cancel_sweep unknown id", [](JobManager& m) { (void)m.cancel_sweep("sweep-00000000deadbeef"); },
@@ -712,6 +729,10 @@ TEST_F(Validation, BadInputTableIsRefusedAndLeavesTheStoreUnchanged) {
     } else {
       std::cout << "  [" << i << "] " << row.description << " -> " << code_name(o.error->code) << " \""
                 << o.error->message.substr(0, 200) << "\"\n";
+      if (o.error->message.size() > 1024) {  // no message quotes an input whole (F11)
+        ok = false;
+        ADD_FAILURE() << tag << ": a message of " << o.error->message.size() << " bytes";
+      }
       if (o.error->code != row.code) {
         ok = false;
         ADD_FAILURE() << tag << ": status " << code_name(o.error->code) << ", expected " << code_name(row.code) << ": "

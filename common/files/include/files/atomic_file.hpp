@@ -1,7 +1,9 @@
 // qdstar files: files that appear whole or not at all. Everything is first written to a hidden
 // temporary name in the same directory, flushed to disk, then renamed over the final name.
 #pragma once
+#include <cstddef>
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace qdstar::files {
@@ -15,5 +17,13 @@ void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& 
 
 /// Write `content` to `final_path` atomically (temporary file + commit_file).
 void write_file_atomic(const std::filesystem::path& final_path, std::string_view content);
+
+/// The writer's process id of a temporary_path_for name (".NAME.tmp-PID"), or 0 for any other name.
+long temporary_writer(const std::string& filename);
+
+/// Remove the temporary files (temporary_path_for names) under `root`, recursively, whose writer's
+/// process is gone: what a kill -9 or a crash mid-write leaves. Files of live processes (this one
+/// included) stay. Returns how many were removed; unreadable folders are skipped.
+std::size_t remove_orphan_temporaries(const std::filesystem::path& root);
 
 }  // namespace qdstar::files

@@ -1,8 +1,10 @@
-// qdstar storage: SHA-256 (FIPS 180-4), self-contained, for scene hashes and body-cache file names.
+// qdstar storage: SHA-256 (FIPS 180-4), self-contained, for scene hashes, body-cache file names and
+// the checksums of snapshot files.
 #pragma once
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -25,7 +27,11 @@ class Sha256 {
   std::uint64_t length_ = 0;            ///< message length so far, bytes
 };
 
+/// A digest as 64 lower-case hex digits.
+std::string hex(const std::array<std::uint8_t, 32>& digest);
 /// SHA-256 of `data` as 64 lower-case hex digits.
 std::string sha256_hex(std::string_view data);
+/// SHA-256 of a file's bytes (hex), and its size in bytes. Throws std::runtime_error naming the file.
+std::string sha256_file_hex(const std::filesystem::path& path, std::int64_t& size);
 
 }  // namespace qdstar::storage

@@ -52,6 +52,7 @@ struct JobRecord {
   std::int64_t started_ms = 0;     ///< 0 = not yet
   std::int64_t finished_ms = 0;
   int attempts = 0;                ///< times claimed by a worker
+  int stalled_attempts = 0;        ///< claims since the last checkpoint (this one included)
   std::string error;
   std::string progress_json;       ///< latest progress (JSON object), "" = none
   std::string summary_json;        ///< the run's summary.json once finished, "" = none
@@ -110,9 +111,10 @@ struct SubmitResult {
 
 class Store {
  public:
-  /// Open (creating) the database and migrate its schema to the latest version. Throws
-  /// StoreError(kInternal) naming the file on failure, or when the file's schema is newer than
-  /// this build knows.
+  /// Open (creating) the database, check it (PRAGMA quick_check) and migrate its schema to the
+  /// latest version. Throws StoreError(kInternal) naming the file on failure: a file that is not a
+  /// database or fails the check (with the check's first findings), or whose schema is newer than
+  /// this build knows. Nothing is written to a file that fails.
   explicit Store(const std::filesystem::path& file);
   ~Store();
   Store(const Store&) = delete;
@@ -137,7 +139,7 @@ class Store {
   SubmitResult submit_job(JobRecord job, std::int64_t max_queued, bool dedupe = true);
 
   /// The next QUEUED job that runs on a worker: highest priority, then lowest seq. Marks it RUNNING
-  /// (started_ms if 0, attempts + 1) with a "state" event. nullopt if none.
+  /// (started_ms if 0, attempts + 1, stalled_attempts + 1) with a "state" event. nullopt if none.
   std::optional<JobRecord> claim_next();
 
   std::optional<JobRecord> get_job(const std::string& id);
@@ -148,9 +150,16 @@ class Store {
 
   /// Latest progress of a running job (no event).
   void set_progress(const std::string& id, const std::string& progress_json);
-  /// Record a checkpoint file (replacing the previous one) with a "checkpoint" event.
+  /// Record a checkpoint file (replacing the previous one) with a "checkpoint" event; the job has
+  /// made progress, so its stalled_attempts restart from 0.
   void set_checkpoint(const std::string& id, const std::string& checkpoint);
-  void add_snapshot(const std::string& id, const std::string& snapshot);
+  /// Append a snapshot file (relative to the data directory) with its size (bytes) and SHA-256
+  /// (hex) as written; size < 0 records none (the file is listed, not checked).
+  void add_snapshot(const std::string& id, const std::string& snapshot, std::int64_t size = -1,
+                    const std::string& sha256 = "");
+  /// The recorded size and SHA-256 of a snapshot file; nullopt where none was recorded (files of
+  /// versions before the record).
+  std::optional<std::pair<std::int64_t, std::string>> snapshot_record(const std::string& id, const std::string& snapshot);
   void add_event(const std::string& id, const std::string& kind, const std::string& message);
   std::vector<EventRecord> events(const std::string& id);
   /// State change of a search job (not on a worker) to RUNNING.
