@@ -14,7 +14,9 @@
 //   qdstar render SNAPSHOT.hdf5 --out IMAGE.png|IMAGE.ppm [--axis x|y|z] [--width PX] [--slab W] ...
 //   qdstar version
 // Global options (before or after the subcommand): --server ADDR (else $QDSTAR_SERVER, else
-// localhost:50051), --timeout SECONDS (per call, default 30; none for watch and export streams),
+// localhost:50051), TLS with --tls (system roots), --tls-ca FILE ($QDSTAR_TLS_CA), --tls-cert and
+// --tls-key (client certificate; $QDSTAR_TLS_CERT, $QDSTAR_TLS_KEY), --timeout SECONDS (per call,
+// default 30; none for watch and export streams),
 // -o table|json (JSON: one object per line, JSON Lines for streams and lists; watch streams emit
 // {"event": "job"|"sweep", ...} lines, off a terminal with -o table short plain lines on stderr).
 // Radii (sweep --radii) are in m, or with a unit suffix (10km); the curve's plot shows km.
@@ -40,8 +42,9 @@ namespace {
 using namespace qdstar::client;
 
 constexpr const char* kFooter =
-    "Global options --server ADDR (else $QDSTAR_SERVER, else localhost:50051; insecure),\n"
-    "--timeout SECONDS and -o table|json go before or after the subcommand.\n"
+    "Global options --server ADDR (else $QDSTAR_SERVER, else localhost:50051; plaintext unless\n"
+    "--tls, --tls-ca FILE ($QDSTAR_TLS_CA) or --tls-cert/--tls-key), --timeout SECONDS and\n"
+    "-o table|json go before or after the subcommand.\n"
     "Exit codes: 0 ok, 1 local I/O error, 2 usage error (bad arguments, unreadable or invalid\n"
     "input file), 3 server error (unreachable, INVALID_ARGUMENT, NOT_FOUND, ...), 4 the job or\n"
     "sweep failed or was cancelled (watch, submit/sweep --watch).";
@@ -75,6 +78,11 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", timeout, "Deadline of each call, s (0: none; watch and export have none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  TlsArgs tls;
+  app.add_flag("--tls", tls.tls, "TLS to the server, verified against the system's roots (or --tls-ca)");
+  app.add_option("--tls-ca", tls.ca, "CA certificate (PEM) that signed the server's (default: $QDSTAR_TLS_CA); implies --tls");
+  app.add_option("--tls-cert", tls.cert, "Client certificate (PEM) for a server that requires one (default: $QDSTAR_TLS_CERT)");
+  app.add_option("--tls-key", tls.key, "Private key of --tls-cert (PEM) (default: $QDSTAR_TLS_KEY)");
   app.add_option("-o,--output", format, "Output format: table or json (one JSON object per line)")
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
@@ -186,7 +194,7 @@ int main(int argc, char** argv) {
   try {
     if (*c_version) return print_version(f);
     if (*c_render) return cmd_render(f, render);
-    Connection conn(resolve_server_address(server), timeout);
+    Connection conn(resolve_server_address(server), timeout, channel_credentials(tls));
     if (*c_submit) return cmd_submit(conn, f, submit);
     if (*c_sweep) return cmd_sweep(conn, f, sweep);
     if (*c_watch) return cmd_watch(conn, f, id);

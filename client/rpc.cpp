@@ -3,6 +3,10 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "common.hpp"
 
 namespace qdstar::client {
 
@@ -71,10 +75,44 @@ std::string describe(const grpc::Status& status, const std::string& address) {
 RpcError::RpcError(const grpc::Status& status, const std::string& address)
     : std::runtime_error(describe(status, address)), code_(status.error_code()) {}
 
-Connection::Connection(std::string address, double timeout_seconds)
+Connection::Connection(std::string address, double timeout_seconds, std::shared_ptr<grpc::ChannelCredentials> credentials)
     : address_(std::move(address)),
       timeout_seconds_(timeout_seconds),
-      stub_(v1::QdstarService::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()))) {}
+      stub_(v1::QdstarService::NewStub(grpc::CreateChannel(address_, std::move(credentials)))) {}
+
+namespace {
+
+std::string env_or(const std::string& flag, const char* name) {
+  if (!flag.empty()) return flag;
+  const char* v = std::getenv(name);
+  return v != nullptr ? v : "";
+}
+
+std::string read_pem(const std::string& path, const char* option) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  if (in) s << in.rdbuf();
+  if (!in || s.str().empty()) throw UsageError(std::string(option) + " " + path + ": cannot read the file (PEM expected)");
+  return s.str();
+}
+
+}  // namespace
+
+std::shared_ptr<grpc::ChannelCredentials> channel_credentials(TlsArgs a) {
+  a.ca = env_or(a.ca, "QDSTAR_TLS_CA");
+  a.cert = env_or(a.cert, "QDSTAR_TLS_CERT");
+  a.key = env_or(a.key, "QDSTAR_TLS_KEY");
+  if (a.cert.empty() != a.key.empty())
+    throw UsageError("--tls-cert and --tls-key go together (a client certificate and its private key)");
+  if (!a.tls && a.ca.empty() && a.cert.empty()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions o;  // empty pem_root_certs: the system's roots
+  if (!a.ca.empty()) o.pem_root_certs = read_pem(a.ca, "--tls-ca");
+  if (!a.cert.empty()) {
+    o.pem_cert_chain = read_pem(a.cert, "--tls-cert");
+    o.pem_private_key = read_pem(a.key, "--tls-key");
+  }
+  return grpc::SslCredentials(o);
+}
 
 void Connection::set_deadline(grpc::ClientContext& ctx) const {
   if (!(timeout_seconds_ > 0)) return;

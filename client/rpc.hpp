@@ -1,5 +1,6 @@
-// qdstar client: the connection to qdstard (insecure channel, per-call deadline) and gRPC errors.
-// Address: --server, else $QDSTAR_SERVER, else localhost:50051.
+// qdstar client: the connection to qdstard (plaintext or TLS channel, per-call deadline) and gRPC
+// errors. Address: --server, else $QDSTAR_SERVER, else localhost:50051. TLS: --tls (the system's
+// roots), --tls-ca FILE or $QDSTAR_TLS_CA (that CA), --tls-cert/--tls-key (a client certificate, mTLS).
 #pragma once
 #include <grpcpp/grpcpp.h>
 
@@ -16,6 +17,18 @@ inline constexpr const char* kDefaultServer = "localhost:50051";
 /// The address to use: `flag` when non-empty, else $QDSTAR_SERVER when set and non-empty, else the
 /// default.
 std::string resolve_server_address(const std::string& flag);
+
+/// How to reach the server: plaintext, or TLS with a CA and an optional client certificate.
+struct TlsArgs {
+  bool tls = false;        ///< --tls: TLS with the system's roots (implied by ca and cert)
+  std::string ca;          ///< --tls-ca FILE (PEM), else $QDSTAR_TLS_CA
+  std::string cert, key;   ///< --tls-cert / --tls-key FILE (PEM), else $QDSTAR_TLS_CERT / $QDSTAR_TLS_KEY
+};
+
+/// The channel credentials of `a` (environment variables filled in where the flags are empty):
+/// plaintext when no TLS was asked for. Throws UsageError naming a file that cannot be read, or a
+/// certificate given without its key.
+std::shared_ptr<grpc::ChannelCredentials> channel_credentials(TlsArgs a);
 
 /// "INVALID_ARGUMENT", "NOT_FOUND", ... ("CODE_17" for a code gRPC does not name).
 std::string status_code_name(grpc::StatusCode code);
@@ -34,7 +47,8 @@ class RpcError : public std::runtime_error {
 class Connection {
  public:
   /// timeout_seconds: deadline of each unary call (s); <= 0 means none. Streams have none.
-  Connection(std::string address, double timeout_seconds);
+  Connection(std::string address, double timeout_seconds,
+             std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials());
 
   v1::QdstarService::Stub& stub() { return *stub_; }
   const std::string& address() const { return address_; }

@@ -39,6 +39,9 @@ struct ServeConfig {
   std::int64_t max_queued = 10'000;   ///< queued jobs; more: RESOURCE_EXHAUSTED
   double checkpoint_seconds = 60;     ///< wall time between checkpoints of a running job, s
   double drain_seconds = 30;          ///< SIGTERM: longest wait for running jobs to checkpoint, s
+  std::string tls_cert, tls_key;      ///< PEM files: TLS on the port (both or neither)
+  std::string tls_client_ca;          ///< PEM file: client certificates signed by it are required (mTLS)
+  bool insecure = false;              ///< allow plaintext on an address other than loopback
 };
 
 /// A new random id: `prefix` and 16 hex digits ("job-0123456789abcdef").

@@ -232,6 +232,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 86400.0))->capture_default_str();
   serve_cmd->add_option("--drain-seconds", cfg.drain_seconds, "SIGTERM: longest wait for running jobs to checkpoint, s")
       ->check(CLI::Range(0.0, 3600.0))->capture_default_str();
+  serve_cmd->add_option("--tls-cert", cfg.tls_cert, "Certificate chain of the server (PEM): TLS on the port, with --tls-key")
+      ->check(CLI::ExistingFile);
+  serve_cmd->add_option("--tls-key", cfg.tls_key, "Private key of --tls-cert (PEM)")->check(CLI::ExistingFile);
+  serve_cmd->add_option("--tls-client-ca", cfg.tls_client_ca, "CA (PEM): clients must present a certificate it signed (mTLS)")
+      ->check(CLI::ExistingFile);
+  serve_cmd->add_flag("--insecure", cfg.insecure, "Allow plaintext on an address other than loopback (refused otherwise)");
 
   try {
     app.parse(argc, argv);

@@ -18,7 +18,9 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 #include <string_view>
 #include <thread>
 
@@ -220,6 +222,41 @@ class Service final : public v1::QdstarService::Service {
 
 }  // namespace
 
+namespace {
+
+/// A PEM file's text; throws std::runtime_error naming the option and the file.
+std::string read_pem(const std::string& path, const char* option) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  if (in) s << in.rdbuf();
+  if (!in || s.str().find("-----BEGIN") == std::string::npos)
+    throw std::runtime_error(std::string(option) + " " + path + ": cannot read a PEM file there");
+  return s.str();
+}
+
+/// The port's credentials: TLS from the configured files (client certificates required when a client
+/// CA is given), or plaintext, which only a loopback address (or --insecure) gets.
+std::shared_ptr<grpc::ServerCredentials> server_credentials(const ServeConfig& c) {
+  if (c.tls_cert.empty() != c.tls_key.empty())
+    throw std::runtime_error("--tls-cert and --tls-key go together (the server's certificate chain and its private key)");
+  if (c.tls_cert.empty()) {
+    if (!c.tls_client_ca.empty()) throw std::runtime_error("--tls-client-ca needs --tls-cert and --tls-key");
+    if (!is_loopback_listen(c.listen) && !c.insecure)
+      throw std::runtime_error("refusing to listen on " + c.listen +
+                               " without TLS: anyone who reaches the port could read and cancel every job. Give "
+                               "--tls-cert and --tls-key (deploy/make_certs.sh makes a test CA), listen on "
+                               "127.0.0.1, or pass --insecure to do it anyway");
+    return grpc::InsecureServerCredentials();
+  }
+  grpc::SslServerCredentialsOptions o(c.tls_client_ca.empty() ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
+                                                              : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
+  o.pem_key_cert_pairs.push_back({read_pem(c.tls_key, "--tls-key"), read_pem(c.tls_cert, "--tls-cert")});
+  if (!c.tls_client_ca.empty()) o.pem_root_certs = read_pem(c.tls_client_ca, "--tls-client-ca");
+  return grpc::SslServerCredentials(o);
+}
+
+}  // namespace
+
 int serve(const ServeConfig& config) {
   // SIGTERM/SIGINT go to one thread that waits for them (sigwait): blocked everywhere else.
   sigset_t sigs;
@@ -228,6 +265,13 @@ int serve(const ServeConfig& config) {
   sigaddset(&sigs, SIGINT);
   pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
 
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  try {
+    credentials = server_credentials(config);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qdstard: %s\n", e.what());
+    return 2;
+  }
   std::unique_ptr<JobManager> manager;
   try {
     manager = std::make_unique<JobManager>(config);
@@ -241,7 +285,7 @@ int serve(const ServeConfig& config) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(config.listen, credentials, &port);
   builder.RegisterService(&service);
   builder.SetMaxSendMessageSize(16 << 20);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
@@ -252,8 +296,11 @@ int serve(const ServeConfig& config) {
   manager->start();
   auto* health = server->GetHealthCheckService();
   if (health) health->SetServingStatus(true);
-  std::fprintf(stderr, "qdstard: serving on %s (data %s, %d worker(s))\n", config.listen.c_str(), config.data.c_str(),
-               config.workers);
+  std::fprintf(stderr, "qdstard: serving on %s (%s; data %s, %d worker(s))\n", config.listen.c_str(),
+               config.tls_cert.empty() ? "plaintext"
+               : config.tls_client_ca.empty() ? "TLS"
+                                              : "TLS, client certificates required",
+               config.data.c_str(), config.workers);
   std::fflush(stderr);
 
   int sig = 0;

@@ -1,6 +1,8 @@
 // qdstar server: checks of submitted jobs and sweeps (validation.hpp), and JobManager::check_scene.
 #include "validation.hpp"
 
+#include <algorithm>
+
 #include "convert.hpp"
 #include "core/error.hpp"
 #include "records.hpp"
@@ -28,6 +30,36 @@ ApiError from_store(const storage::StoreError& e) {
 void check_id(const std::string& id) {
   if (id.empty()) invalid("id", "required");
   if (id.size() > 64) invalid("id", "at most 64 characters (got " + std::to_string(id.size()) + "; ids are job- or sweep- and 16 hex digits)");
+}
+
+bool is_loopback_listen(const std::string& listen) {
+  if (listen.rfind("unix:", 0) == 0 || listen.rfind("unix-abstract:", 0) == 0) return true;
+  std::string host = listen;
+  if (host.rfind("dns:", 0) == 0 || host.rfind("ipv4:", 0) == 0 || host.rfind("ipv6:", 0) == 0) host = host.substr(host.find(':') + 1);
+  if (!host.empty() && host[0] == '[') {
+    const auto end = host.find(']');
+    host = end == std::string::npos ? host : host.substr(1, end - 1);
+  } else if (std::count(host.begin(), host.end(), ':') == 1) {
+    host = host.substr(0, host.find(':'));
+  }
+  if (host == "localhost" || host == "::1") return true;
+  // 127.a.b.c: four decimal parts, the first 127.
+  int parts = 0, value = -1;
+  bool first127 = false;
+  for (std::size_t i = 0; i <= host.size(); ++i) {
+    if (i == host.size() || host[i] == '.') {
+      if (value < 0 || value > 255) return false;
+      if (parts == 0) first127 = value == 127;
+      ++parts;
+      value = -1;
+    } else if (host[i] >= '0' && host[i] <= '9') {
+      value = (value < 0 ? 0 : value * 10) + (host[i] - '0');
+      if (value > 255) return false;
+    } else {
+      return false;
+    }
+  }
+  return parts == 4 && first127;
 }
 
 std::string capped(const std::string& message) {

@@ -17,6 +17,10 @@ namespace qdstar::server {
 /// a longer one is refused without being quoted.
 void check_id(const std::string& id);
 
+/// Whether a listen address reaches this machine only: unix:PATH, localhost, 127.0.0.0/8, ::1
+/// (with or without brackets and port). 0.0.0.0, [::] and any other host are not.
+bool is_loopback_listen(const std::string& listen);
+
 /// At most 1,024 bytes of `message` (cut at a character boundary, with how much was cut), so that a
 /// status quoting a huge input never outgrows the reply.
 std::string capped(const std::string& message);

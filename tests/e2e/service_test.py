@@ -6,8 +6,9 @@ SIGTERM drain (the running job is requeued, then completes after a restart), can
 Q_D* sweep and its curve, bad input (INVALID_ARGUMENT naming the field, database unchanged),
 and SQLite integrity afterwards; faults found under test (F2 temporaries of an interrupted write
 removed at start-up, F5 another job's checkpoint refused, F6 a fresh store beside job folders refused,
-F7 FetchSnapshot refusing truncated, altered, linked and folder snapshots). Standard library only
-(h5py optional).
+F7 FetchSnapshot refusing truncated, altered, linked and folder snapshots); TLS and mTLS with the test
+CA of deploy/make_certs.sh (where openssl is installed) and the refusal of a plaintext non-loopback
+listen. Standard library only (h5py optional).
 
 usage: service_test.py QDSTARD QDSTAR WORK_DIR
 """
@@ -42,8 +43,8 @@ def free_port():
 
 
 class Server:
-    def __init__(self, data, *extra):
-        self.data, self.extra = data, extra
+    def __init__(self, data, *extra, client=()):
+        self.data, self.extra, self.client = data, extra, list(client)  # client: the CLI's TLS options
         self.port = free_port()
         self.addr = f"127.0.0.1:{self.port}"
         self.proc = None
@@ -54,7 +55,7 @@ class Server:
                                       "--workers", "1", "--threads-per-job", "2", *self.extra],
                                      stdout=self.log, stderr=subprocess.STDOUT)
         for _ in range(200):
-            rc, _, _ = cli("list", "--limit", "1", server=self.addr, check=False)
+            rc, _, _ = cli(*self.client, "list", "--limit", "1", server=self.addr, check=False)
             if rc == 0:
                 return self
             time.sleep(0.1)
@@ -365,6 +366,50 @@ expect(rc == 0, f"final SIGTERM: rc={rc} in {took:.1f} s")
 expect(integrity(data) == "ok", "integrity_check at the end")
 left = [os.path.join(d, f) for d, _, fs in os.walk(data) for f in fs if ".tmp-" in f]
 expect(not left, f"no temporary files left in the data directory: {left[:5]}")
+
+# --- TLS (issue 14 item 1): deploy/make_certs.sh's test CA ------------------------------------------
+MAKE_CERTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "deploy", "make_certs.sh")
+if shutil.which("openssl"):
+    certs = os.path.join(WORK, "certs")
+    subprocess.run(["bash", MAKE_CERTS, certs], check=True, capture_output=True, timeout=60)
+    ca, scert, skey = (os.path.join(certs, f) for f in ("ca.pem", "server.pem", "server.key"))
+    ccert, ckey = os.path.join(certs, "client.pem"), os.path.join(certs, "client.key")
+    tls = ["--tls-ca", ca]
+    tsrv = Server(os.path.join(WORK, "tls-data"), "--tls-cert", scert, "--tls-key", skey, client=tls).start()
+    rc, tj, err = submit(tsrv.addr, sod, "--tls-ca", ca)
+    j = wait_state(tsrv.addr, tj.get("id", "x"), ("COMPLETED", "FAILED"), 120) if rc == 0 else {}
+    rc2, out2, _ = cli("--tls-ca", ca, "get", tj.get("id", "x"), "-o", "json", server=tsrv.addr, check=False)
+    expect(rc == 0 and rc2 == 0 and json.loads(out2).get("state") == "COMPLETED",
+           f"over TLS a job is submitted, run and read back: rc={rc} {err.strip()[:200]}")
+    rc, _, err = cli("list", server=tsrv.addr, check=False, timeout=60)
+    expect(rc == 3 and "UNAVAILABLE" in err, f"plaintext to the TLS port fails: rc={rc} {err.strip()[:200]}")
+    env_ca = dict(os.environ, QDSTAR_SERVER=tsrv.addr, QDSTAR_TLS_CA=ca)
+    p = subprocess.run([QDSTAR, "list", "--limit", "1"], capture_output=True, text=True, timeout=60, env=env_ca)
+    expect(p.returncode == 0, f"QDSTAR_TLS_CA names the CA: rc={p.returncode} {p.stderr.strip()[:200]}")
+    rc, _, err = cli("--tls", "list", server=tsrv.addr, check=False, timeout=60)
+    expect(rc == 3, f"the system's roots do not trust the test CA: rc={rc} {err.strip()[:160]}")
+    tsrv.term()
+    msrv = Server(os.path.join(WORK, "tls-data"), "--tls-cert", scert, "--tls-key", skey, "--tls-client-ca", ca,
+                  client=tls + ["--tls-cert", ccert, "--tls-key", ckey]).start()
+    rc, _, err = cli("--tls-ca", ca, "list", server=msrv.addr, check=False, timeout=60)
+    expect(rc == 3, f"mTLS: a client without a certificate is refused: rc={rc} {err.strip()[:160]}")
+    rc, _, err = cli("--tls-ca", ca, "--tls-cert", ccert, "--tls-key", ckey, "list", server=msrv.addr, check=False)
+    expect(rc == 0, f"mTLS: a client with a certificate the CA signed is served: rc={rc} {err.strip()[:160]}")
+    msrv.term()
+else:
+    print("skip: the openssl command is not installed, TLS is not checked")
+port = free_port()
+p = subprocess.run([QDSTARD, "serve", "--data", os.path.join(WORK, "open-data"), "--listen", f"0.0.0.0:{port}"],
+                   capture_output=True, text=True, timeout=60)
+expect(p.returncode == 2 and "refusing to listen on 0.0.0.0" in p.stderr and "--insecure" in p.stderr,
+       f"a non-loopback listen without TLS refuses to start: rc={p.returncode} {p.stderr.strip()[:200]}")
+osrv = Server(os.path.join(WORK, "open-data"), "--insecure")
+osrv.addr = f"0.0.0.0:{osrv.port}"
+osrv.start()
+osrv.addr = f"127.0.0.1:{osrv.port}"
+rc, _, _ = cli("list", server=osrv.addr, check=False)
+expect(rc == 0, "with --insecure it listens on 0.0.0.0 in plaintext")
+osrv.term()
 
 # --- a fresh store beside job folders is refused at start-up (F6) ------------------------------------
 orphaned = os.path.join(WORK, "orphaned")

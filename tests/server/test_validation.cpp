@@ -32,6 +32,7 @@
 #include "convert.hpp"
 #include "core/error.hpp"
 #include "records.hpp"
+#include "validation.hpp"
 #include "scene/scene.hpp"
 
 namespace qdstar::server {
@@ -982,6 +983,16 @@ TEST_F(Validation, QueueLimitAndDrainAreReported) {
   EXPECT_EQ(drained.error->code, StatusCode::UNAVAILABLE) << drained.error->message;
   EXPECT_TRUE(db_state(m) == before) << before.str();
   EXPECT_EQ(m.store().integrity_check(), "ok");
+}
+
+TEST(ListenAddress, OnlyLoopbackMayBePlaintext) {
+  // serve refuses plaintext on any other address unless --insecure (docs/operations.md).
+  for (const char* a : {"127.0.0.1:50051", "127.1.2.3:1", "localhost:50051", "[::1]:50051", "::1", "unix:/run/q.sock",
+                        "unix-abstract:qdstar", "ipv4:127.0.0.1:80", "dns:localhost:50051"})
+    EXPECT_TRUE(is_loopback_listen(a)) << a;
+  for (const char* a : {"0.0.0.0:50051", "[::]:50051", "10.0.0.5:50051", "128.0.0.1:1", "127.0.0.256:1", "127.0.0:1",
+                        "example.org:50051", "localhost.example.org:1", "[::2]:1", "", "127.0.0.1.5:1"})
+    EXPECT_FALSE(is_loopback_listen(a)) << a;
 }
 
 }  // namespace
