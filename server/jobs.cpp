@@ -47,8 +47,9 @@ JobManager::JobManager(ServeConfig config) : cfg_(std::move(config)) {
                                " job folder(s): restore the store from a backup (docs/operations.md, \"Backup\"), or move "
                                "the job folders away to start with an empty store");
   }
-  // Temporary files of writes that a kill -9 interrupted (their writer's process is gone).
-  if (const auto removed = files::remove_orphan_temporaries(cfg_.data); removed > 0)
+  // Temporary files of writes that a kill -9 interrupted (their writer's process is gone). Nothing of
+  // this process writes there before this point, so files carrying its own PID are stale as well.
+  if (const auto removed = files::remove_orphan_temporaries(cfg_.data, true); removed > 0)
     std::fprintf(stderr, "qdstard: removed %zu temporary file(s) left by an interrupted write\n", removed);
   store_ = std::make_unique<storage::Store>(db);
   bodies_ = std::make_unique<storage::DiskBodyCache>(cfg_.data / "bodies");
@@ -176,7 +177,8 @@ v1::Job JobManager::cancel_job(const std::string& id) {
   if (!rec.sweep_id.empty()) store_->refresh_sweep(rec.sweep_id);
   hub_.publish(id, nullptr, "cancel requested");
   v1::Job out = get_job(id, false);
-  if (out.state() == v1::COMPLETED || out.state() == v1::FAILED || out.state() == v1::CANCELLED) hub_.retire(id);  // a queued job is cancelled at once; a running one retires when it stops
+  // A queued job is cancelled at once; a running one retires when its worker stops it.
+  if (out.state() == v1::COMPLETED || out.state() == v1::FAILED || out.state() == v1::CANCELLED) hub_.retire(id);
   return out;
 }
 

@@ -90,7 +90,7 @@ long temporary_writer(const std::string& filename) {
   return std::stol(digits);
 }
 
-std::size_t remove_orphan_temporaries(const std::filesystem::path& root) {
+std::size_t remove_orphan_temporaries(const std::filesystem::path& root, bool own_are_stale) {
   namespace fs = std::filesystem;
   std::size_t removed = 0;
   std::error_code ec;
@@ -98,9 +98,12 @@ std::size_t remove_orphan_temporaries(const std::filesystem::path& root) {
        it.increment(ec)) {
     if (!it->is_regular_file(ec)) continue;
     const long pid = temporary_writer(it->path().filename().string());
-    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
-    // kill(pid, 0) fails with ESRCH once no process has that id (EPERM: alive, another user's).
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    if (pid <= 0) continue;
+    if (pid == static_cast<long>(::getpid())) {
+      if (!own_are_stale) continue;
+    } else if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) {
+      continue;  // kill(pid, 0) fails with ESRCH once no process has that id (EPERM: alive, another user's)
+    }
     std::error_code rm;
     if (fs::remove(it->path(), rm)) ++removed;
   }

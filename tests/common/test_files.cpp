@@ -97,6 +97,11 @@ TEST(AtomicFile, OrphanTemporariesAreRemovedAndLiveOnesKept) {
   EXPECT_TRUE(fs::exists(parent));
   EXPECT_TRUE(fs::exists(keep));
   EXPECT_EQ(remove_orphan_temporaries(dir.path / "missing"), 0u);
+  // At a server's start nothing of its own is being written: its own PID's files are stale too (a
+  // restarted container's server has PID 1 again).
+  EXPECT_EQ(remove_orphan_temporaries(dir.path, true), 1u);
+  EXPECT_FALSE(fs::exists(mine));
+  EXPECT_TRUE(fs::exists(parent));
 }
 
 }  // namespace

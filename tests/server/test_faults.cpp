@@ -134,10 +134,13 @@ TEST_F(Faults, F2TemporariesOfInterruptedWritesAreRemovedAtStart) {
   const fs::path cp = job / (".checkpoint.h5.tmp-" + std::to_string(gone));
   const fs::path snap = job / (".snapshot_0001.hdf5.tmp-" + std::to_string(gone));
   const fs::path keep = job / "snapshot_0000.hdf5";
-  for (const auto& p : {cp, snap, keep}) std::ofstream(p) << "partial";
+  // A restarted container's server has the PID of its predecessor (1): those files are stale too.
+  const fs::path same_pid = job / (".summary.json.tmp-" + std::to_string(::getpid()));
+  for (const auto& p : {cp, snap, keep, same_pid}) std::ofstream(p) << "partial";
   JobManager m(cfg_);
   EXPECT_FALSE(fs::exists(cp));
   EXPECT_FALSE(fs::exists(snap));
+  EXPECT_FALSE(fs::exists(same_pid));
   EXPECT_TRUE(fs::exists(keep));
   EXPECT_TRUE(m.store().get_job(id).has_value());
 }

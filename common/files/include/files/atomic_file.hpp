@@ -22,8 +22,10 @@ void write_file_atomic(const std::filesystem::path& final_path, std::string_view
 long temporary_writer(const std::string& filename);
 
 /// Remove the temporary files (temporary_path_for names) under `root`, recursively, whose writer's
-/// process is gone: what a kill -9 or a crash mid-write leaves. Files of live processes (this one
-/// included) stay. Returns how many were removed; unreadable folders are skipped.
-std::size_t remove_orphan_temporaries(const std::filesystem::path& root);
+/// process is gone: what a kill -9 or a crash mid-write leaves. Files of other live processes stay;
+/// this process's own stay too unless `own_are_stale` (a caller that has written nothing yet: a
+/// restarted container's server is PID 1 again, and its predecessor's files carry that PID). Returns
+/// how many were removed; unreadable folders are skipped.
+std::size_t remove_orphan_temporaries(const std::filesystem::path& root, bool own_are_stale = false);
 
 }  // namespace qdstar::files
