@@ -97,6 +97,17 @@ def wait_state(server, job_id, states, timeout=600):
     return get(server, job_id)
 
 
+def wait_checkpointed(server, job_id, timeout=300):
+    """Wait until the job runs and has written a checkpoint; the job then."""
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        j = get(server, job_id)
+        if j.get("state") == "RUNNING" and any(e.get("kind") == "checkpoint" for e in j.get("events", [])):
+            return j
+        time.sleep(0.2)
+    return get(server, job_id)
+
+
 def scene_file(name, scene):
     path = os.path.join(WORK, name)
     with open(path, "w") as f:
@@ -203,12 +214,7 @@ expect(all(ref[k] == uninterrupted[k] for k in KEYS), "the service's result equa
 # --- kill -9 mid-job, restart, same result ---------------------------------------------------------
 col2 = scene_file("collision2.json", dict(COLLISION, name="restart"))
 rc, kj, _ = submit(srv.addr, col2)
-t0 = time.time()
-while time.time() - t0 < 300:
-    j = get(srv.addr, kj["id"])
-    if j.get("state") == "RUNNING" and any(e.get("kind") == "checkpoint" for e in j.get("events", [])):
-        break
-    time.sleep(0.2)
+j = wait_checkpointed(srv.addr, kj["id"])
 expect(j.get("state") == "RUNNING", f"job running with a checkpoint before the kill: {j.get('state')}")
 srv.kill9()
 expect(integrity(data) == "ok", "integrity_check after kill -9")
@@ -264,12 +270,7 @@ if stale:
 # --- another job's checkpoint copied over a drained job's (F5): unusable, the job starts from t = 0 ----
 col5 = scene_file("collision5.json", dict(COLLISION, name="foreign checkpoint"))
 rc, fj, _ = submit(srv.addr, col5)
-t0 = time.time()
-while time.time() - t0 < 300:
-    j = get(srv.addr, fj["id"])
-    if j.get("state") == "RUNNING" and any(e.get("kind") == "checkpoint" for e in j.get("events", [])):
-        break
-    time.sleep(0.2)
+wait_checkpointed(srv.addr, fj["id"])
 rc, took = srv.term()
 con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
 own_cp = con.execute("select checkpoint from jobs where id = ?", (fj["id"],)).fetchone()[0]

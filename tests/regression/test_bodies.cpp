@@ -59,18 +59,24 @@ void expect_sane(const sm::Result& r) {
       EXPECT_TRUE(std::isfinite(v));
 }
 
+/// A basalt body of radius R (m) and n particles, settled, then evolved undamped for ten
+/// sound-crossing times 2R/c (the equilibrium sphere scene).
+sm::Result released_sphere(double R, int n) {
+  sc::Scene s;
+  s.dimension = 3;
+  sc::Sphere sp;
+  sp.body = {R, "basalt", n};
+  sp.crossing_times = 10;
+  s.problem = sp;
+  sm::Observer obs;
+  return sm::run(s, obs);
+}
+
 }  // namespace
 
 TEST(Bodies, EquilibriumSphereStaysAtRest) {
   // Basalt, R = 100 km, 1500 particles: ten sound-crossing times 2R/c after settling.
-  sc::Scene s;
-  s.dimension = 3;
-  sc::Sphere sp;
-  sp.body = {1e5, "basalt", 1500};
-  sp.crossing_times = 10;
-  s.problem = sp;
-  sm::Observer obs;
-  const auto r = sm::run(s, obs);
+  const auto r = released_sphere(1e5, 1500);
   ASSERT_TRUE(r.ok) << r.error;
   std::printf("rms speed / v_esc %.3e, radius change %.3e, outer %.3e, lifted %lld, energy error %.2e\n",
               sphere(r).rms_speed_over_escape, sphere(r).radius_change, sphere(r).outer_radius_change,
@@ -94,14 +100,7 @@ TEST(Bodies, SmallBodyEndsSettlingAtRest) {
   // Basalt, R = 10 km, 2000 particles: surface gravity 7.5e-3 m/s^2 against a bulk modulus of 2.67e10
   // Pa. The last, true-gravity stage ends at the rest test (sim::kSettleRestSpeed) after its minimum
   // half crossing time, and the released body stays at rest as the full schedule left it.
-  sc::Scene s;
-  s.dimension = 3;
-  sc::Sphere sp;
-  sp.body = {1e4, "basalt", 2000};
-  sp.crossing_times = 10;
-  s.problem = sp;
-  sm::Observer obs;
-  const auto r = sm::run(s, obs);
+  const auto r = released_sphere(1e4, 2000);
   ASSERT_TRUE(r.ok) << r.error;
   std::printf("settled %.3f crossing times (rest speed %.2e); released: rms speed / v_esc %.3e, radius change %.3e\n",
               sphere(r).settle_crossing_times, sphere(r).settle_rest_speed, sphere(r).rms_speed_over_escape,
