@@ -65,6 +65,7 @@ constexpr auto kLogProgressInterval = std::chrono::seconds(10);
 
 int watch_job(Connection& c, Format f, const std::string& id) {
   grpc::ClientContext ctx;  // no deadline: a watch lasts as long as the job
+  c.prepare(ctx, false);
   v1::WatchJobRequest req;
   req.set_id(id);
   auto reader = c.stub().WatchJob(&ctx, req);
@@ -118,6 +119,7 @@ int watch_job(Connection& c, Format f, const std::string& id) {
 
 int watch_sweep(Connection& c, Format f, const std::string& id) {
   grpc::ClientContext ctx;
+  c.prepare(ctx, false);
   v1::WatchSweepRequest req;
   req.set_id(id);
   auto reader = c.stub().WatchSweep(&ctx, req);
@@ -212,7 +214,7 @@ int cmd_submit(Connection& c, Format f, const SubmitArgs& a) {
   req.set_priority(a.priority);
   for (const auto& [k, v] : parse_labels(a.labels)) (*req.mutable_labels())[k] = v;
   grpc::ClientContext ctx;
-  c.set_deadline(ctx);
+  c.prepare(ctx);
   v1::SubmitJobResponse resp;
   c.check(c.stub().SubmitJob(&ctx, req, &resp));
   print_job(f, resp.job(), resp.existing());
@@ -250,7 +252,7 @@ int cmd_sweep(Connection& c, Format f, const SweepArgs& a) {
   if (a.priority) req.set_priority(*a.priority);
   for (const auto& [k, v] : parse_labels(a.labels)) (*req.mutable_labels())[k] = v;
   grpc::ClientContext ctx;
-  c.set_deadline(ctx);
+  c.prepare(ctx);
   v1::SubmitSweepResponse resp;
   c.check(c.stub().SubmitSweep(&ctx, req, &resp));
   print_sweep(f, resp.sweep(), resp.existing());
@@ -284,7 +286,7 @@ int cmd_list(Connection& c, Format f, const ListArgs& a) {
       req.set_page_size(page_size);
       req.set_page_token(token);
       grpc::ClientContext ctx;
-      c.set_deadline(ctx);
+      c.prepare(ctx);
       v1::ListSweepsResponse resp;
       c.check(c.stub().ListSweeps(&ctx, req, &resp));
       for (const auto& s : resp.sweeps()) {
@@ -312,7 +314,7 @@ int cmd_list(Connection& c, Format f, const ListArgs& a) {
       req.set_page_size(page_size);
       req.set_page_token(token);
       grpc::ClientContext ctx;
-      c.set_deadline(ctx);
+      c.prepare(ctx);
       v1::ListJobsResponse resp;
       c.check(c.stub().ListJobs(&ctx, req, &resp));
       for (const auto& j : resp.jobs()) {
@@ -334,7 +336,7 @@ int cmd_list(Connection& c, Format f, const ListArgs& a) {
 
 int cmd_get(Connection& c, Format f, const std::string& id) {
   grpc::ClientContext ctx;
-  c.set_deadline(ctx);
+  c.prepare(ctx);
   if (is_sweep_id(id)) {
     v1::GetSweepRequest req;
     req.set_id(id);
@@ -353,7 +355,7 @@ int cmd_get(Connection& c, Format f, const std::string& id) {
 
 int cmd_cancel(Connection& c, Format f, const std::string& id) {
   grpc::ClientContext ctx;
-  c.set_deadline(ctx);
+  c.prepare(ctx);
   if (is_sweep_id(id)) {
     v1::CancelSweepRequest req;
     req.set_id(id);
@@ -381,7 +383,7 @@ int cmd_curve(Connection& c, Format f, const CurveArgs& a) {
   req.set_particles(a.particles);
   if (a.tolerance) req.set_tolerance(*a.tolerance);
   grpc::ClientContext ctx;
-  c.set_deadline(ctx);
+  c.prepare(ctx);
   v1::QdstarCurve curve;
   c.check(c.stub().QueryCurve(&ctx, req, &curve));
   if (f == Format::kJson) {
@@ -408,6 +410,7 @@ int cmd_export(Connection& c, Format f, const ExportArgs& a) {
   req.set_job_id(a.id);
   req.set_name(a.name);
   grpc::ClientContext ctx;  // no deadline: snapshots can be large
+  c.prepare(ctx, false);
   auto reader = c.stub().FetchSnapshot(&ctx, req);
   const Terminal term = terminal_of(stderr);
   std::optional<LiveBlock> block;

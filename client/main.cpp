@@ -15,7 +15,8 @@
 //   qdstar version
 // Global options (before or after the subcommand): --server ADDR (else $QDSTAR_SERVER, else
 // localhost:50051), TLS with --tls (system roots), --tls-ca FILE ($QDSTAR_TLS_CA), --tls-cert and
-// --tls-key (client certificate; $QDSTAR_TLS_CERT, $QDSTAR_TLS_KEY), --timeout SECONDS (per call,
+// --tls-key (client certificate; $QDSTAR_TLS_CERT, $QDSTAR_TLS_KEY), --token TOKEN ($QDSTAR_TOKEN; a
+// server with users asks for one), --timeout SECONDS (per call,
 // default 30; none for watch and export streams),
 // -o table|json (JSON: one object per line, JSON Lines for streams and lists; watch streams emit
 // {"event": "job"|"sweep", ...} lines, off a terminal with -o table short plain lines on stderr).
@@ -43,7 +44,8 @@ using namespace qdstar::client;
 
 constexpr const char* kFooter =
     "Global options --server ADDR (else $QDSTAR_SERVER, else localhost:50051; plaintext unless\n"
-    "--tls, --tls-ca FILE ($QDSTAR_TLS_CA) or --tls-cert/--tls-key), --timeout SECONDS and\n"
+    "--tls, --tls-ca FILE ($QDSTAR_TLS_CA) or --tls-cert/--tls-key), --token TOKEN\n"
+    "($QDSTAR_TOKEN), --timeout SECONDS and\n"
     "-o table|json go before or after the subcommand.\n"
     "Exit codes: 0 ok, 1 local I/O error, 2 usage error (bad arguments, unreadable or invalid\n"
     "input file), 3 server error (unreachable, INVALID_ARGUMENT, NOT_FOUND, ...), 4 the job or\n"
@@ -83,6 +85,8 @@ int main(int argc, char** argv) {
   app.add_option("--tls-ca", tls.ca, "CA certificate (PEM) that signed the server's (default: $QDSTAR_TLS_CA); implies --tls");
   app.add_option("--tls-cert", tls.cert, "Client certificate (PEM) for a server that requires one (default: $QDSTAR_TLS_CERT)");
   app.add_option("--tls-key", tls.key, "Private key of --tls-cert (PEM) (default: $QDSTAR_TLS_KEY)");
+  std::string token;
+  app.add_option("--token", token, "Bearer token of your user on the server (default: $QDSTAR_TOKEN)");
   app.add_option("-o,--output", format, "Output format: table or json (one JSON object per line)")
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
@@ -194,7 +198,7 @@ int main(int argc, char** argv) {
   try {
     if (*c_version) return print_version(f);
     if (*c_render) return cmd_render(f, render);
-    Connection conn(resolve_server_address(server), timeout, channel_credentials(tls));
+    Connection conn(resolve_server_address(server), timeout, channel_credentials(tls), resolve_token(token));
     if (*c_submit) return cmd_submit(conn, f, submit);
     if (*c_sweep) return cmd_sweep(conn, f, sweep);
     if (*c_watch) return cmd_watch(conn, f, id);

@@ -17,6 +17,12 @@ std::string resolve_server_address(const std::string& flag) {
   return kDefaultServer;
 }
 
+std::string resolve_token(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  const char* env = std::getenv("QDSTAR_TOKEN");
+  return env != nullptr ? env : "";
+}
+
 std::string status_code_name(grpc::StatusCode code) {
   switch (code) {
     case grpc::StatusCode::OK:
@@ -75,9 +81,11 @@ std::string describe(const grpc::Status& status, const std::string& address) {
 RpcError::RpcError(const grpc::Status& status, const std::string& address)
     : std::runtime_error(describe(status, address)), code_(status.error_code()) {}
 
-Connection::Connection(std::string address, double timeout_seconds, std::shared_ptr<grpc::ChannelCredentials> credentials)
+Connection::Connection(std::string address, double timeout_seconds, std::shared_ptr<grpc::ChannelCredentials> credentials,
+                       std::string token)
     : address_(std::move(address)),
       timeout_seconds_(timeout_seconds),
+      token_(std::move(token)),
       stub_(v1::QdstarService::NewStub(grpc::CreateChannel(address_, std::move(credentials)))) {}
 
 namespace {
@@ -114,8 +122,9 @@ std::shared_ptr<grpc::ChannelCredentials> channel_credentials(TlsArgs a) {
   return grpc::SslCredentials(o);
 }
 
-void Connection::set_deadline(grpc::ClientContext& ctx) const {
-  if (!(timeout_seconds_ > 0)) return;
+void Connection::prepare(grpc::ClientContext& ctx, bool unary) const {
+  if (!token_.empty()) ctx.AddMetadata("authorization", "Bearer " + token_);
+  if (!unary || !(timeout_seconds_ > 0)) return;
   const auto ms = static_cast<long long>(timeout_seconds_ * 1000.0);
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(ms));
 }

@@ -1,6 +1,7 @@
 // qdstar client: the connection to qdstard (plaintext or TLS channel, per-call deadline) and gRPC
 // errors. Address: --server, else $QDSTAR_SERVER, else localhost:50051. TLS: --tls (the system's
 // roots), --tls-ca FILE or $QDSTAR_TLS_CA (that CA), --tls-cert/--tls-key (a client certificate, mTLS).
+// Token: --token, else $QDSTAR_TOKEN, sent as "authorization: Bearer TOKEN" on every call.
 #pragma once
 #include <grpcpp/grpcpp.h>
 
@@ -17,6 +18,9 @@ inline constexpr const char* kDefaultServer = "localhost:50051";
 /// The address to use: `flag` when non-empty, else $QDSTAR_SERVER when set and non-empty, else the
 /// default.
 std::string resolve_server_address(const std::string& flag);
+
+/// The token to send: `flag` when non-empty, else $QDSTAR_TOKEN, else "" (none).
+std::string resolve_token(const std::string& flag);
 
 /// How to reach the server: plaintext, or TLS with a CA and an optional client certificate.
 struct TlsArgs {
@@ -47,19 +51,23 @@ class RpcError : public std::runtime_error {
 class Connection {
  public:
   /// timeout_seconds: deadline of each unary call (s); <= 0 means none. Streams have none.
+  /// token: sent with every call ("" = none).
   Connection(std::string address, double timeout_seconds,
-             std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials());
+             std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials(),
+             std::string token = "");
 
   v1::QdstarService::Stub& stub() { return *stub_; }
   const std::string& address() const { return address_; }
-  /// Set the deadline of a unary call on `ctx` (streams: leave the context as it is).
-  void set_deadline(grpc::ClientContext& ctx) const;
+  /// Ready `ctx` for a call: the token, and the deadline of a unary call (`unary` false: a stream,
+  /// which has none).
+  void prepare(grpc::ClientContext& ctx, bool unary = true) const;
   /// Throw RpcError unless `status` is OK.
   void check(const grpc::Status& status) const;
 
  private:
   std::string address_;
   double timeout_seconds_;
+  std::string token_;
   std::unique_ptr<v1::QdstarService::Stub> stub_;
 };
 

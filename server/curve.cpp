@@ -10,7 +10,7 @@
 
 namespace qdstar::server {
 
-v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
+v1::QdstarCurve JobManager::curve(const Caller& who, const v1::QueryCurveRequest& req) {
   if (req.material().empty()) invalid("material", "required (e.g. basalt)");
   if (req.material().size() > 64) invalid("material", "at most 64 characters (got " + std::to_string(req.material().size()) + ")");
   if (!(req.speed() > 0) || !(req.speed() <= 1e5)) invalid("speed", "must be in (0, 1e5] m/s");
@@ -18,10 +18,10 @@ v1::QdstarCurve JobManager::curve(const v1::QueryCurveRequest& req) {
   if (req.particles() < 0) invalid("particles", "must be >= 0 (0 = all resolutions)");
   const double tol = req.tolerance() > 0 ? req.tolerance() : 1e-6;
   if (!(tol < 0.5)) invalid("tolerance", "must be in (0, 0.5)");
-  const auto pts = guarded([&] { return store_->query_points(req.material(), req.speed(), req.angle_degrees(), req.particles(), tol); });
+  const auto pts = guarded([&] { return store_->query_points(req.material(), req.speed(), req.angle_degrees(), req.particles(), tol, who.scope()); });
   // Each point's next-lower resolution, looked up among every stored resolution of the same target.
   const auto all = req.particles() > 0
-                       ? guarded([&] { return store_->query_points(req.material(), req.speed(), req.angle_degrees(), 0, tol); })
+                       ? guarded([&] { return store_->query_points(req.material(), req.speed(), req.angle_degrees(), 0, tol, who.scope()); })
                        : pts;
   std::vector<double> all_radius;
   std::vector<long long> all_particles;

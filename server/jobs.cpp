@@ -31,22 +31,25 @@ std::string new_id(const char* prefix) {
   return buf;
 }
 
+void check_store_beside_jobs(const std::filesystem::path& data) {
+  const auto db = data / "qdstar.sqlite";
+  std::error_code ec;
+  if (std::filesystem::exists(db, ec) && std::filesystem::file_size(db, ec) > 0) return;
+  // A new store beside the folders of jobs it does not know would orphan them (and reuse nothing).
+  std::size_t folders = 0;
+  for (const auto& e : std::filesystem::directory_iterator(data / "jobs", ec)) folders += e.is_directory(ec) ? 1 : 0;
+  if (folders > 0)
+    throw std::runtime_error("the job store " + db.string() + " is missing or empty, but " + (data / "jobs").string() +
+                             " holds " + std::to_string(folders) +
+                             " job folder(s): restore the store from a backup (docs/operations.md, \"Backup\"), or move "
+                             "the job folders away to start with an empty store");
+}
+
 JobManager::JobManager(ServeConfig config) : cfg_(std::move(config)) {
   if (cfg_.workers < 1 || cfg_.workers > 256) throw std::runtime_error("workers must be in [1, 256]");
   std::filesystem::create_directories(cfg_.data / "jobs");
   const auto db = cfg_.data / "qdstar.sqlite";
-  std::error_code ec;
-  if (!std::filesystem::exists(db, ec) || std::filesystem::file_size(db, ec) == 0) {
-    // A new store beside the folders of jobs it does not know would orphan them (and reuse nothing).
-    std::size_t folders = 0;
-    for (const auto& e : std::filesystem::directory_iterator(cfg_.data / "jobs", ec))
-      folders += e.is_directory(ec) ? 1 : 0;
-    if (folders > 0)
-      throw std::runtime_error("the job store " + db.string() + " is missing or empty, but " + (cfg_.data / "jobs").string() +
-                               " holds " + std::to_string(folders) +
-                               " job folder(s): restore the store from a backup (docs/operations.md, \"Backup\"), or move "
-                               "the job folders away to start with an empty store");
-  }
+  check_store_beside_jobs(cfg_.data);
   // Temporary files of writes that a kill -9 interrupted (their writer's process is gone). Nothing of
   // this process writes there before this point, so files carrying its own PID are stale as well.
   if (const auto removed = files::remove_orphan_temporaries(cfg_.data, true); removed > 0)
@@ -80,12 +83,13 @@ storage::JobRecord JobManager::new_record(const v1::Scene& scene, const std::str
   return r;
 }
 
-v1::SubmitJobResponse JobManager::submit_job(const v1::SubmitJobRequest& req) {
+v1::SubmitJobResponse JobManager::submit_job(const Caller& who, const v1::SubmitJobRequest& req) {
   if (draining_) throw ApiError{grpc::StatusCode::UNAVAILABLE, "the server is draining; submit again later"};
   if (!req.has_scene()) invalid("scene", "required");
   check_key_priority_labels(req.idempotency_key(), req.priority(), req.labels());
   check_scene(req.scene(), "scene");
   storage::JobRecord rec = new_record(req.scene(), req.idempotency_key(), req.priority(), req.labels());
+  rec.owner = who.user;  // deduplicated among this owner's jobs only
   const auto res = guarded([&] { return store_->submit_job(rec, cfg_.max_queued); });
   v1::SubmitJobResponse out;
   out.set_existing(res.existing);
@@ -94,14 +98,14 @@ v1::SubmitJobResponse JobManager::submit_job(const v1::SubmitJobRequest& req) {
     else notify_workers();
     hub_.publish(res.job.id, nullptr);
   }
-  *out.mutable_job() = get_job(res.job.id, false);
+  *out.mutable_job() = get_job(who, res.job.id, false);
   return out;
 }
 
-v1::Job JobManager::get_job(const std::string& id, bool events) {
+v1::Job JobManager::get_job(const Caller& who, const std::string& id, bool events) {
   check_id(id);
   const auto rec = guarded([&] { return store_->get_job(id); });
-  if (!rec) throw ApiError{grpc::StatusCode::NOT_FOUND, "no job " + id};
+  if (!rec || !who.may_see(rec->owner)) throw ApiError{grpc::StatusCode::NOT_FOUND, "no job " + id};
   std::vector<storage::EventRecord> ev;
   if (events) ev = store_->events(id);
   v1::Job j = to_proto(*rec, true, events ? &ev : nullptr);
@@ -116,7 +120,7 @@ v1::Job JobManager::get_job(const std::string& id, bool events) {
   return j;
 }
 
-v1::ListJobsResponse JobManager::list_jobs(const v1::ListJobsRequest& req) {
+v1::ListJobsResponse JobManager::list_jobs(const Caller& who, const v1::ListJobsRequest& req) {
   if (req.page_size() < 0 || req.page_size() > 1000) invalid("page_size", "must be in [0, 1000]");
   storage::JobFilter f;
   for (int s : req.states()) {
@@ -126,6 +130,7 @@ v1::ListJobsResponse JobManager::list_jobs(const v1::ListJobsRequest& req) {
   f.kind = req.kind();
   f.sweep_id = req.sweep_id();
   f.parent_id = req.parent_id();
+  f.owner = who.scope();
   check_key_priority_labels("", 0, req.labels());  // at most 32 label filters, each of bounded size
   for (const auto& [k, v] : req.labels()) f.labels[k] = v;
   std::string next;
@@ -152,8 +157,8 @@ v1::ListJobsResponse JobManager::list_jobs(const v1::ListJobsRequest& req) {
   return out;
 }
 
-v1::Job JobManager::cancel_job(const std::string& id) {
-  check_id(id);
+v1::Job JobManager::cancel_job(const Caller& who, const std::string& id) {
+  (void)get_job(who, id, false);  // theirs, else NOT_FOUND
   const auto rec = guarded([&] { return store_->request_cancel(id); });
   if (rec.state == storage::kRunning) {
     if (rec.kind == "qdstar") {
@@ -176,15 +181,15 @@ v1::Job JobManager::cancel_job(const std::string& id) {
   }
   if (!rec.sweep_id.empty()) store_->refresh_sweep(rec.sweep_id);
   hub_.publish(id, nullptr, "cancel requested");
-  v1::Job out = get_job(id, false);
+  v1::Job out = get_job(who, id, false);
   // A queued job is cancelled at once; a running one retires when its worker stops it.
   if (out.state() == v1::COMPLETED || out.state() == v1::FAILED || out.state() == v1::CANCELLED) hub_.retire(id);
   return out;
 }
 
-JobManager::SnapshotFile JobManager::snapshot_file(const std::string& job_id, const std::string& name) {
+JobManager::SnapshotFile JobManager::snapshot_file(const Caller& who, const std::string& job_id, const std::string& name) {
   namespace fs = std::filesystem;
-  const v1::Job j = get_job(job_id, false);
+  const v1::Job j = get_job(who, job_id, false);
   if (j.snapshots_size() == 0) throw ApiError{grpc::StatusCode::NOT_FOUND, "job " + job_id + " has no snapshots yet"};
   const std::string want = name.empty() ? j.snapshots(j.snapshots_size() - 1) : name;
   if (std::find(j.snapshots().begin(), j.snapshots().end(), want) == j.snapshots().end())

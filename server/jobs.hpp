@@ -41,11 +41,30 @@ struct ServeConfig {
   double drain_seconds = 30;          ///< SIGTERM: longest wait for running jobs to checkpoint, s
   std::string tls_cert, tls_key;      ///< PEM files: TLS on the port (both or neither)
   std::string tls_client_ca;          ///< PEM file: client certificates signed by it are required (mTLS)
-  bool insecure = false;              ///< allow plaintext on an address other than loopback
+  bool insecure = false;              ///< allow plaintext, or no users, on an address other than loopback
+  std::string reflection = "auto";    ///< gRPC reflection: "on", "off", "auto" (on unless the store has users)
 };
+
+/// Throws std::runtime_error when DATA/qdstar.sqlite is missing or empty while DATA/jobs/ holds job
+/// folders: a new store there would orphan them (F6). Checked before anything creates the store.
+void check_store_beside_jobs(const std::filesystem::path& data);
 
 /// A new random id: `prefix` and 16 hex digits ("job-0123456789abcdef").
 std::string new_id(const char* prefix);
+
+/// Who makes a call (auth.hpp finds out from its token). A user sees, watches, fetches and cancels
+/// their own jobs and sweeps, and their own Q_D* points; an admin every user's. Another user's job is
+/// not found, as an id that never existed is (its existence does not leak).
+struct Caller {
+  std::string user;    ///< the owner name of what this caller submits; "" = the local operator
+  bool admin = false;  ///< sees every job
+  bool may_see(const std::string& owner) const { return admin || owner == user; }
+  /// The owner a list is restricted to: nullopt (every owner) for an admin.
+  std::optional<std::string> scope() const { return admin ? std::nullopt : std::optional<std::string>(user); }
+};
+/// The caller on a server whose store has no users (no tokens asked for: loopback or --insecure),
+/// and the server's own calls: owner "", sees every job.
+inline const Caller kLocalOperator{"", true};
 
 /// An error for the caller's status (code + message naming the field).
 struct ApiError {
@@ -102,15 +121,18 @@ class JobManager {
   void drain();
   bool draining() const { return draining_; }
 
-  v1::SubmitJobResponse submit_job(const v1::SubmitJobRequest& req);
-  v1::SubmitSweepResponse submit_sweep(const v1::SubmitSweepRequest& req);
-  v1::Job get_job(const std::string& id, bool events = true);
-  v1::ListJobsResponse list_jobs(const v1::ListJobsRequest& req);
-  v1::Job cancel_job(const std::string& id);
-  v1::Sweep get_sweep(const std::string& id);
-  v1::ListSweepsResponse list_sweeps(const v1::ListSweepsRequest& req);
-  v1::Sweep cancel_sweep(const std::string& id);
-  v1::QdstarCurve curve(const v1::QueryCurveRequest& req);
+  // The calls of the API, each on behalf of `who`: what it submits is theirs; a job or sweep that is
+  // not theirs (Caller::may_see) is NOT_FOUND, with the message of an unknown id.
+  v1::SubmitJobResponse submit_job(const Caller& who, const v1::SubmitJobRequest& req);
+  v1::SubmitSweepResponse submit_sweep(const Caller& who, const v1::SubmitSweepRequest& req);
+  v1::Job get_job(const Caller& who, const std::string& id, bool events = true);
+  v1::ListJobsResponse list_jobs(const Caller& who, const v1::ListJobsRequest& req);
+  v1::Job cancel_job(const Caller& who, const std::string& id);
+  v1::Sweep get_sweep(const Caller& who, const std::string& id);
+  v1::ListSweepsResponse list_sweeps(const Caller& who, const v1::ListSweepsRequest& req);
+  v1::Sweep cancel_sweep(const Caller& who, const std::string& id);
+  /// The caller's stored Q_D* points (an admin's: everyone's) of a material, speed and angle.
+  v1::QdstarCurve curve(const Caller& who, const v1::QueryCurveRequest& req);
   /// A snapshot file to serve: its path and what was recorded when it was written.
   struct SnapshotFile {
     std::filesystem::path path;
@@ -120,7 +142,7 @@ class JobManager {
   /// The snapshot file of a job (validated name), for FetchSnapshot: a regular file (not a link or a
   /// folder) inside the data directory, of its recorded size. ApiError NOT_FOUND (no such snapshot)
   /// or DATA_LOSS (the file is missing, not such a file, or truncated) otherwise.
-  SnapshotFile snapshot_file(const std::string& job_id, const std::string& name);
+  SnapshotFile snapshot_file(const Caller& who, const std::string& job_id, const std::string& name);
 
   Hub& hub() { return hub_; }
   storage::Store& store() { return *store_; }
@@ -131,8 +153,9 @@ class JobManager {
   void run_job(const storage::JobRecord& job);
   /// Next step of a search job: enqueue its next trial, or finish it with Q_D*.
   void advance_search(const std::string& id);
-  /// The stored Q_D* nearest in resolution to the search's target (scheduler.cpp), for its first trial.
-  std::optional<storage::QdstarPoint> stored_guess(const scene::QdstarSearch& s, const std::string& id);
+  /// The stored Q_D* nearest in resolution to the search's target among its owner's searches
+  /// (scheduler.cpp), for its first trial.
+  std::optional<storage::QdstarPoint> stored_guess(const scene::QdstarSearch& s, const storage::JobRecord& search);
   storage::JobRecord new_record(const v1::Scene& scene, const std::string& key, int priority,
                                 const google::protobuf::Map<std::string, std::string>& labels);
   void check_scene(const v1::Scene& scene, const std::string& field) const;

@@ -2,6 +2,7 @@
 //   qdstard serve --data DIR --listen ADDR --workers N [--config FILE]   the service (docs/architecture.md)
 //   qdstard run SCENE.json --out-dir DIR [--threads N]   one scene; snapshots + summary.json in DIR
 //   qdstard demo [--out-dir DIR] [--threads N]           Sod tube and a small 3D Sedov blast vs exact
+//   qdstard user add NAME [--admin] | list | revoke NAME --data DIR   users and their tokens (auth.hpp)
 // (--out/-o, the old spelling of --out-dir/-d, still works with a warning.) --config FILE: an INI
 // file read by CLI11 with the serve options in a [serve] section (deploy/qdstard.conf).
 // Data on stdout, progress and errors on stderr. Exit codes (common/cli/exit_codes.hpp, the same
@@ -21,6 +22,7 @@
 #include "core/error.hpp"
 #include "demo.hpp"
 #include "results/results_json.hpp"
+#include "auth.hpp"
 #include "runner.hpp"
 #include "service.hpp"
 
@@ -237,7 +239,23 @@ int main(int argc, char** argv) {
   serve_cmd->add_option("--tls-key", cfg.tls_key, "Private key of --tls-cert (PEM)")->check(CLI::ExistingFile);
   serve_cmd->add_option("--tls-client-ca", cfg.tls_client_ca, "CA (PEM): clients must present a certificate it signed (mTLS)")
       ->check(CLI::ExistingFile);
-  serve_cmd->add_flag("--insecure", cfg.insecure, "Allow plaintext on an address other than loopback (refused otherwise)");
+  serve_cmd->add_flag("--insecure", cfg.insecure,
+                      "Allow plaintext, or a store without users, on an address other than loopback (refused otherwise)");
+  serve_cmd->add_option("--reflection", cfg.reflection, "gRPC reflection: on, off, or auto (on unless the store has users)")
+      ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
+
+  std::string user_data = cfg.data.string(), user_name;
+  bool user_admin = false;
+  auto* user_cmd = app.add_subcommand("user", "Users of `serve` and their bearer tokens (the store keeps only a hash)");
+  user_cmd->require_subcommand(1);
+  auto* user_add_cmd = user_cmd->add_subcommand("add", "Add NAME (or give a revoked NAME a new token); print its token once on stdout");
+  user_add_cmd->add_option("name", user_name, "User name: 1-64 of A-Z a-z 0-9 . _ -")->required();
+  user_add_cmd->add_flag("--admin", user_admin, "An admin sees and cancels every user's jobs");
+  auto* user_list_cmd = user_cmd->add_subcommand("list", "List the users: name, role, when the token was issued, state");
+  auto* user_revoke_cmd = user_cmd->add_subcommand("revoke", "Revoke NAME's token at once (their jobs stay)");
+  user_revoke_cmd->add_option("name", user_name, "User name")->required();
+  for (auto* c : {user_add_cmd, user_list_cmd, user_revoke_cmd})
+    c->add_option("--data", user_data, "Data directory of the server (DATA/qdstar.sqlite)")->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -261,6 +279,9 @@ int main(int argc, char** argv) {
     cfg.data = data_dir;
     return serve(cfg);
   }
+  if (*user_add_cmd) return user_add(user_data, user_name, user_admin);
+  if (*user_list_cmd) return user_list(user_data);
+  if (*user_revoke_cmd) return user_revoke(user_data, user_name);
   install_stop_handlers();
   try {
     if (*run) return cmd_run(scene_path, run_out, threads);

@@ -63,6 +63,7 @@ v1::Job to_proto(const storage::JobRecord& r, bool summary, const std::vector<st
   (void)pb::util::JsonStringToMessage(r.scene_json, j.mutable_scene());
   j.set_scene_hash(r.scene_hash);
   j.set_idempotency_key(r.idempotency_key);
+  j.set_owner(r.owner);
   j.set_priority(r.priority);
   for (const auto& [k, v] : r.labels) (*j.mutable_labels())[k] = v;
   j.set_parent_id(r.parent_id);
@@ -109,6 +110,7 @@ v1::Sweep to_proto(const storage::SweepRecord& r, const std::vector<storage::Job
   for (const auto& [k, v] : r.labels) (*s.mutable_labels())[k] = v;
   s.set_priority(r.priority);
   s.set_idempotency_key(r.idempotency_key);
+  s.set_owner(r.owner);
   return s;
 }
 

@@ -230,12 +230,14 @@ void JobManager::run_job(const storage::JobRecord& job) {
 }
 
 /// The stored Q_D* of the search's target (material, impactor material, radius, speed and angle equal
-/// to 1e-6) at the resolution nearest its own in ln N (the lower on a tie), other than its own count.
-std::optional<storage::QdstarPoint> JobManager::stored_guess(const scene::QdstarSearch& s, const std::string& id) {
+/// to 1e-6) at the resolution nearest its own in ln N (the lower on a tie), other than its own count,
+/// among the searches of its owner (another user's results neither shape nor show in this one).
+std::optional<storage::QdstarPoint> JobManager::stored_guess(const scene::QdstarSearch& s, const storage::JobRecord& search) {
+  const std::string& id = search.id;
   const std::string impactor = s.impactor_material.empty() ? s.target.material : s.impactor_material;
   std::optional<storage::QdstarPoint> best;
   double best_d = 0;
-  for (const auto& p : store_->query_points(s.target.material, s.speed, s.angle_degrees, 0, 1e-6)) {
+  for (const auto& p : store_->query_points(s.target.material, s.speed, s.angle_degrees, 0, 1e-6, search.owner)) {
     if (p.job_id == id || p.impactor_material != impactor || !(p.qdstar > 0) || p.particles == s.target.particles ||
         p.particles <= 0 || std::abs(p.target_radius - s.target.radius) > 1e-6 * s.target.radius)
       continue;
@@ -285,7 +287,7 @@ void JobManager::advance_search(const std::string& id) {
       if (!trials.empty() && trials.front().q > 0) {
         search.q_first = trials.front().q;
         search.q_first_source = "the first trial's Q, chosen when the search started (its first event says why)";
-      } else if (const auto g = stored_guess(search, id)) {
+      } else if (const auto g = stored_guess(search, *job)) {
         search.q_first = g->qdstar;
         search.q_first_source = "the stored Q_D* of the same target at " + std::to_string(g->particles) +
                                 " particles, job " + g->job_id;
@@ -318,6 +320,7 @@ void JobManager::advance_search(const std::string& id) {
       rec.labels = job->labels;
       rec.parent_id = id;
       rec.sweep_id = job->sweep_id;
+      rec.owner = job->owner;
       (void)store_->submit_job(rec, 0, false);
       store_->set_progress(id, progress_to_json(pg));
       hub_.publish(id, &pg, "trial " + std::to_string(trials.size() + 1) + " queued at Q = " + std::to_string(d.next_q) + " J/kg");

@@ -1,7 +1,8 @@
 // qdstar server: the gRPC service of `qdstard serve`. Handlers check the request and call the job
 // manager; nothing here runs a simulation. Watch streams send the current state first, then the
 // latest state at each change (a slow reader skips intermediate states, it never holds a job back),
-// and end with UNAVAILABLE when the server drains. Health and reflection services are on.
+// and end with UNAVAILABLE when the server drains. Every call is made on behalf of the caller its token
+// names (auth.hpp); gRPC's health service needs none; reflection follows --reflection.
 #include "service.hpp"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -25,6 +26,7 @@
 #include <thread>
 
 #include "qdstar/v1/service.grpc.pb.h"
+#include "auth.hpp"
 #include "storage/sha256.hpp"
 #include "validation.hpp"
 
@@ -73,39 +75,41 @@ void throttled_protobuf_log(google::protobuf::LogLevel level, const char* file, 
 
 class Service final : public v1::QdstarService::Service {
  public:
-  explicit Service(JobManager& m) : m_(m) {}
+  Service(JobManager& m, Authenticator& auth) : m_(m), auth_(auth) {}
 
-  Status SubmitJob(ServerContext*, const v1::SubmitJobRequest* req, v1::SubmitJobResponse* out) override {
-    return call([&] { *out = m_.submit_job(*req); });
+  Status SubmitJob(ServerContext* ctx, const v1::SubmitJobRequest* req, v1::SubmitJobResponse* out) override {
+    return call([&] { *out = m_.submit_job(who(ctx), *req); });
   }
-  Status GetJob(ServerContext*, const v1::GetJobRequest* req, v1::Job* out) override {
-    return call([&] { *out = m_.get_job(req->id()); });
+  Status GetJob(ServerContext* ctx, const v1::GetJobRequest* req, v1::Job* out) override {
+    return call([&] { *out = m_.get_job(who(ctx), req->id()); });
   }
-  Status ListJobs(ServerContext*, const v1::ListJobsRequest* req, v1::ListJobsResponse* out) override {
-    return call([&] { *out = m_.list_jobs(*req); });
+  Status ListJobs(ServerContext* ctx, const v1::ListJobsRequest* req, v1::ListJobsResponse* out) override {
+    return call([&] { *out = m_.list_jobs(who(ctx), *req); });
   }
-  Status CancelJob(ServerContext*, const v1::CancelJobRequest* req, v1::Job* out) override {
-    return call([&] { *out = m_.cancel_job(req->id()); });
+  Status CancelJob(ServerContext* ctx, const v1::CancelJobRequest* req, v1::Job* out) override {
+    return call([&] { *out = m_.cancel_job(who(ctx), req->id()); });
   }
-  Status SubmitSweep(ServerContext*, const v1::SubmitSweepRequest* req, v1::SubmitSweepResponse* out) override {
-    return call([&] { *out = m_.submit_sweep(*req); });
+  Status SubmitSweep(ServerContext* ctx, const v1::SubmitSweepRequest* req, v1::SubmitSweepResponse* out) override {
+    return call([&] { *out = m_.submit_sweep(who(ctx), *req); });
   }
-  Status GetSweep(ServerContext*, const v1::GetSweepRequest* req, v1::Sweep* out) override {
-    return call([&] { *out = m_.get_sweep(req->id()); });
+  Status GetSweep(ServerContext* ctx, const v1::GetSweepRequest* req, v1::Sweep* out) override {
+    return call([&] { *out = m_.get_sweep(who(ctx), req->id()); });
   }
-  Status ListSweeps(ServerContext*, const v1::ListSweepsRequest* req, v1::ListSweepsResponse* out) override {
-    return call([&] { *out = m_.list_sweeps(*req); });
+  Status ListSweeps(ServerContext* ctx, const v1::ListSweepsRequest* req, v1::ListSweepsResponse* out) override {
+    return call([&] { *out = m_.list_sweeps(who(ctx), *req); });
   }
-  Status CancelSweep(ServerContext*, const v1::CancelSweepRequest* req, v1::Sweep* out) override {
-    return call([&] { *out = m_.cancel_sweep(req->id()); });
+  Status CancelSweep(ServerContext* ctx, const v1::CancelSweepRequest* req, v1::Sweep* out) override {
+    return call([&] { *out = m_.cancel_sweep(who(ctx), req->id()); });
   }
-  Status QueryCurve(ServerContext*, const v1::QueryCurveRequest* req, v1::QdstarCurve* out) override {
-    return call([&] { *out = m_.curve(*req); });
+  Status QueryCurve(ServerContext* ctx, const v1::QueryCurveRequest* req, v1::QdstarCurve* out) override {
+    return call([&] { *out = m_.curve(who(ctx), *req); });
   }
 
+  // A watch checks the token again at each read of the store (an event, or every 2 s): a stream of a
+  // token revoked meanwhile ends with UNAUTHENTICATED.
   Status WatchJob(ServerContext* ctx, const v1::WatchJobRequest* req, grpc::ServerWriter<v1::JobUpdate>* w) override {
     v1::Job job;
-    if (Status s = call([&] { job = m_.get_job(req->id(), false); }); !s.ok()) return s;
+    if (Status s = call([&] { job = m_.get_job(who(ctx), req->id(), false); }); !s.ok()) return s;
     std::uint64_t seen = m_.hub().version(req->id()), cursor = 0;
     using Clock = std::chrono::steady_clock;
     auto last_read = Clock::now();
@@ -134,7 +138,7 @@ class Service final : public v1::QdstarService::Service {
       // state change comes with one) or every two seconds.
       std::uint64_t peek = cursor;
       if (messages || !m_.hub().messages(req->id(), peek).empty() || Clock::now() - last_read > std::chrono::seconds(2)) {
-        if (Status s = call([&] { job = m_.get_job(req->id(), false); }); !s.ok()) return s;
+        if (Status s = call([&] { job = m_.get_job(who(ctx), req->id(), false); }); !s.ok()) return s;
         last_read = Clock::now();
       } else if (auto p = m_.hub().progress(req->id())) {
         *job.mutable_progress() = *p;
@@ -146,9 +150,10 @@ class Service final : public v1::QdstarService::Service {
     for (;;) {
       v1::SweepUpdate u;
       if (Status s = call([&] {
-            *u.mutable_sweep() = m_.get_sweep(req->id());
+            const Caller caller = who(ctx);
+            *u.mutable_sweep() = m_.get_sweep(caller, req->id());
             for (const auto& id : u.sweep().job_ids()) {
-              v1::Job j = m_.get_job(id, false);
+              v1::Job j = m_.get_job(caller, id, false);
               j.clear_summary();
               *u.add_jobs() = std::move(j);
             }
@@ -174,7 +179,7 @@ class Service final : public v1::QdstarService::Service {
     if (req->chunk_size() < 0 || req->chunk_size() > (4 << 20))
       return Status(StatusCode::INVALID_ARGUMENT, "chunk_size: must be in [0, 4194304] bytes");
     JobManager::SnapshotFile file;
-    if (Status s = call([&] { file = m_.snapshot_file(req->job_id(), req->name()); }); !s.ok()) return s;
+    if (Status s = call([&] { file = m_.snapshot_file(who(ctx), req->job_id(), req->name()); }); !s.ok()) return s;
     const std::string name = file.path.filename().string();
     // The file checked by snapshot_file, opened without following a link swapped in since.
     const int fd = ::open(file.path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
@@ -217,7 +222,10 @@ class Service final : public v1::QdstarService::Service {
   }
 
  private:
+  Caller who(const ServerContext* ctx) { return auth_.authenticate(ctx->client_metadata()); }
+
   JobManager& m_;
+  Authenticator& auth_;
 };
 
 }  // namespace
@@ -279,10 +287,21 @@ int serve(const ServeConfig& config) {
     std::fprintf(stderr, "qdstard: cannot open %s: %s\n", config.data.c_str(), e.what());
     return 1;
   }
+  Authenticator auth(manager->store());
+  const bool tokens = auth.enabled();
+  if (!tokens && !is_loopback_listen(config.listen) && !config.insecure) {
+    std::fprintf(stderr,
+                 "qdstard: refusing to listen on %s without users: anyone who reaches the port could read and cancel "
+                 "every job. Add one with `qdstard user add NAME --admin --data %s` (every call then needs its token), "
+                 "listen on 127.0.0.1, or pass --insecure to do it anyway\n",
+                 config.listen.c_str(), config.data.c_str());
+    return 2;
+  }
+  const bool reflection = config.reflection == "on" || (config.reflection == "auto" && !tokens);
   google::protobuf::SetLogHandler(&throttled_protobuf_log);
-  Service service(*manager);
+  Service service(*manager, auth);
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  if (reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(config.listen, credentials, &port);
@@ -296,10 +315,11 @@ int serve(const ServeConfig& config) {
   manager->start();
   auto* health = server->GetHealthCheckService();
   if (health) health->SetServingStatus(true);
-  std::fprintf(stderr, "qdstard: serving on %s (%s; data %s, %d worker(s))\n", config.listen.c_str(),
+  std::fprintf(stderr, "qdstard: serving on %s (%s; %s; reflection %s; data %s, %d worker(s))\n", config.listen.c_str(),
                config.tls_cert.empty() ? "plaintext"
                : config.tls_client_ca.empty() ? "TLS"
                                               : "TLS, client certificates required",
+               tokens ? "tokens required" : "no users: no token asked for", reflection ? "on" : "off",
                config.data.c_str(), config.workers);
   std::fflush(stderr);
 

@@ -25,7 +25,7 @@ std::string json_text(const pb::Message& m) {
 
 }  // namespace
 
-v1::SubmitSweepResponse JobManager::submit_sweep(const v1::SubmitSweepRequest& req) {
+v1::SubmitSweepResponse JobManager::submit_sweep(const Caller& who, const v1::SubmitSweepRequest& req) {
   if (draining_) throw ApiError{grpc::StatusCode::UNAVAILABLE, "the server is draining; submit again later"};
   if (req.name().size() > 128) invalid("name", "at most 128 characters");
   check_key_priority_labels(req.idempotency_key(), req.priority(), req.labels());
@@ -110,6 +110,7 @@ v1::SubmitSweepResponse JobManager::submit_sweep(const v1::SubmitSweepRequest& r
   sw.request_hash = storage::sha256_hex(sw.request_json);
   sw.idempotency_key = req.idempotency_key();
   sw.priority = req.priority();
+  sw.owner = who.user;  // its search jobs are theirs too
   for (const auto& [k, v] : req.labels()) sw.labels[k] = v;
   bool existing = false;
   const auto stored = guarded([&] { return store_->submit_sweep(sw, jobs, existing); });
@@ -117,21 +118,21 @@ v1::SubmitSweepResponse JobManager::submit_sweep(const v1::SubmitSweepRequest& r
     for (const auto& id : stored.job_ids) advance_search(id);
   v1::SubmitSweepResponse out;
   out.set_existing(existing);
-  *out.mutable_sweep() = get_sweep(stored.id);
+  *out.mutable_sweep() = get_sweep(who, stored.id);
   return out;
 }
 
-v1::Sweep JobManager::get_sweep(const std::string& id) {
+v1::Sweep JobManager::get_sweep(const Caller& who, const std::string& id) {
   check_id(id);
   const auto rec = guarded([&] { return store_->get_sweep(id); });
-  if (!rec) throw ApiError{grpc::StatusCode::NOT_FOUND, "no sweep " + id};
+  if (!rec || !who.may_see(rec->owner)) throw ApiError{grpc::StatusCode::NOT_FOUND, "no sweep " + id};
   std::vector<storage::JobRecord> jobs;
   for (const auto& jid : rec->job_ids)
     if (auto j = store_->get_job(jid)) jobs.push_back(*j);
   return to_proto(*rec, jobs);
 }
 
-v1::ListSweepsResponse JobManager::list_sweeps(const v1::ListSweepsRequest& req) {
+v1::ListSweepsResponse JobManager::list_sweeps(const Caller& who, const v1::ListSweepsRequest& req) {
   if (req.page_size() < 0 || req.page_size() > 1000) invalid("page_size", "must be in [0, 1000]");
   std::vector<std::string> states;
   for (int s : req.states()) {
@@ -139,22 +140,22 @@ v1::ListSweepsResponse JobManager::list_sweeps(const v1::ListSweepsRequest& req)
     states.push_back(state_name(static_cast<v1::State>(s)));
   }
   std::string next;
-  const auto sweeps = guarded([&] { return store_->list_sweeps(states, req.page_size() ? req.page_size() : 100, req.page_token(), next); });
+  const auto sweeps = guarded([&] { return store_->list_sweeps(states, req.page_size() ? req.page_size() : 100, req.page_token(), next, who.scope()); });
   v1::ListSweepsResponse out;
-  for (const auto& s : sweeps) *out.add_sweeps() = get_sweep(s.id);
+  for (const auto& s : sweeps) *out.add_sweeps() = get_sweep(who, s.id);
   out.set_next_page_token(next);
   return out;
 }
 
-v1::Sweep JobManager::cancel_sweep(const std::string& id) {
-  const v1::Sweep s = get_sweep(id);
+v1::Sweep JobManager::cancel_sweep(const Caller& who, const std::string& id) {
+  const v1::Sweep s = get_sweep(who, id);
   for (const auto& jid : s.job_ids()) {
-    try { (void)cancel_job(jid); } catch (const ApiError& e) {
+    try { (void)cancel_job(who, jid); } catch (const ApiError& e) {
       if (e.code != grpc::StatusCode::FAILED_PRECONDITION) throw;
     }
   }
   store_->refresh_sweep(id);
-  return get_sweep(id);
+  return get_sweep(who, id);
 }
 
 }  // namespace qdstar::server

@@ -133,6 +133,26 @@ CREATE TABLE snapshot_files (
   PRIMARY KEY (job_id, path)
 );
 )sql",
+    // 4: users and ownership. A user holds a bearer token, of which only the SHA-256 is kept; every
+    // job and sweep has an owner (the user who submitted it; '' = submitted while the store had no
+    // users). Idempotency keys are per owner: one user's key neither finds nor blocks another's.
+    R"sql(
+CREATE TABLE users (
+  name       TEXT    PRIMARY KEY,
+  token_hash TEXT    NOT NULL UNIQUE,                 -- SHA-256 hex of the token (the token is not stored)
+  admin      INTEGER NOT NULL DEFAULT 0 CHECK (admin IN (0, 1)),
+  created_ms INTEGER NOT NULL,                        -- Unix time, ms
+  revoked_ms INTEGER NOT NULL DEFAULT 0               -- Unix time, ms; 0 = the token is valid
+);
+ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT '';
+ALTER TABLE sweeps ADD COLUMN owner TEXT NOT NULL DEFAULT '';
+DROP INDEX jobs_idempotency;
+CREATE UNIQUE INDEX jobs_idempotency ON jobs(owner, idempotency_key) WHERE idempotency_key <> '';
+DROP INDEX sweeps_idempotency;
+CREATE UNIQUE INDEX sweeps_idempotency ON sweeps(owner, idempotency_key) WHERE idempotency_key <> '';
+CREATE INDEX jobs_owner ON jobs(owner, seq);
+CREATE INDEX sweeps_owner ON sweeps(owner, seq);
+)sql",
 };
 
 constexpr int kSchemaVersion = static_cast<int>(std::size(kMigrations));

@@ -62,8 +62,8 @@ SubmitResult Store::submit_job(JobRecord job, std::int64_t max_queued, bool dedu
   const std::string op = "submit_job(" + job.id + ")";
   Txn t(db_->get(), true, op);
   if (!job.idempotency_key.empty()) {
-    Stmt s(db_->get(), std::string("SELECT ") + kJobColumns + " FROM jobs WHERE idempotency_key = ?", op);
-    if (s.bind(1, job.idempotency_key).step()) {
+    Stmt s(db_->get(), std::string("SELECT ") + kJobColumns + " FROM jobs WHERE idempotency_key = ? AND owner = ?", op);
+    if (s.bind(1, job.idempotency_key).bind(2, job.owner).step()) {
       JobRecord old = job_from_row(s);
       if (old.scene_hash != job.scene_hash) {
         throw StoreError(Code::kAlreadyExists, "idempotency key \"" + job.idempotency_key + "\" was used by job " +
@@ -75,9 +75,10 @@ SubmitResult Store::submit_job(JobRecord job, std::int64_t max_queued, bool dedu
   if (dedupe) {
     Stmt s(db_->get(),
            std::string("SELECT ") + kJobColumns +
-               " FROM jobs WHERE scene_hash = ? AND state NOT IN ('FAILED', 'CANCELLED') ORDER BY seq DESC LIMIT 1",
+               " FROM jobs WHERE scene_hash = ? AND owner = ? AND state NOT IN ('FAILED', 'CANCELLED') "
+               "ORDER BY seq DESC LIMIT 1",
            op);
-    if (s.bind(1, job.scene_hash).step()) {
+    if (s.bind(1, job.scene_hash).bind(2, job.owner).step()) {
       JobRecord old = job_from_row(s);
       // The key now names that job (if it had none), so that reusing it for another scene is refused.
       if (!job.idempotency_key.empty() && old.idempotency_key.empty()) {

@@ -82,6 +82,7 @@ JobRecord job_from_row(const Stmt& s) {
   j.runs_on_worker = s.int64(21) != 0;
   j.cancel_requested = s.int64(22) != 0;
   j.stalled_attempts = s.int32(23);
+  j.owner = s.text(24);
   return j;
 }
 
@@ -131,14 +132,14 @@ void insert_job(sqlite3* db, JobRecord& j, const std::string& op) {
   Stmt s(db,
          "INSERT INTO jobs (id, state, kind, scene_json, scene_hash, idempotency_key, priority, labels, parent_id, "
          "sweep_id, particles, created_ms, started_ms, finished_ms, attempts, error, progress_json, summary_json, "
-         "checkpoint, snapshots, runs_on_worker, cancel_requested) "
-         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0, 0, 0, ?, ?, ?, ?, ?, ?, 0)",
+         "checkpoint, snapshots, runs_on_worker, cancel_requested, owner) "
+         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0, 0, 0, ?, ?, ?, ?, ?, ?, 0, ?)",
          op);
   s.bind(1, j.id).bind(2, j.state).bind(3, j.kind).bind(4, j.scene_json).bind(5, j.scene_hash);
   s.bind(6, j.idempotency_key).bind(7, j.priority).bind(8, labels_to_json(j.labels)).bind_ref(9, j.parent_id);
   s.bind_ref(10, j.sweep_id).bind(11, j.particles).bind(12, j.created_ms).bind(13, j.error);
   s.bind(14, j.progress_json).bind(15, j.summary_json).bind(16, j.checkpoint);
-  s.bind(17, strings_to_json(j.snapshots, "snapshots")).bind(18, j.runs_on_worker);
+  s.bind(17, strings_to_json(j.snapshots, "snapshots")).bind(18, j.runs_on_worker).bind(19, j.owner);
   s.run();
   j.seq = sqlite::last_insert_rowid(db);
   insert_event(db, j.id, "state", kQueued, op);
@@ -158,6 +159,7 @@ SweepRecord sweep_from_row(const Stmt& s, int o) {
   w.created_ms = s.int64(o + 8);
   w.finished_ms = s.int64(o + 9);
   w.job_ids = strings_from_json(s.text(o + 10), "sweep " + w.id + " job_ids");
+  w.owner = s.text(o + 11);
   return w;
 }
 
@@ -216,6 +218,10 @@ Where job_where(const JobFilter& f) {
   if (!f.parent_id.empty()) {
     w.sql += " AND parent_id = ?";
     w.values.push_back(f.parent_id);
+  }
+  if (f.owner) {
+    w.sql += " AND owner = ?";
+    w.values.push_back(*f.owner);
   }
   for (const auto& [k, v] : f.labels) {
     // Compare as text: json_each yields a JSON string label as its text value.

@@ -27,8 +27,8 @@ SweepRecord Store::submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, 
   Txn t(db_->get(), true, op);
   existing = false;
   if (!sweep.idempotency_key.empty()) {
-    Stmt s(db_->get(), std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE idempotency_key = ?", op);
-    if (s.bind(1, sweep.idempotency_key).step()) {
+    Stmt s(db_->get(), std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE idempotency_key = ? AND owner = ?", op);
+    if (s.bind(1, sweep.idempotency_key).bind(2, sweep.owner).step()) {
       SweepRecord old = sweep_from_row(s);
       if (old.request_hash != sweep.request_hash) {
         throw StoreError(Code::kAlreadyExists, "idempotency key \"" + sweep.idempotency_key + "\" was used by sweep " +
@@ -51,15 +51,16 @@ SweepRecord Store::submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, 
   {
     Stmt s(db_->get(),
            "INSERT INTO sweeps (id, name, state, request_json, request_hash, idempotency_key, priority, labels, "
-           "created_ms, finished_ms, job_ids) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, 0, ?)",
+           "created_ms, finished_ms, job_ids, owner) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, 0, ?, ?)",
            op);
     s.bind(1, sweep.id).bind(2, sweep.name).bind(3, sweep.state).bind(4, sweep.request_json);
     s.bind(5, sweep.request_hash).bind(6, sweep.idempotency_key).bind(7, sweep.priority);
     s.bind(8, labels_to_json(sweep.labels)).bind(9, sweep.created_ms);
-    s.bind(10, strings_to_json(sweep.job_ids, "job_ids")).run();
+    s.bind(10, strings_to_json(sweep.job_ids, "job_ids")).bind(11, sweep.owner).run();
   }
   for (auto& j : jobs) {
     j.sweep_id = sweep.id;
+    j.owner = sweep.owner;
     insert_job(db_->get(), j, op);
   }
   t.commit();
@@ -75,7 +76,8 @@ std::optional<SweepRecord> Store::get_sweep(const std::string& id) {
 }
 
 std::vector<SweepRecord> Store::list_sweeps(const std::vector<std::string>& states, int page_size,
-                                            const std::string& page_token, std::string& next_page_token) {
+                                            const std::string& page_token, std::string& next_page_token,
+                                            const std::optional<std::string>& owner) {
   const std::int64_t after = parse_page_token(page_token);
   const int size = clamp_page_size(page_size);
   check_states(states, "states");
@@ -85,6 +87,7 @@ std::vector<SweepRecord> Store::list_sweeps(const std::vector<std::string>& stat
     for (std::size_t i = 0; i < states.size(); ++i) sql += i == 0 ? "?" : ", ?";
     sql += ")";
   }
+  if (owner) sql += " AND owner = ?";
   sql += " ORDER BY seq LIMIT ?";
   std::lock_guard lk(mu_);
   Txn t(db_->get(), false, "list_sweeps");
@@ -92,6 +95,7 @@ std::vector<SweepRecord> Store::list_sweeps(const std::vector<std::string>& stat
   int i = 1;
   s.bind(i++, after);
   for (const auto& st : states) s.bind(i++, st);
+  if (owner) s.bind(i++, *owner);
   s.bind(i, size + 1);
   std::vector<SweepRecord> out;
   std::int64_t last_seq = 0;
@@ -147,7 +151,8 @@ void Store::refresh_sweep(const std::string& id) {
 // ---- Q_D* points and health ----------------------------------------------------------------------
 
 std::vector<QdstarPoint> Store::query_points(const std::string& material, double speed, double angle_degrees,
-                                             std::int64_t particles, double tolerance) {
+                                             std::int64_t particles, double tolerance,
+                                             const std::optional<std::string>& owner) {
   std::lock_guard lk(mu_);
   Txn t(db_->get(), false, "query_points(" + material + ")");
   // Relative tolerance, symmetric: |x - want| <= tolerance * max(|x|, |want|) (0: exact match).
@@ -156,9 +161,11 @@ std::vector<QdstarPoint> Store::query_points(const std::string& material, double
          "qdstar_uncertainty, q_rd_star, q_rd_star_uncertainty, rho0, status, runs FROM qdstar_points "
          "WHERE material = ?1 AND abs(speed - ?2) <= ?4 * max(abs(speed), abs(?2)) "
          "AND abs(angle_degrees - ?3) <= ?4 * max(abs(angle_degrees), abs(?3)) "
-         "AND (?5 = 0 OR particles = ?5) ORDER BY target_radius, particles, job_id",
+         "AND (?5 = 0 OR particles = ?5) "
+         "AND (?6 = 0 OR job_id IN (SELECT id FROM jobs WHERE owner = ?7)) ORDER BY target_radius, particles, job_id",
          t.op());
   s.bind(1, material).bind(2, speed).bind(3, angle_degrees).bind(4, tolerance).bind(5, particles);
+  s.bind(6, owner.has_value()).bind(7, owner.value_or(""));
   std::vector<QdstarPoint> out;
   while (s.step()) {
     QdstarPoint q;

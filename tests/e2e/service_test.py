@@ -12,6 +12,7 @@ listen. Standard library only (h5py optional).
 
 usage: service_test.py QDSTARD QDSTAR WORK_DIR
 """
+import hashlib
 import json
 import os
 import shutil
@@ -46,12 +47,13 @@ class Server:
     def __init__(self, data, *extra, client=()):
         self.data, self.extra, self.client = data, extra, list(client)  # client: the CLI's TLS options
         self.port = free_port()
-        self.addr = f"127.0.0.1:{self.port}"
+        self.addr = f"127.0.0.1:{self.port}"  # what the CLI connects to
+        self.listen = self.addr               # what the server listens on
         self.proc = None
 
     def start(self):
         self.log = open(os.path.join(WORK, f"server-{self.port}-{time.time():.0f}.log"), "w")
-        self.proc = subprocess.Popen([QDSTARD, "serve", "--data", self.data, "--listen", self.addr,
+        self.proc = subprocess.Popen([QDSTARD, "serve", "--data", self.data, "--listen", self.listen,
                                       "--workers", "1", "--threads-per-job", "2", *self.extra],
                                      stdout=self.log, stderr=subprocess.STDOUT)
         for _ in range(200):
@@ -80,6 +82,11 @@ def cli(*args, server=None, check=True, timeout=600):
     if check and p.returncode != 0:
         print(f"qdstar {' '.join(args)}: rc={p.returncode}\n{p.stderr}", file=sys.stderr)
     return p.returncode, p.stdout, p.stderr
+
+
+def get_json(result):
+    rc, out, _ = result
+    return json.loads(out) if rc == 0 and out.strip() else {}
 
 
 def get(server, job_id):
@@ -397,17 +404,92 @@ if shutil.which("openssl"):
     rc, _, err = cli("--tls-ca", ca, "--tls-cert", ccert, "--tls-key", ckey, "list", server=msrv.addr, check=False)
     expect(rc == 0, f"mTLS: a client with a certificate the CA signed is served: rc={rc} {err.strip()[:160]}")
     msrv.term()
+
+    # --- users and tokens over TLS (issue 14 item 2): each user sees only their own jobs ------------------
+    adata = os.path.join(WORK, "auth-data")
+
+    def user(*args):
+        return subprocess.run([QDSTARD, "user", *args, "--data", adata], capture_output=True, text=True, timeout=60)
+
+    p = user("add", "alice")
+    alice = p.stdout.strip()
+    expect(p.returncode == 0 and alice.startswith("qds_") and len(p.stdout.splitlines()) == 1,
+           f"user add prints the token alone on stdout: rc={p.returncode} {p.stderr.strip()[:160]}")
+    bob, root = user("add", "bob").stdout.strip(), user("add", "root", "--admin").stdout.strip()
+    p = user("add", "alice")
+    expect(p.returncode == 2 and "exists" in p.stderr, f"a second add of an active user is refused: rc={p.returncode}")
+    p = user("add", "no/slash")
+    expect(p.returncode == 2 and "user name" in p.stderr, f"a bad user name is refused: rc={p.returncode}")
+    con = sqlite3.connect(os.path.join(adata, "qdstar.sqlite"))
+    stored = " ".join(str(v) for row in con.execute("select * from users") for v in row)
+    con.close()
+    expect(all(t and t not in stored for t in (alice, bob, root)) and hashlib.sha256(alice.encode()).hexdigest() in stored,
+           "the store keeps each token's SHA-256, never the token")
+    asrv = Server(adata, "--tls-cert", scert, "--tls-key", skey, client=tls + ["--token", root]).start()
+    A, B, R = tls + ["--token", alice], tls + ["--token", bob], tls + ["--token", root]
+
+    def as_user(who, *args, check=False):
+        return cli(*who, *args, server=asrv.addr, check=check, timeout=120)
+
+    rc, out, err = as_user(A, "submit", sod, "-o", "json")
+    aid = json.loads(out.splitlines()[0]).get("id", "") if rc == 0 else ""
+    rc2, _, err2 = as_user(A, "watch", aid, "-o", "json")
+    expect(rc == 0 and rc2 == 0 and aid.startswith("job-"),
+           f"alice submits and watches her job to the end: rc={rc},{rc2} {(err + err2).strip()[:160]}")
+    rc, out, _ = as_user(B, "submit", sod, "-o", "json")
+    bid = json.loads(out.splitlines()[0])["id"] if rc == 0 else ""
+    expect(rc == 0 and bid and bid != aid, f"bob's identical scene is his own job, not alice's: {bid} vs {aid}")
+    for what, args in (("get", ["get", aid]), ("watch", ["watch", aid]),
+                       ("export", ["export", aid, "--out", os.path.join(WORK, "stolen.hdf5")]), ("cancel", ["cancel", aid])):
+        rc, _, err = as_user(B, *args)
+        expect(rc == 3 and f"NOT_FOUND: no job {aid}" in err, f"bob's {what} of alice's job: NOT_FOUND: rc={rc} {err.strip()[:160]}")
+    rc, _, err = as_user(B, "get", "job-00000000000000ff")
+    expect(rc == 3 and "NOT_FOUND: no job job-00000000000000ff" in err, "an unknown id reads the same as another user's")
+    expect(not os.path.exists(os.path.join(WORK, "stolen.hdf5")), "bob's export wrote no file")
+    lists = {}
+    for name, who in (("alice", A), ("bob", B), ("root", R)):
+        rc, out, _ = as_user(who, "list", "-o", "json")
+        lists[name] = {json.loads(l)["id"] for l in out.splitlines() if l.strip()} if rc == 0 else None
+    expect(lists == {"alice": {aid}, "bob": {bid}, "root": {aid, bid}}, f"lists: each user their own, the admin all: {lists}")
+    expect(get_json(as_user(R, "get", aid, "-o", "json")).get("owner") == "alice", "a job names its owner")
+    rc, _, err = as_user(tls, "list")
+    expect(rc == 3 and "UNAUTHENTICATED" in err and "--token" in err, f"no token: UNAUTHENTICATED: rc={rc} {err.strip()[:160]}")
+    rc, _, err = as_user(tls + ["--token", "qds_" + "0" * 64], "list")
+    expect(rc == 3 and "UNAUTHENTICATED" in err, f"an unknown token: UNAUTHENTICATED: rc={rc}")
+    p = user("revoke", "bob")
+    rc, _, err = as_user(B, "list")
+    expect(p.returncode == 0 and rc == 3 and "UNAUTHENTICATED" in err,
+           f"a revoked token stops working without a restart: rc={rc} {err.strip()[:160]}")
+    rc, out, _ = as_user(A, "list", "-o", "json")
+    expect(rc == 0 and aid in out, "the other users' tokens still work")
+    p = user("list")
+    expect(p.returncode == 0 and "revoked" in p.stdout and "admin" in p.stdout and alice not in p.stdout,
+           f"user list shows roles and revocations, never tokens: {p.stdout.strip()[:300]}")
+    asrv.term()
+    with open(asrv.log.name) as f:
+        log = f.read()
+    expect("tokens required" in log and "reflection off" in log, "with users: tokens required, reflection off by default")
+    port = free_port()
+    p = subprocess.run([QDSTARD, "serve", "--data", os.path.join(WORK, "tls-data"), "--listen", f"0.0.0.0:{port}",
+                        "--tls-cert", scert, "--tls-key", skey], capture_output=True, text=True, timeout=60)
+    expect(p.returncode == 2 and "without users" in p.stderr,
+           f"a non-loopback listen with TLS but no users refuses to start: rc={p.returncode} {p.stderr.strip()[:200]}")
+    nsrv = Server(adata, "--tls-cert", scert, "--tls-key", skey, client=R)
+    nsrv.listen = f"0.0.0.0:{nsrv.port}"
+    nsrv.start()
+    rc, _, _ = cli(*A, "list", server=nsrv.addr, check=False)
+    expect(rc == 0, "with TLS and users it listens on 0.0.0.0")
+    nsrv.term()
 else:
-    print("skip: the openssl command is not installed, TLS is not checked")
+    print("skip: the openssl command is not installed, TLS and tokens are not checked")
 port = free_port()
 p = subprocess.run([QDSTARD, "serve", "--data", os.path.join(WORK, "open-data"), "--listen", f"0.0.0.0:{port}"],
                    capture_output=True, text=True, timeout=60)
 expect(p.returncode == 2 and "refusing to listen on 0.0.0.0" in p.stderr and "--insecure" in p.stderr,
        f"a non-loopback listen without TLS refuses to start: rc={p.returncode} {p.stderr.strip()[:200]}")
 osrv = Server(os.path.join(WORK, "open-data"), "--insecure")
-osrv.addr = f"0.0.0.0:{osrv.port}"
+osrv.listen = f"0.0.0.0:{osrv.port}"
 osrv.start()
-osrv.addr = f"127.0.0.1:{osrv.port}"
 rc, _, _ = cli("list", server=osrv.addr, check=False)
 expect(rc == 0, "with --insecure it listens on 0.0.0.0 in plaintext")
 osrv.term()

@@ -45,7 +45,7 @@ v1::Scene sod_scene(double t_end) {
 std::string submit(JobManager& m, double t_end) {
   v1::SubmitJobRequest r;
   *r.mutable_scene() = sod_scene(t_end);
-  return m.submit_job(r).job().id();
+  return m.submit_job(kLocalOperator, r).job().id();
 }
 
 /// Wait (at most `seconds`) until the job is in a final state; its record then.
@@ -199,7 +199,7 @@ TEST_F(Faults, F6DamagedStoreIsRefusedAtStart) {
 TEST_F(Faults, F12HubForgetsFinishedJobs) {
   JobManager m(cfg_);
   // Jobs cancelled while queued: each had a hub entry from its submission.
-  for (int k = 0; k < 400; ++k) (void)m.cancel_job(submit(m, 0.01 + 1e-4 * k));
+  for (int k = 0; k < 400; ++k) (void)m.cancel_job(kLocalOperator, submit(m, 0.01 + 1e-4 * k));
   EXPECT_LE(m.hub().size(), Hub::kRetained);  // before the fix: 400, and one more for every job ever
   // Jobs that run to the end: their entries stay while they are among the last retired.
   m.start();

@@ -239,6 +239,126 @@ TEST(Store, SubmitDedupAndIdempotency) {
   EXPECT_EQ(r.job.state, kCompleted);
 }
 
+// Ownership: deduplication, idempotency keys, lists and Q_D* points are per owner, so that one user's
+// submission neither finds nor reveals another's (issue "Remote for real", item 2).
+TEST(Store, OwnersDoNotShareJobsKeysOrPoints) {
+  TempDir d;
+  Store s(d.db());
+  JobRecord a = make_job("job-a", "scene-1");
+  a.owner = "alice";
+  a.idempotency_key = "k";
+  ASSERT_FALSE(s.submit_job(a, 0).existing);
+  EXPECT_EQ(s.get_job("job-a")->owner, "alice");
+  // Bob's identical scene under the same key: a job of his own, not alice's (and no ALREADY_EXISTS).
+  JobRecord b = make_job("job-b", "scene-1");
+  b.owner = "bob";
+  b.idempotency_key = "k";
+  auto r = s.submit_job(b, 0);
+  EXPECT_FALSE(r.existing);
+  EXPECT_EQ(r.job.id, "job-b");
+  // His own key for another scene is refused as before; alice's key for another scene too.
+  JobRecord b2 = make_job("job-b2", "scene-2");
+  b2.owner = "bob";
+  b2.idempotency_key = "k";
+  EXPECT_EQ(code_of([&] { s.submit_job(b2, 0); }), Code::kAlreadyExists);
+  // Without a key: each owner's scene finds their own job.
+  JobRecord a3 = make_job("job-a3", "scene-1");
+  a3.owner = "alice";
+  r = s.submit_job(a3, 0);
+  EXPECT_TRUE(r.existing);
+  EXPECT_EQ(r.job.id, "job-a");
+  JobRecord c = make_job("job-c", "scene-1");  // owner "": the local operator's
+  EXPECT_FALSE(s.submit_job(c, 0).existing);
+
+  JobFilter f;
+  std::string next;
+  EXPECT_EQ(s.list_jobs(f, 100, "", next).size(), 3u);
+  f.owner = "alice";
+  const auto mine = s.list_jobs(f, 100, "", next);
+  ASSERT_EQ(mine.size(), 1u);
+  EXPECT_EQ(mine[0].id, "job-a");
+  f.owner = "";
+  EXPECT_EQ(s.count_jobs(f), 1);
+
+  // Q_D* points belong to their search's owner.
+  for (const auto* id : {"job-a", "job-b"}) {
+    QdstarPoint p;
+    p.material = "basalt";
+    p.target_radius = 1e4;
+    p.speed = 3000;
+    p.angle_degrees = 45;
+    p.particles = 1000;
+    p.qdstar = std::string(id) == "job-a" ? 100 : 200;
+    p.rho0 = 2700;
+    s.finish_job(id, kCompleted, "", "{}", p);
+  }
+  EXPECT_EQ(s.query_points("basalt", 3000, 45, 0, 1e-6).size(), 2u);
+  const auto bobs = s.query_points("basalt", 3000, 45, 0, 1e-6, std::string("bob"));
+  ASSERT_EQ(bobs.size(), 1u);
+  EXPECT_EQ(bobs[0].job_id, "job-b");
+  EXPECT_TRUE(s.query_points("basalt", 3000, 45, 0, 1e-6, std::string("carol")).empty());
+
+  // Sweeps: the key is per owner, the jobs take the sweep's owner, lists filter by owner.
+  auto sweep = [](const std::string& id, const std::string& owner) {
+    SweepRecord w;
+    w.id = id;
+    w.request_hash = "same-request";
+    w.idempotency_key = "sk";
+    w.owner = owner;
+    return w;
+  };
+  auto search = [](const std::string& id) {
+    JobRecord j = make_job(id, id);
+    j.kind = "qdstar";
+    j.runs_on_worker = false;
+    return j;
+  };
+  bool existing = true;
+  s.submit_sweep(sweep("sweep-a", "alice"), {search("job-sa")}, existing);
+  EXPECT_FALSE(existing);
+  s.submit_sweep(sweep("sweep-b", "bob"), {search("job-sb")}, existing);
+  EXPECT_FALSE(existing);
+  EXPECT_EQ(s.get_job("job-sb")->owner, "bob");
+  EXPECT_EQ(s.get_sweep("sweep-b")->owner, "bob");
+  const auto bob_sweeps = s.list_sweeps({}, 100, "", next, std::string("bob"));
+  ASSERT_EQ(bob_sweeps.size(), 1u);
+  EXPECT_EQ(bob_sweeps[0].id, "sweep-b");
+  EXPECT_EQ(s.list_sweeps({}, 100, "", next).size(), 2u);
+}
+
+TEST(Store, UsersTokensAndRevocation) {
+  TempDir d;
+  Store s(d.db());
+  EXPECT_FALSE(s.has_users());
+  s.add_user("alice", "hash-1", false);
+  s.add_user("root", "hash-2", true);
+  EXPECT_TRUE(s.has_users());
+  auto u = s.user_by_token_hash("hash-1");
+  ASSERT_TRUE(u.has_value());
+  EXPECT_EQ(u->name, "alice");
+  EXPECT_FALSE(u->admin);
+  EXPECT_TRUE(s.user_by_token_hash("hash-2")->admin);
+  EXPECT_FALSE(s.user_by_token_hash("hash-3").has_value());
+  // One active token per user; a token's hash is one user's.
+  EXPECT_EQ(code_of([&] { s.add_user("alice", "hash-9", false); }), Code::kAlreadyExists);
+  EXPECT_ANY_THROW(s.add_user("bob", "hash-1", false));
+  // Revoked: the token finds nobody from the next lookup on; the user stays listed.
+  s.revoke_user("alice");
+  EXPECT_FALSE(s.user_by_token_hash("hash-1").has_value());
+  EXPECT_EQ(code_of([&] { s.revoke_user("alice"); }), Code::kFailedPrecondition);
+  EXPECT_EQ(code_of([&] { s.revoke_user("nobody"); }), Code::kNotFound);
+  const auto all = s.list_users();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].name, "alice");
+  EXPECT_GT(all[0].revoked_ms, 0);
+  EXPECT_EQ(all[1].revoked_ms, 0);
+  EXPECT_TRUE(s.has_users());  // revoked users still count: tokens stay required
+  // A new token for a revoked user: the new one works, the old one does not.
+  s.add_user("alice", "hash-4", false);
+  EXPECT_EQ(s.user_by_token_hash("hash-4")->name, "alice");
+  EXPECT_FALSE(s.user_by_token_hash("hash-1").has_value());
+}
+
 TEST(Store, MaxQueuedCountsQueuedWorkerJobs) {
   TempDir d;
   Store s(d.db());

@@ -233,7 +233,7 @@ void submit(Rows& rows, std::string d, std::function<v1::Scene()> scene, std::ve
   rows.push_back({std::move(d), [scene = std::move(scene)](JobManager& m) {
                     v1::SubmitJobRequest r;
                     *r.mutable_scene() = scene();
-                    (void)m.submit_job(r);
+                    (void)m.submit_job(kLocalOperator, r);
                   }, code, std::move(needles)});
 }
 
@@ -245,13 +245,13 @@ std::function<v1::Scene()> collision_with(F f) {
 
 void submit_request(Rows& rows, std::string d, std::function<v1::SubmitJobRequest()> req, std::vector<std::string> needles,
                     StatusCode code = StatusCode::INVALID_ARGUMENT) {
-  rows.push_back({std::move(d), [req = std::move(req)](JobManager& m) { (void)m.submit_job(req()); }, code,
+  rows.push_back({std::move(d), [req = std::move(req)](JobManager& m) { (void)m.submit_job(kLocalOperator, req()); }, code,
                   std::move(needles)});
 }
 
 void sweep(Rows& rows, std::string d, std::function<v1::SubmitSweepRequest()> req, std::vector<std::string> needles,
            StatusCode code = StatusCode::INVALID_ARGUMENT) {
-  rows.push_back({std::move(d), [req = std::move(req)](JobManager& m) { (void)m.submit_sweep(req()); }, code,
+  rows.push_back({std::move(d), [req = std::move(req)](JobManager& m) { (void)m.submit_sweep(kLocalOperator, req()); }, code,
                   std::move(needles)});
 }
 
@@ -281,7 +281,7 @@ void list_jobs(Rows& rows, std::string d, std::function<void(v1::ListJobsRequest
   rows.push_back({std::move(d), [f = std::move(f)](JobManager& m) {
                     v1::ListJobsRequest r;
                     f(r);
-                    (void)m.list_jobs(r);
+                    (void)m.list_jobs(kLocalOperator, r);
                   }, StatusCode::INVALID_ARGUMENT, std::move(needles)});
 }
 
@@ -292,7 +292,7 @@ void curve(Rows& rows, std::string d, std::function<void(v1::QueryCurveRequest&)
                     r.set_speed(3000);
                     r.set_angle_degrees(45);
                     f(r);
-                    (void)m.curve(r);
+                    (void)m.curve(kLocalOperator, r);
                   }, StatusCode::INVALID_ARGUMENT, std::move(needles)});
 }
 
@@ -613,35 +613,35 @@ Rows bad_input_table() {
   t.push_back({"list_sweeps page_size 5000", [](JobManager& m) {
                  v1::ListSweepsRequest r;
                  r.set_page_size(5000);
-                 (void)m.list_sweeps(r);
+                 (void)m.list_sweeps(kLocalOperator, r);
                }, StatusCode::INVALID_ARGUMENT, {"page_size"}});
   t.push_back({"list_sweeps malformed page_token", [](JobManager& m) {
                  v1::ListSweepsRequest r;
                  r.set_page_token("xyz");
-                 (void)m.list_sweeps(r);
+                 (void)m.list_sweeps(kLocalOperator, r);
                }, StatusCode::INVALID_ARGUMENT, {"page_token"}});
-  t.push_back({"get_job with an empty id", [](JobManager& m) { (void)m.get_job(""); }, StatusCode::INVALID_ARGUMENT, {"id"}});
-  t.push_back({"get_job unknown id", [](JobManager& m) { (void)m.get_job("job-00000000deadbeef"); }, StatusCode::NOT_FOUND,
+  t.push_back({"get_job with an empty id", [](JobManager& m) { (void)m.get_job(kLocalOperator, ""); }, StatusCode::INVALID_ARGUMENT, {"id"}});
+  t.push_back({"get_job unknown id", [](JobManager& m) { (void)m.get_job(kLocalOperator, "job-00000000deadbeef"); }, StatusCode::NOT_FOUND,
                {"job-00000000deadbeef"}});
-  t.push_back({"cancel_job with an empty id", [](JobManager& m) { (void)m.cancel_job(""); }, StatusCode::INVALID_ARGUMENT, {"id"}});
-  t.push_back({"cancel_job unknown id", [](JobManager& m) { (void)m.cancel_job("job-00000000deadbeef"); }, StatusCode::NOT_FOUND,
+  t.push_back({"cancel_job with an empty id", [](JobManager& m) { (void)m.cancel_job(kLocalOperator, ""); }, StatusCode::INVALID_ARGUMENT, {"id"}});
+  t.push_back({"cancel_job unknown id", [](JobManager& m) { (void)m.cancel_job(kLocalOperator, "job-00000000deadbeef"); }, StatusCode::NOT_FOUND,
                {"job-00000000deadbeef"}});
   // F11: inputs of a megabyte are refused without being quoted back (the reply would outgrow its limit).
   const std::string huge(1 << 20, 'x');
-  t.push_back({"get_job with a 1 MB id", [huge](JobManager& m) { (void)m.get_job(huge); }, StatusCode::INVALID_ARGUMENT,
+  t.push_back({"get_job with a 1 MB id", [huge](JobManager& m) { (void)m.get_job(kLocalOperator, huge); }, StatusCode::INVALID_ARGUMENT,
                {"id", "64 characters"}});
-  t.push_back({"cancel_job with a 1 MB id", [huge](JobManager& m) { (void)m.cancel_job(huge); }, StatusCode::INVALID_ARGUMENT,
+  t.push_back({"cancel_job with a 1 MB id", [huge](JobManager& m) { (void)m.cancel_job(kLocalOperator, huge); }, StatusCode::INVALID_ARGUMENT,
                {"id", "64 characters"}});
-  t.push_back({"get_sweep with a 1 MB id", [huge](JobManager& m) { (void)m.get_sweep(huge); }, StatusCode::INVALID_ARGUMENT,
+  t.push_back({"get_sweep with a 1 MB id", [huge](JobManager& m) { (void)m.get_sweep(kLocalOperator, huge); }, StatusCode::INVALID_ARGUMENT,
                {"id"}});
   list_jobs(t, "list_jobs with 10,000 label filters", [](v1::ListJobsRequest& r) {
               for (const auto& [k, v] : many_labels(10000)) (*r.mutable_labels())[k] = v;
             }, {"labels", "32"});
   list_jobs(t, "list_jobs label filter of 1 MB", [huge](v1::ListJobsRequest& r) { (*r.mutable_labels())["k"] = huge; }, {"labels"});
   curve(t, "curve with a 1 MB material", [huge](v1::QueryCurveRequest& r) { r.set_material(huge); }, {"material", "64"});
-  t.push_back({"get_sweep unknown id", [](JobManager& m) { (void)m.get_sweep("sweep-00000000deadbeef"); }, StatusCode::NOT_FOUND,
+  t.push_back({"get_sweep unknown id", [](JobManager& m) { (void)m.get_sweep(kLocalOperator, "sweep-00000000deadbeef"); }, StatusCode::NOT_FOUND,
                {"sweep-00000000deadbeef"}});
-  t.push_back({"cancel_sweep unknown id", [](JobManager& m) { (void)m.cancel_sweep("sweep-00000000deadbeef"); },
+  t.push_back({"cancel_sweep unknown id", [](JobManager& m) { (void)m.cancel_sweep(kLocalOperator, "sweep-00000000deadbeef"); },
                StatusCode::NOT_FOUND, {"sweep-00000000deadbeef"}});
 
   // -- curves
@@ -677,11 +677,11 @@ class Validation : public testing::Test {
     *job.mutable_scene() = sod_scene();
     job.set_idempotency_key("baseline-key");
     (*job.mutable_labels())["suite"] = "validation";
-    ASSERT_FALSE(m_->submit_job(job).existing());
+    ASSERT_FALSE(m_->submit_job(kLocalOperator, job).existing());
     v1::SubmitSweepRequest sw;
     sw.set_name("baseline sweep");
     *sw.mutable_grid() = grid_base();
-    ASSERT_EQ(m_->submit_sweep(sw).sweep().points(), 1);
+    ASSERT_EQ(m_->submit_sweep(kLocalOperator, sw).sweep().points(), 1);
   }
 
   void TearDown() override {
@@ -764,29 +764,29 @@ TEST_F(Validation, BadInputTableIsRefusedAndLeavesTheStoreUnchanged) {
   v1::SubmitJobRequest job;
   *job.mutable_scene() = collision_scene();
   (*job.mutable_labels())["suite"] = "validation";
-  const auto r1 = m_->submit_job(job);
+  const auto r1 = m_->submit_job(kLocalOperator, job);
   EXPECT_FALSE(r1.existing());
   EXPECT_EQ(r1.job().kind(), "collision");
   *job.mutable_scene() = qdstar_scene();
-  const auto r2 = m_->submit_job(job);
+  const auto r2 = m_->submit_job(kLocalOperator, job);
   EXPECT_FALSE(r2.existing());
   EXPECT_EQ(r2.job().kind(), "qdstar");
   job.set_idempotency_key("baseline-key");  // same key, same scene: the baseline job
   *job.mutable_scene() = sod_scene();
-  EXPECT_TRUE(m_->submit_job(job).existing());
+  EXPECT_TRUE(m_->submit_job(kLocalOperator, job).existing());
   v1::SubmitSweepRequest sw;
   sw.set_name("after the table");
   *sw.mutable_list()->add_scenes() = with(qdstar_scene(), [](v1::Scene& s) { s.mutable_qdstar()->set_speed(4000); });
-  EXPECT_EQ(m_->submit_sweep(sw).sweep().points(), 1);
+  EXPECT_EQ(m_->submit_sweep(kLocalOperator, sw).sweep().points(), 1);
   v1::ListJobsRequest lr;
   lr.set_page_size(1000);
-  EXPECT_EQ(static_cast<std::int64_t>(m_->list_jobs(lr).jobs_size()), m_->store().count_jobs({}));
+  EXPECT_EQ(static_cast<std::int64_t>(m_->list_jobs(kLocalOperator, lr).jobs_size()), m_->store().count_jobs({}));
   EXPECT_GT(m_->store().count_jobs({}), start.count);
   v1::QueryCurveRequest cr;
   cr.set_material("basalt");
   cr.set_speed(3000);
   cr.set_angle_degrees(45);
-  EXPECT_NO_THROW((void)m_->curve(cr));
+  EXPECT_NO_THROW((void)m_->curve(kLocalOperator, cr));
   EXPECT_EQ(m_->store().integrity_check(), "ok");
 }
 
@@ -813,8 +813,8 @@ TEST_F(Validation, HugeSceneName) {
   *r.mutable_scene() = collision_scene();
   r.mutable_scene()->set_name(std::string(1 << 20, 'n'));
   const Outcome o = run_call([&](JobManager& m) {
-    const auto res = m.submit_job(r);
-    EXPECT_EQ(m.get_job(res.job().id()).scene().name().size(), std::size_t{1} << 20);
+    const auto res = m.submit_job(kLocalOperator, r);
+    EXPECT_EQ(m.get_job(kLocalOperator, res.job().id()).scene().name().size(), std::size_t{1} << 20);
   }, *m_);
   if (o.error) {
     std::cout << "1 MB scene name: " << code_name(o.error->code) << " \"" << o.error->message.substr(0, 200) << "\"\n";
@@ -827,7 +827,7 @@ TEST_F(Validation, HugeSceneName) {
     // Accepted: every listing carries the scene, so each such job adds 1 MB to a ListJobs page.
     v1::ListJobsRequest lr;
     lr.set_page_size(1000);
-    const std::size_t bytes = m_->list_jobs(lr).ByteSizeLong();
+    const std::size_t bytes = m_->list_jobs(kLocalOperator, lr).ByteSizeLong();
     std::cout << "1 MB scene name: accepted and stored (no limit); a ListJobs page is now " << bytes << " bytes\n";
     RecordProperty("huge_scene_name", "accepted");
   }
@@ -842,7 +842,7 @@ TEST_F(Validation, CurveCarriesTheReferenceLaws) {
   r.set_material("basalt");
   r.set_speed(3000);
   r.set_angle_degrees(45);
-  const v1::QdstarCurve c = m_->curve(r);
+  const v1::QdstarCurve c = m_->curve(kLocalOperator, r);
   ASSERT_EQ(c.references_size(), 4);
   EXPECT_EQ(c.references(0).label(), "BA99 basalt, 3 km/s");
   EXPECT_EQ(c.references(1).label(), "BA99 basalt, 5 km/s");
@@ -868,7 +868,7 @@ TEST_F(Validation, CurveCarriesTheReferenceLaws) {
   EXPECT_DOUBLE_EQ(at(c.references(3), 1e4), analysis::ls12_qdstar_target(1e4, 2700, 3000, angle, 5, 0.37));
   // A 1000 km body at 100 m/s: no impactor up to its own mass halves it, NaN rather than a made-up value.
   r.set_speed(100);
-  EXPECT_TRUE(std::isnan(at(m_->curve(r).references(2), 1e6)));
+  EXPECT_TRUE(std::isnan(at(m_->curve(kLocalOperator, r).references(2), 1e6)));
 }
 
 /// A finished search's stored Q_D* point (basalt, 3 km/s, 45 deg) in `store`.
@@ -911,7 +911,7 @@ TEST_F(Validation, CurvePointsSayHowConverged) {
   r.set_speed(3000);
   r.set_angle_degrees(45);
   std::map<std::string, v1::CurvePoint> by_job;
-  const v1::QdstarCurve all = m_->curve(r);
+  const v1::QdstarCurve all = m_->curve(kLocalOperator, r);
   for (const auto& p : all.points()) by_job[p.job_id()] = p;
   ASSERT_EQ(by_job.size(), 4u);
   EXPECT_FALSE(by_job["job-conv-5k"].has_resolution_change());
@@ -921,7 +921,7 @@ TEST_F(Validation, CurvePointsSayHowConverged) {
   EXPECT_DOUBLE_EQ(by_job["job-conv-100k"].resolution_change(), 5.4 / 6.0 - 1.0);
   EXPECT_EQ(by_job["job-conv-100k"].lower_particles(), 20000);
   r.set_particles(100000);
-  const v1::QdstarCurve one = m_->curve(r);
+  const v1::QdstarCurve one = m_->curve(kLocalOperator, r);
   ASSERT_EQ(one.points_size(), 1);
   EXPECT_DOUBLE_EQ(one.points(0).resolution_change(), 5.4 / 6.0 - 1.0);
 }
@@ -933,7 +933,7 @@ TEST_F(Validation, SearchStartsFromTheStoredQdstarOfTheSameTarget) {
   const auto first_q = [&](const v1::Scene& scene) {
     v1::SubmitJobRequest req;
     *req.mutable_scene() = scene;
-    const std::string id = m_->submit_job(req).job().id();
+    const std::string id = m_->submit_job(kLocalOperator, req).job().id();
     storage::JobFilter f;
     f.parent_id = id;
     std::string next;
@@ -972,13 +972,13 @@ TEST_F(Validation, QueueLimitAndDrainAreReported) {
   const DbState before = db_state(m);
   v1::SubmitJobRequest r;
   *r.mutable_scene() = collision_scene();
-  const Outcome full = run_call([&](JobManager& jm) { (void)jm.submit_job(r); }, m);
+  const Outcome full = run_call([&](JobManager& jm) { (void)jm.submit_job(kLocalOperator, r); }, m);
   ASSERT_TRUE(full.error) << full.other;
   EXPECT_EQ(full.error->code, StatusCode::RESOURCE_EXHAUSTED) << full.error->message;
   EXPECT_NE(full.error->message.find("queue"), std::string::npos) << full.error->message;
   EXPECT_TRUE(db_state(m) == before) << before.str();
   m.drain();
-  const Outcome drained = run_call([&](JobManager& jm) { (void)jm.submit_job(r); }, m);
+  const Outcome drained = run_call([&](JobManager& jm) { (void)jm.submit_job(kLocalOperator, r); }, m);
   ASSERT_TRUE(drained.error) << drained.other;
   EXPECT_EQ(drained.error->code, StatusCode::UNAVAILABLE) << drained.error->message;
   EXPECT_TRUE(db_state(m) == before) << before.str();

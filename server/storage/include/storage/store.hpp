@@ -60,6 +60,7 @@ struct JobRecord {
   std::vector<std::string> snapshots;  ///< snapshot files, relative to the data directory
   bool runs_on_worker = true;      ///< false for search jobs (scheduled by the server, not run)
   bool cancel_requested = false;   ///< a cancel was asked for (read only: set by request_cancel)
+  std::string owner;               ///< the user who submitted it (a trial: its search's); "" = none
 };
 
 struct EventRecord {
@@ -80,6 +81,7 @@ struct SweepRecord {
   std::int64_t created_ms = 0;
   std::int64_t finished_ms = 0;
   std::vector<std::string> job_ids;  ///< its search jobs, in point order
+  std::string owner;               ///< the user who submitted it; "" = none
 };
 
 /// One Q_D* estimate, written when a search job completes.
@@ -102,6 +104,15 @@ struct JobFilter {
   std::vector<std::string> states;            ///< empty = any
   std::string kind, sweep_id, parent_id;      ///< empty = any
   std::map<std::string, std::string> labels;  ///< all must match
+  std::optional<std::string> owner;           ///< nullopt = any owner
+};
+
+/// A user of the service: a name and a bearer token, of which the store keeps only the SHA-256.
+struct UserRecord {
+  std::string name;
+  bool admin = false;              ///< sees and cancels every user's jobs
+  std::int64_t created_ms = 0;     ///< Unix time, ms (of the current token)
+  std::int64_t revoked_ms = 0;     ///< Unix time, ms; 0 = the token is valid
 };
 
 struct SubmitResult {
@@ -128,7 +139,7 @@ class Store {
   static int schema_version();     ///< latest version this build writes
   int file_schema_version();       ///< PRAGMA user_version of the open file
 
-  /// Insert a job, or find the one it duplicates, in one transaction:
+  /// Insert a job, or find the one it duplicates among the jobs of the same owner, in one transaction:
   ///  - a non-empty idempotency key already used: the same scene_hash returns that job
   ///    (existing = true), another hash throws kAlreadyExists;
   ///  - else a job with the same scene_hash that is not FAILED or CANCELLED: returned (existing);
@@ -183,18 +194,35 @@ class Store {
   bool cancel_requested(const std::string& id);
 
   /// Insert a sweep and its search jobs in one transaction (idempotency as submit_job, by
-  /// request_hash). The jobs get sweep_id.
+  /// request_hash, among the sweeps of the same owner). The jobs get sweep_id.
   SweepRecord submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, bool& existing);
   std::optional<SweepRecord> get_sweep(const std::string& id);
+  /// Sweeps in these states (empty = any) of `owner` (nullopt = any), ordered by insertion.
   std::vector<SweepRecord> list_sweeps(const std::vector<std::string>& states, int page_size,
-                                       const std::string& page_token, std::string& next_page_token);
+                                       const std::string& page_token, std::string& next_page_token,
+                                       const std::optional<std::string>& owner = std::nullopt);
   /// Recompute a sweep's state from its jobs (RUNNING once one started; final once all are).
   void refresh_sweep(const std::string& id);
 
   /// Stored Q_D* points for a material, speed and angle (relative tolerance), optionally one
-  /// resolution (particles = 0: all), sorted by radius then particles.
+  /// resolution (particles = 0: all) and the searches of one owner (nullopt: any), sorted by radius
+  /// then particles.
   std::vector<QdstarPoint> query_points(const std::string& material, double speed, double angle_degrees,
-                                        std::int64_t particles, double tolerance);
+                                        std::int64_t particles, double tolerance,
+                                        const std::optional<std::string>& owner = std::nullopt);
+
+  // ---- users (store_users.cpp) ----
+  /// Add `name` with the SHA-256 (hex) of its new token, or give a revoked user a new token (their
+  /// jobs stay theirs). An active user of that name: kAlreadyExists. The caller checks the name.
+  void add_user(const std::string& name, const std::string& token_hash, bool admin);
+  /// The token of `name` stops working now (the next call with it is refused). Unknown or already
+  /// revoked: kNotFound / kFailedPrecondition.
+  void revoke_user(const std::string& name);
+  std::vector<UserRecord> list_users();
+  /// The active user whose token has this SHA-256 (hex), or nullopt.
+  std::optional<UserRecord> user_by_token_hash(const std::string& token_hash);
+  /// Whether any user was ever added (revoked ones count): then every call needs a token.
+  bool has_users();
 
   /// PRAGMA integrity_check: "ok" when healthy.
   std::string integrity_check();
