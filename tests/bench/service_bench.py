@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """qdstard under load, and what the service costs over `qdstard run`.
 
-  service_bench.py QDSTARD QDSTAR WORK [--load-seconds 60] [--clients 20] [--overhead] [--write-docs]
+  service_bench.py QDSTARD QDSTAR WORK [--load-seconds 60] [--clients 20] [--overhead] [--secure] [--write-docs]
 
 --load-seconds: CLIENTS concurrent clients, each looping submit (a small shock tube), watch to the
     end and list, for that long. Checks that every job submitted is accounted for (COMPLETED at the
@@ -10,6 +10,8 @@
 --overhead: the same collision scene (about 20 s) with `qdstard run` and through the service (submit
     + watch with progress streaming), three times each, medians compared; then the job's wall time
     with five watchers that never read (their pipes fill up) against none.
+--secure: the service also with TLS (deploy/make_certs.sh's test CA) and a user's bearer token, a
+    third arm of the overhead runs (interleaved with the other two), and the load test through it.
 --write-docs: the results into docs/benchmarks.md (between <!-- service:begin --> and
     <!-- service:end -->) and docs/benchmarks_service.json.
 Standard library only.
@@ -34,6 +36,7 @@ ap.add_argument("--load-seconds", type=float, default=0)
 ap.add_argument("--clients", type=int, default=20)
 ap.add_argument("--overhead", action="store_true")
 ap.add_argument("--repeats", type=int, default=3)
+ap.add_argument("--secure", action="store_true")
 ap.add_argument("--write-docs", action="store_true")
 args = ap.parse_args()
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -54,13 +57,23 @@ def free_port():
     return p
 
 
-def start_server(data, *extra):
+def start_server(data, *extra, secure=False):
+    """The server and the CLI's options that reach it (--server, and with `secure` TLS and a token)."""
     addr = f"127.0.0.1:{free_port()}"
+    conn = ["--server", addr]
+    if secure:
+        certs = os.path.join(args.work, "certs")
+        if not os.path.exists(os.path.join(certs, "ca.pem")):
+            subprocess.run(["bash", os.path.join(ROOT, "deploy", "make_certs.sh"), certs], check=True, capture_output=True)
+        token = subprocess.run([args.qdstard, "user", "add", "bench", "--data", data], capture_output=True, text=True,
+                               check=True).stdout.strip()
+        extra = (*extra, "--tls-cert", os.path.join(certs, "server.pem"), "--tls-key", os.path.join(certs, "server.key"))
+        conn += ["--tls-ca", os.path.join(certs, "ca.pem"), "--token", token]
     log = open(os.path.join(args.work, f"server-{time.time():.0f}.log"), "w")
     proc = subprocess.Popen([args.qdstard, "serve", "--data", data, "--listen", addr, *extra], stdout=log, stderr=subprocess.STDOUT)
     for _ in range(200):
-        if subprocess.run([args.qdstar, "--server", addr, "list", "--limit", "1"], capture_output=True).returncode == 0:
-            return proc, addr
+        if subprocess.run([args.qdstar, *conn, "list", "--limit", "1"], capture_output=True).returncode == 0:
+            return proc, conn
         time.sleep(0.1)
     raise RuntimeError("server did not start")
 
@@ -70,9 +83,9 @@ def stop_server(proc):
     return proc.wait(timeout=120)
 
 
-def cli(addr, *a, timeout=300):
+def cli(conn, *a, timeout=300):
     t0 = time.time()
-    p = subprocess.run([args.qdstar, "--server", addr, *a], capture_output=True, text=True, timeout=timeout)
+    p = subprocess.run([args.qdstar, *conn, *a], capture_output=True, text=True, timeout=timeout)
     return p.returncode, p.stdout, p.stderr, time.time() - t0
 
 
@@ -81,10 +94,10 @@ def pct(xs, q):
     return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
 
 
-def load_test(seconds, clients):
-    data = os.path.join(args.work, "load-data")
+def load_test(seconds, clients, secure=False):
+    data = os.path.join(args.work, "load-data-secure" if secure else "load-data")
     shutil.rmtree(data, ignore_errors=True)
-    proc, addr = start_server(data, "--workers", "2", "--threads-per-job", "1")
+    proc, addr = start_server(data, "--workers", "2", "--threads-per-job", "1", secure=secure)
     lat = {"submit": [], "watch": [], "list": [], "get": []}
     ids, errors, stuck = [], [], []
     lock = threading.Lock()
@@ -146,10 +159,10 @@ def load_test(seconds, clients):
     expect(not stuck, f"load: no watch stream stuck ({len(stuck)} timed out)")
     expect(not errors, f"load: no call failed ({len(errors)}: {errors[:3]})")
     expect(rc == 0, f"load: server drained and exited with rc={rc}")
-    res = {"clients": clients, "seconds": seconds, "wall": wall, "jobs": len(ids), "errors": len(errors), "stuck": len(stuck),
+    res = {"clients": clients, "seconds": seconds, "secure": secure, "wall": wall, "jobs": len(ids), "errors": len(errors), "stuck": len(stuck),
            "latency": {k: {"n": len(v), "p50": pct(v, 0.5), "p95": pct(v, 0.95), "max": max(v) if v else None} for k, v in lat.items()}}
     for k, v in res["latency"].items():
-        print(f"load: {k:6s} n={v['n']:4d} p50={v['p50']:.3f} s p95={v['p95']:.3f} s max={v['max'] or 0:.3f} s")
+        print(f"load{' (TLS + token)' if secure else ''}: {k:6s} n={v['n']:4d} p50={v['p50']:.3f} s p95={v['p95']:.3f} s max={v['max'] or 0:.3f} s")
     return res
 
 
@@ -163,6 +176,11 @@ def overhead_test(repeats):
     data = os.path.join(args.work, "ov-data")
     shutil.rmtree(data, ignore_errors=True)
     proc, addr = start_server(data, "--workers", "1", "--threads-per-job", "2")
+    secure = None
+    if args.secure:
+        res["secure"] = []
+        shutil.rmtree(data + "-secure", ignore_errors=True)
+        secure = start_server(data + "-secure", "--workers", "1", "--threads-per-job", "2", secure=True)
     for i in range(repeats):
         path = os.path.join(args.work, f"ov-run-{i}.json")
         with open(path, "w") as f:
@@ -182,6 +200,15 @@ def overhead_test(repeats):
         res["service_job_wall"].append(j.get("wall_seconds"))
         print(f"overhead: qdstard run {res['run'][-1]:.2f} s; service submit + watch {res['service'][-1]:.2f} s "
               f"(job wall {j.get('wall_seconds'):.2f} s), {len(out.splitlines())} progress lines", flush=True)
+        if secure:
+            path = os.path.join(args.work, f"ov-tls-{i}.json")
+            with open(path, "w") as f:
+                json.dump(dict(COLLISION, name=f"tls-{i}"), f)
+            t0 = time.time()
+            rc, out, err, _ = cli(secure[1], "submit", path, "--watch", "-o", "json", timeout=900)
+            res["secure"].append(time.time() - t0)
+            expect(rc == 0, f"overhead: the job through TLS and a token completes (rc={rc} {err.strip()[:160]})")
+            print(f"overhead: service with TLS and a token, submit + watch {res['secure'][-1]:.2f} s", flush=True)
     # Five watchers that never read their output: their pipes fill, their streams stall.
     walls = []
     for i in range(repeats):
@@ -190,7 +217,7 @@ def overhead_test(repeats):
             json.dump(dict(COLLISION, name=f"slow-watchers-{i}"), f)
         rc, out, err, _ = cli(addr, "submit", path, "-o", "json")
         jid = json.loads(out.splitlines()[0])["id"]
-        sleepers = [subprocess.Popen([args.qdstar, "--server", addr, "watch", jid, "-o", "json"], stdout=subprocess.PIPE,
+        sleepers = [subprocess.Popen([args.qdstar, *addr, "watch", jid, "-o", "json"], stdout=subprocess.PIPE,
                                      stderr=subprocess.DEVNULL) for _ in range(5)]
         # Waited for by one watcher that reads, as the baseline jobs are (polling with `get` would
         # cost CPU of its own).
@@ -206,6 +233,14 @@ def overhead_test(repeats):
     stop_server(proc)
     r, s = statistics.median(res["run"]), statistics.median(res["service"])
     res["overhead"] = s / r - 1
+    if secure:
+        stop_server(secure[0])
+        t = statistics.median(res["secure"])
+        res["secure_overhead"] = t / r - 1
+        res["secure_vs_plaintext"] = t / s - 1
+        expect(res["secure_overhead"] < 0.05 and res["secure_vs_plaintext"] < 0.02,
+               f"overhead with TLS and a token: {t:.2f} s, {100 * res['secure_overhead']:+.1f}% against run (< 5%), "
+               f"{100 * res['secure_vs_plaintext']:+.1f}% against plaintext without a token (< 2%)")
     base = statistics.median(res["service_job_wall"])
     res["slow_watchers"]["slowdown"] = res["slow_watchers"]["job_wall"] / base - 1
     expect(res["overhead"] < 0.05, f"overhead: service {s:.2f} s against run {r:.2f} s: {100 * res['overhead']:+.1f}% (< 5%)")
@@ -215,13 +250,13 @@ def overhead_test(repeats):
     return res
 
 
-def write_docs(load, over):
-    out = {"load": load, "overhead": over}
+def write_docs(load, over, load_secure=None):
+    out = {"load": load, "overhead": over, "load_secure": load_secure}
     with open(os.path.join(ROOT, "docs", "benchmarks_service.json"), "w") as f:
         json.dump(out, f, indent=1)
     L = ["<!-- service:begin -->", "## The service (qdstard serve)", "",
          "Measured by `python3 tests/bench/service_bench.py build/server/qdstard build/client/qdstar /tmp/svc "
-         "--load-seconds 60 --overhead --write-docs` on this 2-core VM (Release).", ""]
+         "--load-seconds 60 --overhead --secure --write-docs` on this 2-core VM (Release).", ""]
     if over:
         r, s = statistics.median(over["run"]), statistics.median(over["service"])
         L += ["**Overhead** (the same 3,000-particle collision, unsettled lattices, 2 threads; medians of "
@@ -229,10 +264,16 @@ def write_docs(load, over):
               "| path | wall [s] |", "|---|---|",
               f"| `qdstard run` | {r:.2f} |",
               f"| `qdstar submit --watch` through qdstard (progress streamed) | {s:.2f} |",
-              f"| the job's own wall time in the service | {statistics.median(over['service_job_wall']):.2f} |", "",
+              f"| the job's own wall time in the service | {statistics.median(over['service_job_wall']):.2f} |"]
+        if over.get("secure"):
+            L += [f"| `qdstar submit --watch` over TLS with a user's token | {statistics.median(over['secure']):.2f} |"]
+        L += ["",
               f"The service adds {100 * over['overhead']:+.1f}% (target < 5%). With five watchers that never read "
               f"(their streams stall on full pipes) the job took {over['slow_watchers']['job_wall']:.2f} s "
               f"({100 * over['slow_watchers']['slowdown']:+.1f}% against the median job wall above).", ""]
+        if over.get("secure"):
+            L += [f"Over TLS with a user's token the job took {100 * over['secure_vs_plaintext']:+.1f}% against plaintext "
+                  f"without one, {100 * over['secure_overhead']:+.1f}% against `qdstard run` (target < 2%).", ""]
     if load:
         L += [f"**Load**: {load['clients']} concurrent clients for {load['seconds']:.0f} s, each looping `submit` (a "
               "200-particle shock tube), `watch` to the end and `list`; 2 workers. "
@@ -241,6 +282,12 @@ def write_docs(load, over):
               "| call | n | p50 [s] | p95 [s] | max [s] |", "|---|---|---|---|---|"]
         for k, v in load["latency"].items():
             L.append(f"| {k} | {v['n']} | {v['p50']:.3f} | {v['p95']:.3f} | {v['max'] or 0:.3f} |")
+        if load_secure:
+            L += ["", f"The same load over TLS with a user's token (each CLI call a new TLS connection, and the token "
+                  f"checked against the store): {load_secure['jobs']} jobs, {load_secure['errors']} failed calls, "
+                  f"{load_secure['stuck']} stuck streams.", "", "| call | n | p50 [s] | p95 [s] | max [s] |", "|---|---|---|---|---|"]
+            for k, v in load_secure["latency"].items():
+                L.append(f"| {k} | {v['n']} | {v['p50']:.3f} | {v['p95']:.3f} | {v['max'] or 0:.3f} |")
         L += ["", "`watch` includes the job's time in the queue and its run: it measures throughput, not the API."]
     L.append("<!-- service:end -->")
     path = os.path.join(ROOT, "docs", "benchmarks.md")
@@ -257,9 +304,10 @@ def write_docs(load, over):
 
 os.makedirs(args.work, exist_ok=True)
 load = load_test(args.load_seconds, args.clients) if args.load_seconds > 0 else None
+load_secure = load_test(args.load_seconds, args.clients, secure=True) if args.load_seconds > 0 and args.secure else None
 over = overhead_test(args.repeats) if args.overhead else None
 if args.write_docs:
-    write_docs(load, over)
+    write_docs(load, over, load_secure)
 if failures:
     print(f"{len(failures)} failure(s)", file=sys.stderr)
     sys.exit(1)
