@@ -6,7 +6,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
 add_executable(qdstard main.cpp convert.cpp progress.cpp runner.cpp records.cpp jobs.cpp validation.cpp sweeps.cpp curve.cpp
-                       scheduler.cpp observer.cpp hub.cpp service.cpp auth.cpp)
+                       scheduler.cpp observer.cpp hub.cpp service.cpp auth.cpp limits.cpp watch.cpp)
 target_compile_definitions(qdstard PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstard PRIVATE qdstar::warnings qdstar::options qdstar::engine qdstar::proto qdstar::storage
                                       qdstar::cli qdstar::term

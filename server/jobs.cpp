@@ -90,7 +90,7 @@ v1::SubmitJobResponse JobManager::submit_job(const Caller& who, const v1::Submit
   check_scene(req.scene(), "scene");
   storage::JobRecord rec = new_record(req.scene(), req.idempotency_key(), req.priority(), req.labels());
   rec.owner = who.user;  // deduplicated among this owner's jobs only
-  const auto res = guarded([&] { return store_->submit_job(rec, cfg_.max_queued); });
+  const auto res = guarded([&] { return store_->submit_job(rec, storage::SubmitLimits{cfg_.max_queued, cfg_.max_jobs_per_user}); });
   v1::SubmitJobResponse out;
   out.set_existing(res.existing);
   if (!res.existing) {

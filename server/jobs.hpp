@@ -37,6 +37,11 @@ struct ServeConfig {
   int threads_per_job = 0;            ///< OpenMP threads per job; 0 = cores / workers
   std::int64_t max_particles = 2'000'000;  ///< per job; more: RESOURCE_EXHAUSTED
   std::int64_t max_queued = 10'000;   ///< queued jobs; more: RESOURCE_EXHAUSTED
+  std::int64_t max_jobs_per_user = 1000;  ///< unfinished jobs of one user (a search counts once); more: RESOURCE_EXHAUSTED
+  int max_running_per_user = 0;       ///< worker jobs of one user running at once (the rest wait); 0 = no limit
+  double max_calls_per_second = 100;  ///< calls per user (bursts of twice that); more: RESOURCE_EXHAUSTED; 0 = no limit
+  int max_watches_per_user = 256;     ///< open watch streams of one user; more: RESOURCE_EXHAUSTED
+  int max_watches = 8192;             ///< open watch streams in all; more: RESOURCE_EXHAUSTED
   double checkpoint_seconds = 60;     ///< wall time between checkpoints of a running job, s
   double drain_seconds = 30;          ///< SIGTERM: longest wait for running jobs to checkpoint, s
   std::string tls_cert, tls_key;      ///< PEM files: TLS on the port (both or neither)

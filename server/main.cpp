@@ -230,6 +230,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1024))->capture_default_str();
   serve_cmd->add_option("--max-particles", cfg.max_particles, "Largest job, particles")->check(CLI::Range(1LL, 2'000'000'000LL))->capture_default_str();
   serve_cmd->add_option("--max-queued", cfg.max_queued, "Most queued jobs")->check(CLI::Range(1LL, 10'000'000LL))->capture_default_str();
+  serve_cmd->add_option("--max-jobs-per-user", cfg.max_jobs_per_user, "Most unfinished jobs of one user (a search counts once)")
+      ->check(CLI::Range(1LL, 10'000'000LL))->capture_default_str();
+  serve_cmd->add_option("--max-running-per-user", cfg.max_running_per_user, "Most jobs of one user running at once (0: no limit)")
+      ->check(CLI::Range(0, 256))->capture_default_str();
+  serve_cmd->add_option("--max-calls-per-second", cfg.max_calls_per_second, "Calls per second of one user, bursts of twice that (0: no limit)")
+      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  serve_cmd->add_option("--max-watches-per-user", cfg.max_watches_per_user, "Most open watch streams of one user")
+      ->check(CLI::Range(1, 1'000'000))->capture_default_str();
+  serve_cmd->add_option("--max-watches", cfg.max_watches, "Most open watch streams in all")
+      ->check(CLI::Range(1, 1'000'000))->capture_default_str();
   serve_cmd->add_option("--checkpoint-seconds", cfg.checkpoint_seconds, "Wall time between checkpoints of a running job, s")
       ->check(CLI::Range(0.1, 86400.0))->capture_default_str();
   serve_cmd->add_option("--drain-seconds", cfg.drain_seconds, "SIGTERM: longest wait for running jobs to checkpoint, s")

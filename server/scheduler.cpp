@@ -84,7 +84,7 @@ void JobManager::worker_loop(int) {
   while (!stopping_) {
     std::optional<storage::JobRecord> job;
     try {
-      job = store_->claim_next();
+      job = store_->claim_next(cfg_.max_running_per_user);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "qdstard: claiming a job: %s\n", e.what());
     }

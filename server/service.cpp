@@ -23,12 +23,13 @@
 #include <mutex>
 #include <sstream>
 #include <string_view>
-#include <thread>
 
 #include "qdstar/v1/service.grpc.pb.h"
 #include "auth.hpp"
+#include "limits.hpp"
 #include "storage/sha256.hpp"
 #include "validation.hpp"
+#include "watch.hpp"
 
 namespace qdstar::server {
 namespace {
@@ -49,8 +50,6 @@ Status call(F&& f) {
     return Status(StatusCode::INTERNAL, capped(e.what()));
   }
 }
-
-bool final_state(v1::State s) { return s == v1::COMPLETED || s == v1::FAILED || s == v1::CANCELLED; }
 
 /// libprotobuf's log lines (one for every request with invalid UTF-8 in a string, for instance) at
 /// most one per 10 s, with the count of those dropped since: a client cannot flood the server's log.
@@ -73,9 +72,20 @@ void throttled_protobuf_log(google::protobuf::LogLevel level, const char* file, 
   dropped = 0;
 }
 
-class Service final : public v1::QdstarService::Service {
+using ServiceBase = v1::QdstarService::WithCallbackMethod_WatchJob<
+    v1::QdstarService::WithCallbackMethod_WatchSweep<v1::QdstarService::Service>>;
+
+class Service final : public ServiceBase {
  public:
-  Service(JobManager& m, Authenticator& auth) : m_(m), auth_(auth) {}
+  Service(JobManager& m, Authenticator& auth, const ServeConfig& cfg)
+      : m_(m),
+        auth_(auth),
+        rate_(cfg.max_calls_per_second),
+        slots_(cfg.max_watches_per_user, cfg.max_watches),
+        pump_(m, [this](const grpc::CallbackServerContext* ctx, bool opening) { return caller(ctx, opening); }, slots_) {}
+
+  /// After the server has shut down (no stream is left): the pump's thread stops.
+  void stop() { pump_.stop(); }
 
   Status SubmitJob(ServerContext* ctx, const v1::SubmitJobRequest* req, v1::SubmitJobResponse* out) override {
     return call([&] { *out = m_.submit_job(who(ctx), *req); });
@@ -105,74 +115,12 @@ class Service final : public v1::QdstarService::Service {
     return call([&] { *out = m_.curve(who(ctx), *req); });
   }
 
-  // A watch checks the token again at each read of the store (an event, or every 2 s): a stream of a
-  // token revoked meanwhile ends with UNAUTHENTICATED.
-  Status WatchJob(ServerContext* ctx, const v1::WatchJobRequest* req, grpc::ServerWriter<v1::JobUpdate>* w) override {
-    v1::Job job;
-    if (Status s = call([&] { job = m_.get_job(who(ctx), req->id(), false); }); !s.ok()) return s;
-    std::uint64_t seen = m_.hub().version(req->id()), cursor = 0;
-    using Clock = std::chrono::steady_clock;
-    auto last_read = Clock::now();
-    for (;;) {
-      v1::JobUpdate u;
-      *u.mutable_job() = job;
-      for (auto& msg : m_.hub().messages(req->id(), cursor)) u.add_messages(std::move(msg));
-      const bool messages = u.messages_size() > 0;
-      if (!w->Write(u)) return Status(StatusCode::CANCELLED, "the watcher went away");
-      if (final_state(job.state())) return Status::OK;
-      // At most four updates a second, at the next change of this job (or a drain, or the client
-      // leaving).
-      const auto earliest = Clock::now() + std::chrono::milliseconds(250);
-      for (;;) {
-        if (m_.draining()) return Status(StatusCode::UNAVAILABLE, "the server is draining; watch again after it restarts");
-        if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "the watcher went away");
-        m_.hub().wait(m_.hub().version(), std::chrono::milliseconds(500));
-        const auto v = m_.hub().version(req->id());
-        if (v != seen) {
-          std::this_thread::sleep_until(earliest);
-          seen = m_.hub().version(req->id());
-          break;
-        }
-      }
-      // Progress comes from the hub; the store is read again when the job reported an event (a
-      // state change comes with one) or every two seconds.
-      std::uint64_t peek = cursor;
-      if (messages || !m_.hub().messages(req->id(), peek).empty() || Clock::now() - last_read > std::chrono::seconds(2)) {
-        if (Status s = call([&] { job = m_.get_job(who(ctx), req->id(), false); }); !s.ok()) return s;
-        last_read = Clock::now();
-      } else if (auto p = m_.hub().progress(req->id())) {
-        *job.mutable_progress() = *p;
-      }
-    }
+  // Watch streams run on the callback API (watch.hpp): an open stream holds no thread.
+  grpc::ServerWriteReactor<v1::JobUpdate>* WatchJob(grpc::CallbackServerContext* ctx, const v1::WatchJobRequest* req) override {
+    return pump_.watch_job(ctx, req->id());
   }
-
-  Status WatchSweep(ServerContext* ctx, const v1::WatchSweepRequest* req, grpc::ServerWriter<v1::SweepUpdate>* w) override {
-    for (;;) {
-      v1::SweepUpdate u;
-      if (Status s = call([&] {
-            const Caller caller = who(ctx);
-            *u.mutable_sweep() = m_.get_sweep(caller, req->id());
-            for (const auto& id : u.sweep().job_ids()) {
-              v1::Job j = m_.get_job(caller, id, false);
-              j.clear_summary();
-              *u.add_jobs() = std::move(j);
-            }
-          });
-          !s.ok())
-        return s;
-      if (!w->Write(u)) return Status(StatusCode::CANCELLED, "the watcher went away");
-      if (final_state(u.sweep().state())) return Status::OK;
-      // At most four updates a second, at the next change.
-      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(250);
-      const auto seen = m_.hub().version();
-      for (;;) {
-        if (m_.draining()) return Status(StatusCode::UNAVAILABLE, "the server is draining; watch again after it restarts");
-        if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "the watcher went away");
-        const auto v = m_.hub().wait(seen, std::chrono::milliseconds(500));
-        if (v != seen && std::chrono::steady_clock::now() >= until) break;
-        if (v != seen) std::this_thread::sleep_until(until);
-      }
-    }
+  grpc::ServerWriteReactor<v1::SweepUpdate>* WatchSweep(grpc::CallbackServerContext* ctx, const v1::WatchSweepRequest* req) override {
+    return pump_.watch_sweep(ctx, req->id());
   }
 
   Status FetchSnapshot(ServerContext* ctx, const v1::FetchSnapshotRequest* req, grpc::ServerWriter<v1::SnapshotChunk>* w) override {
@@ -222,10 +170,19 @@ class Service final : public v1::QdstarService::Service {
   }
 
  private:
-  Caller who(const ServerContext* ctx) { return auth_.authenticate(ctx->client_metadata()); }
+  /// The caller of a call, which counts against their call rate (`counted`).
+  Caller caller(const grpc::ServerContextBase* ctx, bool counted) {
+    Caller c = auth_.authenticate(ctx->client_metadata());
+    if (counted) rate_.admit(c.user);
+    return c;
+  }
+  Caller who(const ServerContext* ctx) { return caller(ctx, true); }
 
   JobManager& m_;
   Authenticator& auth_;
+  RateLimiter rate_;
+  StreamSlots slots_;
+  WatchPump pump_;
 };
 
 }  // namespace
@@ -299,7 +256,7 @@ int serve(const ServeConfig& config) {
   }
   const bool reflection = config.reflection == "on" || (config.reflection == "auto" && !tokens);
   google::protobuf::SetLogHandler(&throttled_protobuf_log);
-  Service service(*manager, auth);
+  Service service(*manager, auth, config);
   grpc::EnableDefaultHealthCheckService(true);
   if (reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -307,6 +264,7 @@ int serve(const ServeConfig& config) {
   builder.AddListeningPort(config.listen, credentials, &port);
   builder.RegisterService(&service);
   builder.SetMaxSendMessageSize(16 << 20);
+  builder.SetMaxReceiveMessageSize(4 << 20);  // gRPC's default, set here on purpose: a request is at most 4 MiB
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     std::fprintf(stderr, "qdstard: cannot listen on %s\n", config.listen.c_str());
@@ -331,6 +289,7 @@ int serve(const ServeConfig& config) {
   manager->drain();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   server->Wait();
+  service.stop();
   manager.reset();
   std::fprintf(stderr, "qdstard: stopped\n");
   return 0;

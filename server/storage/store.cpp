@@ -57,7 +57,8 @@ int Store::file_schema_version() {
 
 // ---- jobs ----------------------------------------------------------------------------------------
 
-SubmitResult Store::submit_job(JobRecord job, std::int64_t max_queued, bool dedupe) {
+SubmitResult Store::submit_job(JobRecord job, const SubmitLimits& limits, bool dedupe) {
+  const std::int64_t max_queued = limits.max_queued;
   std::lock_guard lk(mu_);
   const std::string op = "submit_job(" + job.id + ")";
   Txn t(db_->get(), true, op);
@@ -95,23 +96,26 @@ SubmitResult Store::submit_job(JobRecord job, std::int64_t max_queued, bool dedu
     const std::int64_t queued = s.step() ? s.int64(0) : 0;
     if (queued >= max_queued) {
       throw StoreError(Code::kResourceExhausted, "queue full: " + std::to_string(queued) + " jobs queued (limit " +
-                                                     std::to_string(max_queued) + ")");
+                                                     std::to_string(max_queued) + ", qdstard serve --max-queued)");
     }
   }
+  if (job.parent_id.empty()) check_owner_jobs(db_->get(), job.owner, 1, limits.max_owner_jobs, op);
   insert_job(db_->get(), job, op);
   t.commit();
   return {std::move(job), false};
 }
 
-std::optional<JobRecord> Store::claim_next() {
+std::optional<JobRecord> Store::claim_next(int max_running_per_owner) {
   std::lock_guard lk(mu_);
   const std::string op = "claim_next";
   Txn t(db_->get(), true, op);
   Stmt s(db_->get(),
          std::string("SELECT ") + kJobColumns +
-             " FROM jobs WHERE state = 'QUEUED' AND runs_on_worker = 1 ORDER BY priority DESC, seq LIMIT 1",
+             " FROM jobs WHERE state = 'QUEUED' AND runs_on_worker = 1 AND (?1 <= 0 OR (SELECT count(*) FROM jobs AS r "
+             "WHERE r.state = 'RUNNING' AND r.runs_on_worker = 1 AND r.owner = jobs.owner) < ?1) "
+             "ORDER BY priority DESC, seq LIMIT 1",
          op);
-  if (!s.step()) return std::nullopt;
+  if (!s.bind(1, max_running_per_owner).step()) return std::nullopt;
   JobRecord j = job_from_row(s);
   const std::int64_t now = now_ms();
   if (j.started_ms == 0) j.started_ms = now;

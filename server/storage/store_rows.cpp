@@ -145,6 +145,19 @@ void insert_job(sqlite3* db, JobRecord& j, const std::string& op) {
   insert_event(db, j.id, "state", kQueued, op);
 }
 
+void check_owner_jobs(sqlite3* db, const std::string& owner, std::int64_t adding, std::int64_t limit,
+                      const std::string& op) {
+  if (limit <= 0) return;
+  Stmt s(db, "SELECT count(*) FROM jobs WHERE owner = ? AND parent_id IS NULL AND state IN ('QUEUED', 'RUNNING')", op);
+  const std::int64_t n = s.bind(1, owner).step() ? s.int64(0) : 0;
+  if (n + adding > limit)
+    throw StoreError(Code::kResourceExhausted,
+                     (owner.empty() ? std::string("the local operator") : "user " + owner) + " has " + std::to_string(n) +
+                         " unfinished jobs (queued or running; a search counts once)" +
+                         (adding > 1 ? " and this adds " + std::to_string(adding) : std::string()) +
+                         ": the limit per user is " + std::to_string(limit) + " (qdstard serve --max-jobs-per-user)");
+}
+
 /// A row of kSweepColumns starting at column `o`.
 SweepRecord sweep_from_row(const Stmt& s, int o) {
   SweepRecord w;

@@ -20,7 +20,8 @@ using namespace rows;
 
 // ---- sweeps --------------------------------------------------------------------------------------
 
-SweepRecord Store::submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, bool& existing) {
+SweepRecord Store::submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, bool& existing,
+                                std::int64_t max_owner_jobs) {
   const std::string op = "submit_sweep(" + sweep.id + ")";
   if (sweep.id.empty()) throw std::invalid_argument(op + ": sweep id is empty");
   std::lock_guard lk(mu_);
@@ -43,6 +44,7 @@ SweepRecord Store::submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, 
     if (dup.bind(1, sweep.id).step())
       throw StoreError(Code::kAlreadyExists, op + ": sweep id " + sweep.id + " already exists");
   }
+  check_owner_jobs(db_->get(), sweep.owner, static_cast<std::int64_t>(jobs.size()), max_owner_jobs, op);
   sweep.state = kQueued;
   sweep.created_ms = now_ms();
   sweep.finished_ms = 0;

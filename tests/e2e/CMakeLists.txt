@@ -3,11 +3,15 @@
 if(NOT TARGET qdstard OR NOT TARGET qdstar)
   return()
 endif()
+find_package(gRPC CONFIG REQUIRED)
+# Many idle watch streams from one process, to count the server's threads while they wait.
+add_executable(watch_many watch_many.cpp)
+target_link_libraries(watch_many PRIVATE qdstar::warnings qdstar::options qdstar::proto gRPC::grpc++)
 find_program(QDSTAR_E2E_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(QDSTAR_E2E_PYTHON)
   add_test(NAME service_e2e
     COMMAND ${QDSTAR_E2E_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/service_test.py $<TARGET_FILE:qdstard> $<TARGET_FILE:qdstar>
-            ${CMAKE_CURRENT_BINARY_DIR}/work)
+            ${CMAKE_CURRENT_BINARY_DIR}/work $<TARGET_FILE:watch_many>)
   set_tests_properties(service_e2e PROPERTIES LABELS "service;e2e" TIMEOUT 1800)
 endif()
 if(QDSTAR_E2E_PYTHON)

@@ -10,7 +10,10 @@ F7 FetchSnapshot refusing truncated, altered, linked and folder snapshots); TLS 
 CA of deploy/make_certs.sh (where openssl is installed) and the refusal of a plaintext non-loopback
 listen. Standard library only (h5py optional).
 
-usage: service_test.py QDSTARD QDSTAR WORK_DIR
+Limits per user (unfinished jobs, call rate, watch streams) and 2,000 idle watch streams that must
+not cost a thread each (counted in /proc), with tests/e2e/watch_many.
+
+usage: service_test.py QDSTARD QDSTAR WORK_DIR [WATCH_MANY]
 """
 import hashlib
 import json
@@ -24,6 +27,7 @@ import sys
 import time
 
 QDSTARD, QDSTAR, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+WATCH_MANY = sys.argv[4] if len(sys.argv) > 4 else None
 failures = []
 
 
@@ -82,6 +86,19 @@ def cli(*args, server=None, check=True, timeout=600):
     if check and p.returncode != 0:
         print(f"qdstar {' '.join(args)}: rc={p.returncode}\n{p.stderr}", file=sys.stderr)
     return p.returncode, p.stdout, p.stderr
+
+
+def add_user(data, name, *flags):
+    """`qdstard user add`: the new user's token."""
+    p = subprocess.run([QDSTARD, "user", "add", name, *flags, "--data", data], capture_output=True, text=True, timeout=60)
+    if p.returncode != 0:
+        raise RuntimeError(f"user add {name}: {p.stderr}")
+    return p.stdout.strip()
+
+
+def threads_of(pid):
+    with open(f"/proc/{pid}/status") as f:
+        return int(next(l for l in f if l.startswith("Threads:")).split()[1])
 
 
 def get_json(result):
@@ -493,6 +510,65 @@ osrv.start()
 rc, _, _ = cli("list", server=osrv.addr, check=False)
 expect(rc == 0, "with --insecure it listens on 0.0.0.0 in plaintext")
 osrv.term()
+
+# --- limits per user (issue 14 item 4) ---------------------------------------------------------------
+ldata = os.path.join(WORK, "limits-data")
+carol, dave, lroot = add_user(ldata, "carol"), add_user(ldata, "dave"), add_user(ldata, "root", "--admin")
+lsrv = Server(ldata, "--max-jobs-per-user", "2", "--max-watches-per-user", "2000", "--max-calls-per-second", "2000",
+              client=["--token", lroot]).start()
+C, D = ["--token", carol], ["--token", dave]
+LONG = {"dimension": 3, "collision": {"target": {"radius": 10000, "material": "basalt", "particles": 20000, "settle": False},
+        "impactor": {"radius": 1500, "material": "basalt", "settle": False}, "speed": 3000, "angle_degrees": 45}}
+rc, long_job, err = submit(lsrv.addr, scene_file("long.json", LONG), *C)
+rc2, queued_job, err2 = submit(lsrv.addr, scene_file("sod-queued.json", dict(SOD, name="queued")), *C)
+rc3, _, err3 = submit(lsrv.addr, scene_file("sod-third.json", dict(SOD, name="third")), *C)
+expect(rc == 0 and rc2 == 0 and rc3 == 3 and "RESOURCE_EXHAUSTED" in err3 and "--max-jobs-per-user" in err3,
+       f"a user past their job limit gets RESOURCE_EXHAUSTED naming it: rc={rc},{rc2},{rc3} {err3.strip()[:200]}")
+rc, dave_job, err = submit(lsrv.addr, scene_file("sod-dave.json", dict(SOD, name="dave")), *D)
+expect(rc == 0, f"meanwhile another user's submission succeeds: rc={rc} {err.strip()[:160]}")
+if WATCH_MANY:
+    for _ in range(300):
+        if get_json(cli("get", long_job.get("id", "x"), "-o", "json", "--token", lroot, server=lsrv.addr)).get("state") == "RUNNING":
+            break
+        time.sleep(0.2)
+    time.sleep(1)
+    before = threads_of(lsrv.proc.pid)
+    many = subprocess.Popen([WATCH_MANY, lsrv.addr, queued_job.get("id", "x"), "2010", carol], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, text=True)
+    report = []
+    for line in many.stdout:
+        if line.strip() == "ready":
+            break
+        report.append(line.strip())
+    time.sleep(1)
+    during = threads_of(lsrv.proc.pid)
+    # Dave's own stream is not refused by carol's limit.
+    one = subprocess.run([WATCH_MANY, lsrv.addr, dave_job.get("id", "x"), "1", dave], input="", capture_output=True,
+                         text=True, timeout=120)
+    many.stdin.close()
+    many.wait(timeout=120)
+    after = threads_of(lsrv.proc.pid)
+    exhausted = [r for r in report if r.startswith("ended 8 ")]
+    expect(report and report[0] == "open 2000" and exhausted and exhausted[0].split()[2] == "10" and "--max-watches-per-user" in exhausted[0],
+           f"2,010 watch streams of one user: 2,000 open, 10 RESOURCE_EXHAUSTED naming the limit: {report[:3]}")
+    expect(during - before < 50, f"2,000 idle watch streams do not cost a thread each: {before} threads before, {during} with them open, {after} after")
+    expect(one.stdout.startswith("open 1"), f"another user's stream opens meanwhile: {one.stdout.strip()[:120]}")
+else:
+    print("skip: no watch_many given, idle watch streams are not counted")
+for j in (long_job, queued_job, dave_job):
+    cli("cancel", j.get("id", "x"), "--token", lroot, server=lsrv.addr, check=False)
+rc, _ = lsrv.term()
+expect(rc == 0, f"the limits server drains with rc={rc}")
+rdata = os.path.join(WORK, "rate-data")
+erin, frank = add_user(rdata, "erin"), add_user(rdata, "frank")
+rsrv = Server(rdata, "--max-calls-per-second", "2", client=["--token", frank]).start()
+codes = [cli("list", "--token", erin, server=rsrv.addr, check=False) for _ in range(16)]
+refused = [e for rc, _, e in codes if rc == 3 and "RESOURCE_EXHAUSTED" in e]
+rc, _, err = cli("list", "--token", frank, server=rsrv.addr, check=False)
+expect(refused and "--max-calls-per-second" in refused[0] and sum(1 for c in codes if c[0] == 0) >= 10 and rc == 0,
+       f"past the call rate a user gets RESOURCE_EXHAUSTED naming it ({len(refused)} of 16 refused), another is served: "
+       f"{refused[0].strip()[:160] if refused else ''}")
+rsrv.term()
 
 # --- a fresh store beside job folders is refused at start-up (F6) ------------------------------------
 orphaned = os.path.join(WORK, "orphaned")

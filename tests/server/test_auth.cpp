@@ -219,7 +219,7 @@ TEST(Tokens, AreRandomHexOfTheirPrefixAndNamesAreChecked) {
   EXPECT_EQ(seen.size(), 64u);
   EXPECT_EQ(token_hash("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");  // FIPS 180-2
   for (const char* ok : {"alice", "a", "bob.smith", "lab-7_x"}) EXPECT_NO_THROW(check_user_name(ok)) << ok;
-  for (const std::string bad : {std::string(), std::string(".x"), std::string("-x"), std::string("a b"),
+  for (const std::string& bad : {std::string(), std::string(".x"), std::string("-x"), std::string("a b"),
                                 std::string("a/b"), std::string(65, 'a'), std::string("é")})
     EXPECT_THROW(check_user_name(bad), std::invalid_argument) << bad;
 }

@@ -115,6 +115,13 @@ struct UserRecord {
   std::int64_t revoked_ms = 0;     ///< Unix time, ms; 0 = the token is valid
 };
 
+/// What submit_job and submit_sweep refuse with kResourceExhausted (0 = no limit).
+struct SubmitLimits {
+  std::int64_t max_queued = 0;      ///< QUEUED jobs that run on workers, in all
+  std::int64_t max_owner_jobs = 0;  ///< unfinished (QUEUED or RUNNING) jobs of the owner that have no
+                                    ///< parent: a search counts once, not each of its trials
+};
+
 struct SubmitResult {
   JobRecord job;
   bool existing = false;           ///< an identical scene or the same key was found
@@ -144,14 +151,18 @@ class Store {
   ///    (existing = true), another hash throws kAlreadyExists;
   ///  - else a job with the same scene_hash that is not FAILED or CANCELLED: returned (existing);
   ///    (dedupe = false skips this check, for trials that must run again);
-  ///  - else, if max_queued > 0 and the QUEUED jobs that run on workers number >= max_queued:
-  ///    kResourceExhausted;
+  ///  - else, past a limit (SubmitLimits: the queue, the owner's unfinished jobs; a trial, which has a
+  ///    parent, counts against neither): kResourceExhausted naming the limit;
   ///  - else insert (seq, created_ms assigned) with a "state" event "QUEUED".
-  SubmitResult submit_job(JobRecord job, std::int64_t max_queued, bool dedupe = true);
+  SubmitResult submit_job(JobRecord job, const SubmitLimits& limits, bool dedupe = true);
+  SubmitResult submit_job(JobRecord job, std::int64_t max_queued, bool dedupe = true) {
+    return submit_job(std::move(job), SubmitLimits{max_queued, 0}, dedupe);
+  }
 
-  /// The next QUEUED job that runs on a worker: highest priority, then lowest seq. Marks it RUNNING
+  /// The next QUEUED job that runs on a worker: highest priority, then lowest seq, among the owners
+  /// with fewer than max_running_per_owner RUNNING worker jobs (0: any owner). Marks it RUNNING
   /// (started_ms if 0, attempts + 1, stalled_attempts + 1) with a "state" event. nullopt if none.
-  std::optional<JobRecord> claim_next();
+  std::optional<JobRecord> claim_next(int max_running_per_owner = 0);
 
   std::optional<JobRecord> get_job(const std::string& id);
   /// Jobs matching `filter`, ordered by seq; `page_token` is opaque ("" = from the start).
@@ -194,8 +205,11 @@ class Store {
   bool cancel_requested(const std::string& id);
 
   /// Insert a sweep and its search jobs in one transaction (idempotency as submit_job, by
-  /// request_hash, among the sweeps of the same owner). The jobs get sweep_id.
-  SweepRecord submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, bool& existing);
+  /// request_hash, among the sweeps of the same owner). The jobs get sweep_id and the sweep's owner.
+  /// A new sweep whose jobs would take its owner past max_owner_jobs unfinished jobs (SubmitLimits;
+  /// 0 = no limit): kResourceExhausted.
+  SweepRecord submit_sweep(SweepRecord sweep, std::vector<JobRecord> jobs, bool& existing,
+                           std::int64_t max_owner_jobs = 0);
   std::optional<SweepRecord> get_sweep(const std::string& id);
   /// Sweeps in these states (empty = any) of `owner` (nullopt = any), ordered by insertion.
   std::vector<SweepRecord> list_sweeps(const std::vector<std::string>& states, int page_size,

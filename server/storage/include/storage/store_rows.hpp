@@ -38,6 +38,10 @@ void insert_event(sqlite3* db, const std::string& id, const std::string& kind, c
                   const std::string& op);
 /// Insert `j` as a new QUEUED job (seq and created_ms assigned) with its "state" event.
 void insert_job(sqlite3* db, JobRecord& j, const std::string& op);
+/// kResourceExhausted if `owner` has unfinished jobs without a parent such that `adding` more would
+/// pass `limit` (0: no limit).
+void check_owner_jobs(sqlite3* db, const std::string& owner, std::int64_t adding, std::int64_t limit,
+                      const std::string& op);
 /// A row of kSweepColumns starting at column `o`.
 SweepRecord sweep_from_row(const sqlite::Stmt& s, int o = 0);
 std::optional<SweepRecord> load_sweep(sqlite3* db, const std::string& id, const std::string& op);
