@@ -4,6 +4,7 @@
 // the CLI, is in tests/e2e/service_test.py.
 #include "auth.hpp"
 #include "jobs.hpp"
+#include "limits.hpp"
 
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
@@ -205,6 +206,42 @@ TEST_F(Ownership, TokensNameTheCallerAndARevokedOneFailsAtOnce) {
   m_->store().revoke_user("alice");
   EXPECT_EQ(code(bearer("Bearer " + token)), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_TRUE(auth.authenticate(bearer("Bearer " + root_token)).admin);
+}
+
+TEST(Limits, CallRateIsABucketPerUser) {
+  RateLimiter r(5);  // bursts of 10
+  int admitted = 0;
+  for (int i = 0; i < 30; ++i) {
+    try {
+      r.admit("alice");
+      ++admitted;
+    } catch (const ApiError& e) {
+      EXPECT_EQ(e.code, grpc::StatusCode::RESOURCE_EXHAUSTED);
+      EXPECT_NE(e.message.find("--max-calls-per-second"), std::string::npos) << e.message;
+    }
+  }
+  EXPECT_GE(admitted, 10);
+  EXPECT_LE(admitted, 12);  // the burst, and what 5 per second refill during the loop
+  EXPECT_NO_THROW(r.admit("bob"));  // another user's bucket is full
+  RateLimiter none(0);
+  for (int i = 0; i < 1000; ++i) EXPECT_NO_THROW(none.admit("alice"));
+}
+
+TEST(Limits, WatchSlotsPerUserAndInAll) {
+  StreamSlots slots(2, 3);
+  {
+    StreamSlots::Slot a1(slots, "alice"), a2(slots, "alice");
+    const auto over = error_of([&] { StreamSlots::Slot a3(slots, "alice"); });
+    EXPECT_EQ(over.first, grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_NE(over.second.find("--max-watches-per-user 2"), std::string::npos) << over.second;
+    StreamSlots::Slot b1(slots, "bob");
+    const auto full = error_of([&] { StreamSlots::Slot b2(slots, "bob"); });
+    EXPECT_NE(full.second.find("--max-watches 3"), std::string::npos) << full.second;
+    EXPECT_EQ(slots.open(), 3);
+  }
+  EXPECT_EQ(slots.open(), 0);  // each slot given back once
+  StreamSlots::Slot again(slots, "alice");
+  EXPECT_EQ(slots.open(), 1);
 }
 
 TEST(Tokens, AreRandomHexOfTheirPrefixAndNamesAreChecked) {

@@ -326,6 +326,66 @@ TEST(Store, OwnersDoNotShareJobsKeysOrPoints) {
   EXPECT_EQ(s.list_sweeps({}, 100, "", next).size(), 2u);
 }
 
+TEST(Store, PerOwnerLimitsCountTopLevelJobsAndRunningWork) {
+  TempDir d;
+  Store s(d.db());
+  const SubmitLimits two{0, 2};
+  auto job = [](const std::string& id, const std::string& owner) {
+    JobRecord j = make_job(id, id);
+    j.owner = owner;
+    return j;
+  };
+  ASSERT_FALSE(s.submit_job(job("job-a1", "alice"), two).existing);
+  JobRecord search = job("job-a2", "alice");
+  search.kind = "qdstar";
+  search.runs_on_worker = false;
+  ASSERT_FALSE(s.submit_job(search, two).existing);
+  // Alice is at 2: a third is refused naming the limit; a trial of her search (it has a parent) is not.
+  try {
+    s.submit_job(job("job-a3", "alice"), two);
+    FAIL() << "no limit";
+  } catch (const StoreError& e) {
+    EXPECT_EQ(e.code, Code::kResourceExhausted);
+    EXPECT_NE(std::string(e.what()).find("--max-jobs-per-user"), std::string::npos) << e.what();
+  }
+  JobRecord trial = job("job-a2-t1", "alice");
+  trial.parent_id = "job-a2";
+  EXPECT_FALSE(s.submit_job(trial, two).existing);
+  // Bob is not held back by alice's jobs; a finished job of alice's frees a place.
+  EXPECT_FALSE(s.submit_job(job("job-b1", "bob"), two).existing);
+  s.finish_job("job-a1", kCompleted, "", "{}");
+  EXPECT_FALSE(s.submit_job(job("job-a3", "alice"), two).existing);
+  // A sweep counts each of its points.
+  bool existing = false;
+  SweepRecord w;
+  w.id = "sweep-b";
+  w.owner = "bob";
+  std::vector<JobRecord> points;
+  for (const auto* id : {"job-p1", "job-p2"}) {
+    JobRecord p = make_job(id, id);
+    p.kind = "qdstar";
+    p.runs_on_worker = false;
+    points.push_back(p);
+  }
+  EXPECT_EQ(code_of([&] { s.submit_sweep(w, points, existing, 2); }), Code::kResourceExhausted);
+  EXPECT_FALSE(s.get_sweep("sweep-b").has_value());  // nothing stored
+  points.pop_back();
+  EXPECT_NO_THROW(s.submit_sweep(w, points, existing, 2));
+
+  // Running work per owner: with one running job of alice's, the next claim skips her queued jobs.
+  // Queued worker jobs now, oldest first: job-a2-t1 (alice), job-b1 (bob), job-a3 (alice).
+  auto first = s.claim_next(1);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->id, "job-a2-t1");
+  auto second = s.claim_next(1);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(second->id, "job-b1");  // alice runs one already: her job-a3 waits
+  EXPECT_FALSE(s.claim_next(1).has_value());  // alice and bob each run one
+  auto third = s.claim_next(0);                // no limit
+  ASSERT_TRUE(third.has_value());
+  EXPECT_EQ(third->id, "job-a3");
+}
+
 TEST(Store, UsersTokensAndRevocation) {
   TempDir d;
   Store s(d.db());
