@@ -13,6 +13,7 @@
 
 #include "convert.hpp"
 #include "files/atomic_file.hpp"
+#include "files/disk.hpp"
 #include "records.hpp"
 #include "storage/disk_body_cache.hpp"
 #include "storage/sha256.hpp"
@@ -88,6 +89,7 @@ v1::SubmitJobResponse JobManager::submit_job(const Caller& who, const v1::Submit
   if (!req.has_scene()) invalid("scene", "required");
   check_key_priority_labels(req.idempotency_key(), req.priority(), req.labels());
   check_scene(req.scene(), "scene");
+  check_disk();
   storage::JobRecord rec = new_record(req.scene(), req.idempotency_key(), req.priority(), req.labels());
   rec.owner = who.user;  // deduplicated among this owner's jobs only
   const auto res = guarded([&] { return store_->submit_job(rec, storage::SubmitLimits{cfg_.max_queued, cfg_.max_jobs_per_user}); });
@@ -100,6 +102,16 @@ v1::SubmitJobResponse JobManager::submit_job(const Caller& who, const v1::Submit
   }
   *out.mutable_job() = get_job(who, res.job.id, false);
   return out;
+}
+
+void JobManager::check_disk() const {
+  const auto margin = static_cast<std::int64_t>(cfg_.min_free_mb * 1048576.0);
+  if (std::string full = files::no_space(cfg_.data, margin); !full.empty()) {
+    char mb[32];
+    std::snprintf(mb, sizeof mb, "%g", cfg_.min_free_mb);
+    throw ApiError{grpc::StatusCode::RESOURCE_EXHAUSTED, full + ": the server takes no new jobs until its data directory has " +
+                                                             mb + " MiB free (qdstard serve --min-free-mb)"};
+  }
 }
 
 v1::Job JobManager::get_job(const Caller& who, const std::string& id, bool events) {

@@ -42,6 +42,7 @@ struct ServeConfig {
   double max_calls_per_second = 100;  ///< calls per user (bursts of twice that); more: RESOURCE_EXHAUSTED; 0 = no limit
   int max_watches_per_user = 256;     ///< open watch streams of one user; more: RESOURCE_EXHAUSTED
   int max_watches = 8192;             ///< open watch streams in all; more: RESOURCE_EXHAUSTED
+  double min_free_mb = 64;            ///< free space on the disk of `data` below which submissions are refused, MiB
   double checkpoint_seconds = 60;     ///< wall time between checkpoints of a running job, s
   double drain_seconds = 30;          ///< SIGTERM: longest wait for running jobs to checkpoint, s
   std::string tls_cert, tls_key;      ///< PEM files: TLS on the port (both or neither)
@@ -156,6 +157,11 @@ class JobManager {
  private:
   void worker_loop(int index);
   void run_job(const storage::JobRecord& job);
+  /// Run `write` (the store writes that end job `id`) until it succeeds. While the store cannot be
+  /// written (a full disk) the job is parked: it stays RUNNING, watchers and the log say why, and the
+  /// write is tried again every 5 s. False when the server stops first (the next start requeues the
+  /// job, which resumes from its checkpoint) or the write is refused for good (the job is final).
+  bool until_stored(const std::string& id, const std::function<void()>& write);
   /// Next step of a search job: enqueue its next trial, or finish it with Q_D*.
   void advance_search(const std::string& id);
   /// The stored Q_D* nearest in resolution to the search's target among its owner's searches
@@ -164,6 +170,8 @@ class JobManager {
   storage::JobRecord new_record(const v1::Scene& scene, const std::string& key, int priority,
                                 const google::protobuf::Map<std::string, std::string>& labels);
   void check_scene(const v1::Scene& scene, const std::string& field) const;
+  /// RESOURCE_EXHAUSTED naming the disk when the data directory's has less than min_free_mb free.
+  void check_disk() const;
   std::filesystem::path job_dir(const std::string& id) const { return cfg_.data / "jobs" / id; }
   void notify_workers();
 

@@ -240,6 +240,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1'000'000))->capture_default_str();
   serve_cmd->add_option("--max-watches", cfg.max_watches, "Most open watch streams in all")
       ->check(CLI::Range(1, 1'000'000))->capture_default_str();
+  serve_cmd->add_option("--min-free-mb", cfg.min_free_mb, "Free space on the data directory's disk below which new jobs are refused, MiB")
+      ->check(CLI::Range(0.0, 1e9))->capture_default_str();
   serve_cmd->add_option("--checkpoint-seconds", cfg.checkpoint_seconds, "Wall time between checkpoints of a running job, s")
       ->check(CLI::Range(0.1, 86400.0))->capture_default_str();
   serve_cmd->add_option("--drain-seconds", cfg.drain_seconds, "SIGTERM: longest wait for running jobs to checkpoint, s")

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "files/disk.hpp"
 #include "records.hpp"
 #include "storage/checkpoint_io.hpp"
 #include "storage/sha256.hpp"
@@ -13,6 +14,19 @@
 #endif
 
 namespace qdstar::server {
+namespace {
+
+/// "" when the disk of `dir` has room for `last` more bytes (the size of the last file of that kind)
+/// and a 1 MiB margin; else the reason, naming the folder and what it would take.
+std::string space_for(const std::filesystem::path& dir, std::int64_t last, const char* what) {
+  const std::int64_t need = last + (std::int64_t{1} << 20);
+  const std::int64_t free = files::free_bytes(dir);
+  if (free < 0 || free >= need) return "";
+  return "no space left on device (" + dir.string() + ": " + std::to_string(free / 1024) + " KiB free; a " + what +
+         " of this job takes about " + std::to_string(last / 1024) + " KiB)";
+}
+
+}  // namespace
 
 JobObserver::JobObserver(JobManager& m, const storage::JobRecord& job, std::filesystem::path dir,
             std::function<bool()> stop, std::size_t first_snapshot, int trials_done)
@@ -80,13 +94,19 @@ void JobObserver::on_progress(const sim::Progress& p) {
 
 void JobObserver::on_snapshot(const sim::Snapshot& s) {
   if (error_) return;
+  if (std::string full = space_for(dir_, snapshot_bytes_, "snapshot"); !full.empty()) {
+    error_ = full + ": snapshot not written";
+    return;
+  }
   try {
     const auto path = writer_.write(s);
     std::int64_t size = 0;
     const std::string sha = storage::sha256_file_hex(path, size);  // FetchSnapshot serves only this file
+    snapshot_bytes_ = size;
     m_.store().add_snapshot(job_.id, std::filesystem::relative(path, m_.config().data).string(), size, sha);
   } catch (const std::exception& e) {
-    error_ = std::string("writing snapshot: ") + e.what();
+    const std::string full = space_for(dir_, snapshot_bytes_, "snapshot");
+    error_ = (full.empty() ? "" : full + ": ") + "writing snapshot: " + e.what();
   }
 }
 
@@ -96,17 +116,25 @@ bool JobObserver::want_checkpoint() {
 
 void JobObserver::on_checkpoint(const sim::Checkpoint& cp) {
   last_cp_ = Clock::now();
+  if (std::string full = space_for(dir_, checkpoint_bytes_, "checkpoint"); !full.empty()) {
+    // The run goes on from the previous checkpoint's protection (if any); the reason is recorded.
+    try { m_.store().add_event(job_.id, "message", "checkpoint not written: " + full); } catch (...) {}
+    return;
+  }
   try {
     // The snapshots written so far: a resumed run numbers its next snapshot after them.
     sim::Checkpoint c = cp;
     c.scalars["server.snapshots"] = static_cast<double>(writer_.files().size());
     c.strings["server.job_id"] = job_.id;  // a checkpoint copied into another job's folder is refused
     storage::write_checkpoint_hdf5(dir_ / "checkpoint.h5", c, {"qdstar", QDSTAR_VERSION, job_.scene_json});
+    std::error_code ec;
+    checkpoint_bytes_ = static_cast<std::int64_t>(std::filesystem::file_size(dir_ / "checkpoint.h5", ec));
     m_.store().set_checkpoint(job_.id, std::filesystem::relative(dir_ / "checkpoint.h5", m_.config().data).string());
     checkpoints_++;
   } catch (const std::exception& e) {
     // A failed checkpoint does not stop the run; the previous one (if any) stays valid.
-    try { m_.store().add_event(job_.id, "message", std::string("checkpoint failed: ") + e.what()); } catch (...) {}
+    const std::string full = space_for(dir_, checkpoint_bytes_, "checkpoint");
+    try { m_.store().add_event(job_.id, "message", "checkpoint failed: " + (full.empty() ? "" : full + ": ") + e.what()); } catch (...) {}
   }
 }
 

@@ -1,6 +1,9 @@
 // qdstar server: the observer of a job on a worker. Progress goes to the hub (and the store every
 // 5 s), snapshots to the job's directory, checkpoints every checkpoint_seconds (or when asked to
-// stop); it stops the run on a cancel or a drain.
+// stop); it stops the run on a cancel or a drain, and on a snapshot it cannot write. Before each
+// write it checks the disk for the size of the last one and a margin: a full disk gives the reason
+// "no space left on device (DIR: N KiB free ...)" instead of the writing library's error, and no
+// half-written file.
 #pragma once
 #include <chrono>
 #include <filesystem>
@@ -51,6 +54,7 @@ class JobObserver final : public sim::Observer {
   std::optional<std::string> error_;
   Clock::time_point last_cp_, last_store_, last_pub_{};
   int checkpoints_ = 0;
+  std::int64_t snapshot_bytes_ = 0, checkpoint_bytes_ = 0;  ///< sizes of the last ones written, bytes
 };
 
 }  // namespace qdstar::server

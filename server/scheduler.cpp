@@ -18,6 +18,8 @@
 #include "storage/checkpoint_io.hpp"
 #include "storage/disk_body_cache.hpp"
 #include "storage/summary.hpp"
+#include "files/disk.hpp"
+#include "validation.hpp"
 
 #ifndef QDSTAR_VERSION
 #define QDSTAR_VERSION "unknown"
@@ -94,7 +96,16 @@ void JobManager::worker_loop(int) {
       continue;
     }
     ++running_;
-    run_job(*job);
+    try {
+      run_job(*job);
+    } catch (const std::exception& e) {
+      // A store write before the run (an event) failed, a full disk for instance: the job fails with
+      // the reason once the store takes it; the worker goes on.
+      std::fprintf(stderr, "qdstard: running %s: %s\n", job->id.c_str(), e.what());
+      (void)until_stored(job->id, [&] { store_->finish_job(job->id, storage::kFailed, capped(std::string("internal error: ") + e.what()), ""); });
+      hub_.publish(job->id, nullptr, "failed");
+      hub_.retire(job->id);
+    }
     --running_;
   }
 }
@@ -191,42 +202,77 @@ void JobManager::run_job(const storage::JobRecord& job) {
       try { store_->add_event(job.id, "message", "body cache: " + e); } catch (...) {}
     }
   }
-  try {
-    if (draining_ && !cancelled() && !(ran && result.ok)) {
-      store_->requeue(job.id, "server draining: checkpointed and requeued");
+  if (draining_ && !cancelled() && !(ran && result.ok)) {
+    if (until_stored(job.id, [&] { store_->requeue(job.id, "server draining: checkpointed and requeued"); }))
       hub_.publish(job.id, nullptr, "requeued (server draining)");
-      return;
-    }
-    std::string state = storage::kCompleted;
-    if (cancelled()) { state = storage::kCancelled; error = "cancelled by request"; }
-    else if (obs && obs->error()) { state = storage::kFailed; error = *obs->error(); }
-    else if (!ran) state = storage::kFailed;
-    else if (!result.ok) { state = storage::kFailed; error = result.error.empty() ? "run failed (no reason given)" : result.error; }
-    std::string summary;
-    if (ran) {
+    return;
+  }
+  std::string state = storage::kCompleted;
+  if (cancelled()) { state = storage::kCancelled; error = "cancelled by request"; }
+  else if (obs && obs->error()) {
+    // The observer stopped the run (a snapshot it could not write): the summary says so, not "cancelled".
+    state = storage::kFailed;
+    error = *obs->error();
+    result.ok = false;
+    result.error = error;
+  }
+  else if (!ran) state = storage::kFailed;
+  else if (!result.ok) { state = storage::kFailed; error = result.error.empty() ? "run failed (no reason given)" : result.error; }
+  std::string summary;
+  if (ran) {
+    try {
       nlohmann::json scene_json = nlohmann::json::parse(job.scene_json, nullptr, false);
       auto s = storage::make_summary(result, obs ? obs->last_snapshot() : "", scene_json, QDSTAR_VERSION);
       s["job_id"] = job.id;
       summary = s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-      storage::write_summary(dir / "summary.json", s);
+      // The store holds the summary too: a summary.json the disk has no room for costs no result.
+      try {
+        storage::write_summary(dir / "summary.json", s);
+      } catch (const std::exception& e) {
+        const std::string full = files::no_space(dir);
+        std::fprintf(stderr, "qdstard: %s: summary.json not written: %s\n", job.id.c_str(), (full.empty() ? e.what() : full).c_str());
+      }
+    } catch (const std::exception& e) {
+      state = storage::kFailed;
+      error = std::string("writing the result: ") + e.what();
     }
-    if (obs) {
-      v1::Progress last = obs->progress();
-      if (state == storage::kCompleted) { last.set_fraction(1); last.set_eta_seconds(0); }
-      store_->set_progress(job.id, progress_to_json(last));
-    }
-    store_->finish_job(job.id, state, error, summary);
-  } catch (const storage::StoreError& e) {
-    std::fprintf(stderr, "qdstard: finishing %s: %s\n", job.id.c_str(), e.what());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "qdstard: finishing %s: %s\n", job.id.c_str(), e.what());
-    try { store_->finish_job(job.id, storage::kFailed, std::string("writing the result: ") + e.what(), ""); } catch (...) {}
   }
+  v1::Progress last = obs ? obs->progress() : v1::Progress{};
+  if (state == storage::kCompleted) { last.set_fraction(1); last.set_eta_seconds(0); }
+  (void)until_stored(job.id, [&] {
+    if (obs) store_->set_progress(job.id, progress_to_json(last));
+    store_->finish_job(job.id, state, error, summary);
+  });
   { std::lock_guard<std::mutex> lk(cancel_mu_); cancel_.erase(job.id); }
   hub_.publish(job.id, obs ? &obs->progress() : nullptr, "finished");
   hub_.retire(job.id);
   if (!job.parent_id.empty()) advance_search(job.parent_id);
   if (!job.sweep_id.empty()) store_->refresh_sweep(job.sweep_id);
+}
+
+bool JobManager::until_stored(const std::string& id, const std::function<void()>& write) {
+  Clock::time_point logged{};
+  for (;;) {
+    try {
+      write();
+      return true;
+    } catch (const storage::StoreError& e) {
+      if (e.code != storage::StoreError::Code::kResourceExhausted && e.code != storage::StoreError::Code::kInternal) {
+        std::fprintf(stderr, "qdstard: finishing %s: %s\n", id.c_str(), e.what());
+        return false;  // refused for good (the job is already final, or gone)
+      }
+      std::string why = files::no_space(cfg_.data);
+      if (why.empty()) why = e.what();
+      if (Clock::now() - logged > std::chrono::minutes(1)) {
+        std::fprintf(stderr, "qdstard: %s: the store cannot record the end of this job (%s); it waits, RUNNING, and is "
+                             "retried every 5 s\n", id.c_str(), why.c_str());
+        hub_.publish(id, nullptr, "waiting to be stored: " + why);
+        logged = Clock::now();
+      }
+    }
+    std::unique_lock<std::mutex> lk(work_mu_);
+    if (work_cv_.wait_for(lk, std::chrono::seconds(5), [&] { return stopping_.load(); })) return false;
+  }
 }
 
 /// The stored Q_D* of the search's target (material, impactor material, radius, speed and angle equal

@@ -112,6 +112,7 @@ v1::SubmitSweepResponse JobManager::submit_sweep(const Caller& who, const v1::Su
   sw.priority = req.priority();
   sw.owner = who.user;  // its search jobs are theirs too
   for (const auto& [k, v] : req.labels()) sw.labels[k] = v;
+  check_disk();
   bool existing = false;
   const auto stored = guarded([&] { return store_->submit_sweep(sw, jobs, existing, cfg_.max_jobs_per_user); });
   if (!existing)

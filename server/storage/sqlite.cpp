@@ -96,8 +96,19 @@ Stmt& Stmt::check_bind(int rc) {
   return *this;
 }
 
+namespace {
+
+/// A full disk (SQLITE_FULL): kResourceExhausted with a message that says so.
+[[noreturn]] void throw_full(sqlite3* db, const std::string& op) {
+  throw StoreError(Code::kResourceExhausted, op + ": no space left on the disk of the job store (SQLite: " +
+                                                 sqlite3_errmsg(db) + "); free space there");
+}
+
+}  // namespace
+
 void Stmt::fail(const char* stage) const {
   const int code = sqlite3_extended_errcode(db_);
+  if ((code & 0xff) == SQLITE_FULL) throw_full(db_, op_);
   const Code c = (code == SQLITE_CONSTRAINT_UNIQUE || code == SQLITE_CONSTRAINT_PRIMARYKEY) ? Code::kAlreadyExists
                                                                                            : Code::kInternal;
   throw StoreError(c, op_ + ": SQLite " + stage + " failed: " + sqlite3_errmsg(db_));
@@ -111,6 +122,7 @@ void exec(sqlite3* db, const char* sql, const std::string& op) {
   if (rc != SQLITE_OK) {
     std::string text = msg != nullptr ? msg : sqlite3_errmsg(db);
     sqlite3_free(msg);
+    if ((rc & 0xff) == SQLITE_FULL || (sqlite3_extended_errcode(db) & 0xff) == SQLITE_FULL) throw_full(db, op);
     throw StoreError(Code::kInternal, op + ": " + text);
   }
 }

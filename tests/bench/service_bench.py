@@ -171,7 +171,7 @@ COLLISION = {"dimension": 3, "collision": {"target": {"radius": 10000, "material
 
 
 def overhead_test(repeats):
-    """Interleaved (run, service, run, service, ...) so that drifts of the machine hit both alike."""
+    """Interleaved (run, service[, secure], in a rotating order) so that drifts of the machine hit each alike."""
     res = {"scene": COLLISION, "run": [], "service": [], "service_job_wall": [], "slow_watchers": None}
     data = os.path.join(args.work, "ov-data")
     shutil.rmtree(data, ignore_errors=True)
@@ -181,7 +181,7 @@ def overhead_test(repeats):
         res["secure"] = []
         shutil.rmtree(data + "-secure", ignore_errors=True)
         secure = start_server(data + "-secure", "--workers", "1", "--threads-per-job", "2", secure=True)
-    for i in range(repeats):
+    def arm_run(i):
         path = os.path.join(args.work, f"ov-run-{i}.json")
         with open(path, "w") as f:
             json.dump(dict(COLLISION, name=f"run-{i}"), f)
@@ -189,6 +189,9 @@ def overhead_test(repeats):
         subprocess.run([args.qdstard, "run", path, "--out-dir", os.path.join(args.work, f"ov-run-{i}"), "--threads", "2"],
                        capture_output=True, check=True)
         res["run"].append(time.time() - t0)
+        print(f"overhead: qdstard run {res['run'][-1]:.2f} s", flush=True)
+
+    def arm_service(i):
         path = os.path.join(args.work, f"ov-svc-{i}.json")
         with open(path, "w") as f:
             json.dump(dict(COLLISION, name=f"svc-{i}"), f)
@@ -198,17 +201,25 @@ def overhead_test(repeats):
         jid = json.loads(out.splitlines()[0])["id"]
         j = json.loads(cli(addr, "get", jid, "-o", "json")[1])
         res["service_job_wall"].append(j.get("wall_seconds"))
-        print(f"overhead: qdstard run {res['run'][-1]:.2f} s; service submit + watch {res['service'][-1]:.2f} s "
+        print(f"overhead: service submit + watch {res['service'][-1]:.2f} s "
               f"(job wall {j.get('wall_seconds'):.2f} s), {len(out.splitlines())} progress lines", flush=True)
-        if secure:
-            path = os.path.join(args.work, f"ov-tls-{i}.json")
-            with open(path, "w") as f:
-                json.dump(dict(COLLISION, name=f"tls-{i}"), f)
-            t0 = time.time()
-            rc, out, err, _ = cli(secure[1], "submit", path, "--watch", "-o", "json", timeout=900)
-            res["secure"].append(time.time() - t0)
-            expect(rc == 0, f"overhead: the job through TLS and a token completes (rc={rc} {err.strip()[:160]})")
-            print(f"overhead: service with TLS and a token, submit + watch {res['secure'][-1]:.2f} s", flush=True)
+
+    def arm_secure(i):
+        path = os.path.join(args.work, f"ov-tls-{i}.json")
+        with open(path, "w") as f:
+            json.dump(dict(COLLISION, name=f"tls-{i}"), f)
+        t0 = time.time()
+        rc, out, err, _ = cli(secure[1], "submit", path, "--watch", "-o", "json", timeout=900)
+        res["secure"].append(time.time() - t0)
+        expect(rc == 0, f"overhead: the job through TLS and a token completes (rc={rc} {err.strip()[:160]})")
+        print(f"overhead: service with TLS and a token, submit + watch {res['secure'][-1]:.2f} s", flush=True)
+
+    # The arms in a rotating order (ABC, BCA, CAB, ...): a drift of the machine within a round hits
+    # each arm alike.
+    arms = [arm_run, arm_service] + ([arm_secure] if secure else [])
+    for i in range(repeats):
+        for k in range(len(arms)):
+            arms[(i + k) % len(arms)](i)
     # Five watchers that never read their output: their pipes fill, their streams stall.
     walls = []
     for i in range(repeats):

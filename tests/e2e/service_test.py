@@ -570,6 +570,40 @@ expect(refused and "--max-calls-per-second" in refused[0] and sum(1 for c in cod
        f"{refused[0].strip()[:160] if refused else ''}")
 rsrv.term()
 
+# --- a full disk (F8, F9, F10): a small tmpfs (root only) -------------------------------------------
+full = os.path.join(WORK, "full")
+os.makedirs(full, exist_ok=True)
+mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=32m", "tmpfs", full], capture_output=True, text=True)
+if mounted.returncode == 0:
+    try:
+        fsrv = Server(os.path.join(full, "data"), "--min-free-mb", "4").start()
+        st = os.statvfs(full)
+        filler = os.path.join(full, "filler")
+        with open(filler, "wb") as f:  # leave about 6 MiB free
+            f.write(b"\0" * max(0, st.f_bavail * st.f_frsize - (6 << 20)))
+        filling = {"name": "fills-the-disk", "dimension": 1, "t_end": 0.2, "snapshots": 50,
+                   "shock_tube": dict(SOD["shock_tube"], particles=5000)}  # about 0.5 MB a snapshot
+        rc, fj, err = submit(fsrv.addr, scene_file("filling.json", filling))
+        j = wait_state(fsrv.addr, fj.get("id", "x"), ("COMPLETED", "FAILED", "CANCELLED"), 300) if rc == 0 else {}
+        expect(j.get("state") == "FAILED" and "no space left on device" in j.get("error", ""),
+               f"a job that fills the disk fails with a reason naming the disk: {j.get('state')} {j.get('error', err)[:200]}")
+        rc, _, err = cli("list", server=fsrv.addr, check=False)
+        expect(rc == 0, f"on the full disk the server keeps answering: rc={rc}")
+        rc, _, err = submit(fsrv.addr, sod)
+        expect(rc == 3 and "RESOURCE_EXHAUSTED" in err and "no space left on device" in err and "--min-free-mb" in err,
+               f"a submit on the full disk: RESOURCE_EXHAUSTED naming the disk: rc={rc} {err.strip()[:200]}")
+        os.remove(filler)
+        rc, ok_job, err = submit(fsrv.addr, sod)
+        j = wait_state(fsrv.addr, ok_job.get("id", "x"), ("COMPLETED", "FAILED"), 120) if rc == 0 else {}
+        expect(j.get("state") == "COMPLETED", f"space freed: jobs are taken and run again: {j.get('state')} {err.strip()[:160]}")
+        rc, took = fsrv.term()
+        expect(rc == 0, f"SIGTERM after a full disk exits 0 (F9): rc={rc} in {took:.1f} s")
+        expect(integrity(os.path.join(full, "data")) == "ok", "the store on the once full disk passes integrity_check")
+    finally:
+        subprocess.run(["umount", "-l", full], capture_output=True)
+else:
+    print(f"skip: cannot mount a tmpfs here ({mounted.stderr.strip()[:120]}): the full-disk test needs root")
+
 # --- a fresh store beside job folders is refused at start-up (F6) ------------------------------------
 orphaned = os.path.join(WORK, "orphaned")
 shutil.copytree(os.path.join(data, "jobs"), os.path.join(orphaned, "jobs"))

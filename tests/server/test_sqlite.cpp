@@ -69,6 +69,28 @@ TEST_F(SqliteTest, ErrorsNameTheOperationAndCode) {
   }
 }
 
+// A full disk (SQLITE_FULL, here from a page limit on the file) is kResourceExhausted saying so, not
+// an internal error: a submit then gets RESOURCE_EXHAUSTED, and a job's end is retried (F10).
+TEST_F(SqliteTest, AFullDiskIsResourceExhaustedSayingSo) {
+  Connection c(dir_ / "full.sqlite", "open");
+  exec(c.get(), "CREATE TABLE t (s TEXT)", "create");
+  exec(c.get(), "PRAGMA max_page_count = 8", "limit");
+  try {
+    for (int i = 0; i < 1000; ++i) Stmt(c.get(), "INSERT INTO t VALUES (?)", "insert row").bind(1, std::string(4000, 'x')).run();
+    FAIL() << "the page limit was never reached";
+  } catch (const StoreError& e) {
+    EXPECT_EQ(e.code, StoreError::Code::kResourceExhausted) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no space left on the disk of the job store"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("insert row"), std::string::npos) << e.what();
+  }
+  try {
+    exec(c.get(), "INSERT INTO t VALUES (zeroblob(100000))", "exec insert");
+    FAIL() << "the page limit was never reached";
+  } catch (const StoreError& e) {
+    EXPECT_EQ(e.code, StoreError::Code::kResourceExhausted) << e.what();
+  }
+}
+
 TEST_F(SqliteTest, TransactionRollsBackUnlessCommitted) {
   Connection c(dir_ / "c.sqlite", "open");
   exec(c.get(), "CREATE TABLE t (x INTEGER)", "create");
