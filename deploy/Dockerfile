@@ -16,7 +16,7 @@ RUN bash deploy/setup.sh build
 
 FROM debian:12
 RUN apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libhdf5-103-1 libsqlite3-0 libgomp1 && rm -rf /var/lib/apt/lists/*
+      libgrpc++1.51 libprotobuf32 libhdf5-103-1 libsqlite3-0 libgomp1 libcivetweb1 && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/server/qdstard /src/build/client/qdstar /usr/local/bin/
 RUN useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin qdstard && mkdir -p /data && chown qdstard /data
 USER qdstard

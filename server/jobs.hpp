@@ -25,6 +25,7 @@
 #include <grpcpp/support/status.h>
 
 #include "qdstar/v1/service.pb.h"
+#include "metrics.hpp"
 #include "sim/bodies.hpp"
 #include "storage/store.hpp"
 
@@ -49,6 +50,7 @@ struct ServeConfig {
   std::string tls_client_ca;          ///< PEM file: client certificates signed by it are required (mTLS)
   bool insecure = false;              ///< allow plaintext, or no users, on an address other than loopback
   std::string reflection = "auto";    ///< gRPC reflection: "on", "off", "auto" (on unless the store has users)
+  std::string metrics_listen;         ///< HOST:PORT of the Prometheus endpoint (/metrics); "" = none
 };
 
 /// Throws std::runtime_error when DATA/qdstar.sqlite is missing or empty while DATA/jobs/ holds job
@@ -151,6 +153,7 @@ class JobManager {
   SnapshotFile snapshot_file(const Caller& who, const std::string& job_id, const std::string& name);
 
   Hub& hub() { return hub_; }
+  Metrics& metrics() { return metrics_; }
   storage::Store& store() { return *store_; }
   const ServeConfig& config() const { return cfg_; }
 
@@ -179,6 +182,7 @@ class JobManager {
   std::unique_ptr<storage::Store> store_;
   std::unique_ptr<sim::BodyCache> bodies_;
   Hub hub_;
+  Metrics metrics_;
   std::atomic<bool> draining_{false}, stopping_{false};
   std::vector<std::thread> workers_;
   std::mutex work_mu_;

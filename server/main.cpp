@@ -253,6 +253,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   serve_cmd->add_flag("--insecure", cfg.insecure,
                       "Allow plaintext, or a store without users, on an address other than loopback (refused otherwise)");
+  serve_cmd->add_option("--metrics-listen", cfg.metrics_listen, "HOST:PORT of a Prometheus endpoint, http://HOST:PORT/metrics (default: none)");
   serve_cmd->add_option("--reflection", cfg.reflection, "gRPC reflection: on, off, or auto (on unless the store has users)")
       ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
 

@@ -243,6 +243,8 @@ void JobManager::run_job(const storage::JobRecord& job) {
     if (obs) store_->set_progress(job.id, progress_to_json(last));
     store_->finish_job(job.id, state, error, summary);
   });
+  metrics_.job_finished(job.kind, !job.parent_id.empty(), state, ran ? result.wall_seconds : -1,
+                        ran ? result.steps * result.particles : 0);
   { std::lock_guard<std::mutex> lk(cancel_mu_); cancel_.erase(job.id); }
   hub_.publish(job.id, obs ? &obs->progress() : nullptr, "finished");
   hub_.retire(job.id);

@@ -27,6 +27,7 @@
 #include "qdstar/v1/service.grpc.pb.h"
 #include "auth.hpp"
 #include "limits.hpp"
+#include "metrics.hpp"
 #include "storage/sha256.hpp"
 #include "validation.hpp"
 #include "watch.hpp"
@@ -49,6 +50,14 @@ Status call(F&& f) {
   } catch (const std::exception& e) {
     return Status(StatusCode::INTERNAL, capped(e.what()));
   }
+}
+
+/// `call`, counted in the metrics under `method`.
+template <class F>
+Status counted(Metrics& metrics, const char* method, F&& f) {
+  Status s = call(std::forward<F>(f));
+  metrics.rpc(method, s.error_code());
+  return s;
 }
 
 /// libprotobuf's log lines (one for every request with invalid UTF-8 in a string, for instance) at
@@ -88,31 +97,31 @@ class Service final : public ServiceBase {
   void stop() { pump_.stop(); }
 
   Status SubmitJob(ServerContext* ctx, const v1::SubmitJobRequest* req, v1::SubmitJobResponse* out) override {
-    return call([&] { *out = m_.submit_job(who(ctx), *req); });
+    return counted(m_.metrics(), "SubmitJob", [&] { *out = m_.submit_job(who(ctx), *req); });
   }
   Status GetJob(ServerContext* ctx, const v1::GetJobRequest* req, v1::Job* out) override {
-    return call([&] { *out = m_.get_job(who(ctx), req->id()); });
+    return counted(m_.metrics(), "GetJob", [&] { *out = m_.get_job(who(ctx), req->id()); });
   }
   Status ListJobs(ServerContext* ctx, const v1::ListJobsRequest* req, v1::ListJobsResponse* out) override {
-    return call([&] { *out = m_.list_jobs(who(ctx), *req); });
+    return counted(m_.metrics(), "ListJobs", [&] { *out = m_.list_jobs(who(ctx), *req); });
   }
   Status CancelJob(ServerContext* ctx, const v1::CancelJobRequest* req, v1::Job* out) override {
-    return call([&] { *out = m_.cancel_job(who(ctx), req->id()); });
+    return counted(m_.metrics(), "CancelJob", [&] { *out = m_.cancel_job(who(ctx), req->id()); });
   }
   Status SubmitSweep(ServerContext* ctx, const v1::SubmitSweepRequest* req, v1::SubmitSweepResponse* out) override {
-    return call([&] { *out = m_.submit_sweep(who(ctx), *req); });
+    return counted(m_.metrics(), "SubmitSweep", [&] { *out = m_.submit_sweep(who(ctx), *req); });
   }
   Status GetSweep(ServerContext* ctx, const v1::GetSweepRequest* req, v1::Sweep* out) override {
-    return call([&] { *out = m_.get_sweep(who(ctx), req->id()); });
+    return counted(m_.metrics(), "GetSweep", [&] { *out = m_.get_sweep(who(ctx), req->id()); });
   }
   Status ListSweeps(ServerContext* ctx, const v1::ListSweepsRequest* req, v1::ListSweepsResponse* out) override {
-    return call([&] { *out = m_.list_sweeps(who(ctx), *req); });
+    return counted(m_.metrics(), "ListSweeps", [&] { *out = m_.list_sweeps(who(ctx), *req); });
   }
   Status CancelSweep(ServerContext* ctx, const v1::CancelSweepRequest* req, v1::Sweep* out) override {
-    return call([&] { *out = m_.cancel_sweep(who(ctx), req->id()); });
+    return counted(m_.metrics(), "CancelSweep", [&] { *out = m_.cancel_sweep(who(ctx), req->id()); });
   }
   Status QueryCurve(ServerContext* ctx, const v1::QueryCurveRequest* req, v1::QdstarCurve* out) override {
-    return call([&] { *out = m_.curve(who(ctx), *req); });
+    return counted(m_.metrics(), "QueryCurve", [&] { *out = m_.curve(who(ctx), *req); });
   }
 
   // Watch streams run on the callback API (watch.hpp): an open stream holds no thread.
@@ -124,6 +133,15 @@ class Service final : public ServiceBase {
   }
 
   Status FetchSnapshot(ServerContext* ctx, const v1::FetchSnapshotRequest* req, grpc::ServerWriter<v1::SnapshotChunk>* w) override {
+    Status s = fetch_snapshot(ctx, req, w);
+    m_.metrics().rpc("FetchSnapshot", s.error_code());
+    return s;
+  }
+
+  int watch_streams() const { return slots_.open(); }
+
+ private:
+  Status fetch_snapshot(ServerContext* ctx, const v1::FetchSnapshotRequest* req, grpc::ServerWriter<v1::SnapshotChunk>* w) {
     if (req->chunk_size() < 0 || req->chunk_size() > (4 << 20))
       return Status(StatusCode::INVALID_ARGUMENT, "chunk_size: must be in [0, 4194304] bytes");
     JobManager::SnapshotFile file;
@@ -169,7 +187,6 @@ class Service final : public ServiceBase {
     return Status::OK;
   }
 
- private:
   /// The caller of a call, which counts against their call rate (`counted`).
   Caller caller(const grpc::ServerContextBase* ctx, bool counted) {
     Caller c = auth_.authenticate(ctx->client_metadata());
@@ -273,6 +290,21 @@ int serve(const ServeConfig& config) {
   manager->start();
   auto* health = server->GetHealthCheckService();
   if (health) health->SetServingStatus(true);
+  std::unique_ptr<MetricsServer> metrics;
+  if (!config.metrics_listen.empty()) {
+    try {
+      metrics = std::make_unique<MetricsServer>(config.metrics_listen, [&] {
+        return manager->metrics().text(manager->store(), config.data, service.watch_streams());
+      });
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "qdstard: %s\n", e.what());
+      server->Shutdown();
+      manager->drain();
+      return 2;
+    }
+    std::fprintf(stderr, "qdstard: metrics on http://%s/metrics (Prometheus text; no authentication)\n",
+                 config.metrics_listen.c_str());
+  }
   std::fprintf(stderr, "qdstard: serving on %s (%s; %s; reflection %s; data %s, %d worker(s))\n", config.listen.c_str(),
                config.tls_cert.empty() ? "plaintext"
                : config.tls_client_ca.empty() ? "TLS"
@@ -290,6 +322,7 @@ int serve(const ServeConfig& config) {
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   server->Wait();
   service.stop();
+  metrics.reset();
   manager.reset();
   std::fprintf(stderr, "qdstard: stopped\n");
   return 0;

@@ -88,6 +88,7 @@ class Stream : public StreamBase, public grpc::ServerWriteReactor<Update>, publi
   /// The next update into `u` if there is a change to send (false: nothing new yet).
   virtual bool next(Update& u) = 0;
   virtual bool is_final(const Update& u) const = 0;
+  virtual const char* method() const = 0;
 
   JobManager& m_;
   grpc::CallbackServerContext* ctx_;
@@ -101,6 +102,7 @@ class Stream : public StreamBase, public grpc::ServerWriteReactor<Update>, publi
   void finish(const grpc::Status& s) {
     if (finished_) return;
     finished_ = true;
+    m_.metrics().rpc(method(), s.error_code());
     this->Finish(s);
   }
 
@@ -142,6 +144,7 @@ class JobStream final : public Stream<v1::JobUpdate> {
     return true;
   }
   bool is_final(const v1::JobUpdate& u) const override { return final_state(u.job().state()); }
+  const char* method() const override { return "WatchJob"; }
 
  private:
   v1::JobUpdate update() {
@@ -179,6 +182,7 @@ class SweepStream final : public Stream<v1::SweepUpdate> {
     return true;
   }
   bool is_final(const v1::SweepUpdate& u) const override { return final_state(u.sweep().state()); }
+  const char* method() const override { return "WatchSweep"; }
 
  private:
   v1::SweepUpdate read() {

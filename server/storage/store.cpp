@@ -175,6 +175,16 @@ std::int64_t Store::count_jobs(const JobFilter& filter) {
   return n;
 }
 
+std::vector<Store::JobCount> Store::job_counts() {
+  std::lock_guard lk(mu_);
+  Txn t(db_->get(), false, "job_counts");
+  Stmt s(db_->get(), "SELECT state, runs_on_worker, count(*) FROM jobs GROUP BY state, runs_on_worker", t.op());
+  std::vector<JobCount> out;
+  while (s.step()) out.push_back({s.text(0), s.int64(1) != 0, s.int64(2)});
+  t.commit();
+  return out;
+}
+
 void Store::set_progress(const std::string& id, const std::string& progress_json) {
   std::lock_guard lk(mu_);
   Txn t(db_->get(), true, "set_progress(" + id + ")");

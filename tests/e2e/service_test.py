@@ -17,6 +17,7 @@ usage: service_test.py QDSTARD QDSTAR WORK_DIR [WATCH_MANY]
 """
 import hashlib
 import json
+import re
 import os
 import shutil
 import signal
@@ -25,6 +26,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+import urllib.request
 
 QDSTARD, QDSTAR, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
 WATCH_MANY = sys.argv[4] if len(sys.argv) > 4 else None
@@ -569,6 +571,64 @@ expect(refused and "--max-calls-per-second" in refused[0] and sum(1 for c in cod
        f"past the call rate a user gets RESOURCE_EXHAUSTED naming it ({len(refused)} of 16 refused), another is served: "
        f"{refused[0].strip()[:160] if refused else ''}")
 rsrv.term()
+
+# --- metrics (issue 14 item 5): Prometheus text on --metrics-listen -----------------------------------
+def exposition_errors(text):
+    """What breaks the text format 0.0.4: TYPE before samples, sample syntax, histogram buckets."""
+    errors, types, buckets = [], {}, {}
+    sample = re.compile(r'^([a-zA-Z_:][a-zA-Z0-9_:]*)(\{(?:[a-zA-Z_][a-zA-Z0-9_]*="(?:[^"\\]|\\.)*",?)*\})? (-?[0-9.eE+]+|[+-]Inf|NaN)$')
+    for line in text.splitlines():
+        if line.startswith("# TYPE "):
+            _, _, name, kind = line.split(" ", 3)
+            types[name] = kind
+            continue
+        if line.startswith("#") or not line:
+            continue
+        m = sample.match(line)
+        if not m:
+            errors.append(f"not a sample: {line!r}")
+            continue
+        name = m.group(1)
+        base = re.sub(r"_(bucket|sum|count)$", "", name) if name not in types else name
+        if base not in types:
+            errors.append(f"{name}: no # TYPE before its samples")
+        if name.endswith("_bucket"):
+            labels = re.sub(r',?le="[^"]*"', "", m.group(2) or "")
+            buckets.setdefault((base, labels), []).append(float(m.group(3)))
+    for key, counts in buckets.items():
+        if counts != sorted(counts):
+            errors.append(f"{key}: buckets not cumulative {counts}")
+    return errors
+
+
+msrv = Server(data, "--metrics-listen", f"127.0.0.1:{free_port()}")
+metrics_addr = msrv.extra[1]
+msrv.start()
+try:
+    text = urllib.request.urlopen(f"http://{metrics_addr}/metrics", timeout=30).read().decode()
+except OSError as e:
+    text = ""
+    print(f"metrics: {e}", file=sys.stderr)
+errors = exposition_errors(text)
+expect(text and not errors, f"the metrics endpoint serves valid Prometheus text ({len(text.splitlines())} lines): {errors[:3]}")
+if shutil.which("promtool"):
+    p = subprocess.run(["promtool", "check", "metrics"], input=text, capture_output=True, text=True)
+    expect(p.returncode == 0, f"promtool check metrics: {p.stdout.strip()[:200]} {p.stderr.strip()[:200]}")
+else:
+    print("skip: promtool is not installed; the format is checked by this script only")
+rc, out, _ = cli("list", "--all", "-o", "json", server=msrv.addr)
+listed = {}
+for line in out.splitlines():
+    if line.strip():
+        st = json.loads(line)["state"]
+        listed[st] = listed.get(st, 0) + 1
+served = {m.group(1): int(m.group(2)) for m in re.finditer(r'^qdstar_jobs\{state="(\w+)"\} (\d+)$', text, re.M)}
+expect(rc == 0 and all(served.get(k, 0) == v for k, v in listed.items()) and sum(served.values()) == sum(listed.values()),
+       f"the job counts of the metrics match `qdstar list`: {served} vs {listed}")
+rc, _, _ = cli("get", "job-00000000000000aa", server=msrv.addr, check=False)
+text = urllib.request.urlopen(f"http://{metrics_addr}/metrics", timeout=30).read().decode()
+expect('qdstar_rpcs_total{method="GetJob",code="NOT_FOUND"} 1' in text, "the RPCs are counted by method and code")
+msrv.term()
 
 # --- a full disk (F8, F9, F10): a small tmpfs (root only) -------------------------------------------
 full = os.path.join(WORK, "full")

@@ -22,10 +22,10 @@ if(TARGET qdstard)
   find_package(nlohmann_json CONFIG REQUIRED)
   set(manager_dir ${PROJECT_SOURCE_DIR}/server)
   foreach(name test_validation test_faults test_auth)
-    qdstar_add_test(${name} SOURCES ${name}.cpp ${manager_dir}/jobs.cpp ${manager_dir}/validation.cpp ${manager_dir}/auth.cpp ${manager_dir}/limits.cpp
+    qdstar_add_test(${name} SOURCES ${name}.cpp ${manager_dir}/jobs.cpp ${manager_dir}/validation.cpp ${manager_dir}/auth.cpp ${manager_dir}/limits.cpp ${manager_dir}/metrics.cpp
       ${manager_dir}/sweeps.cpp ${manager_dir}/curve.cpp ${manager_dir}/scheduler.cpp ${manager_dir}/observer.cpp
       ${manager_dir}/hub.cpp ${manager_dir}/records.cpp ${manager_dir}/convert.cpp
-      LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage gRPC::grpc++ nlohmann_json::nlohmann_json
+      LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage gRPC::grpc++ nlohmann_json::nlohmann_json qdstar::civetweb
            SQLite::SQLite3 LABELS unit)
     target_include_directories(${name} PRIVATE ${manager_dir})
     target_compile_definitions(${name} PRIVATE QDSTAR_VERSION="test")

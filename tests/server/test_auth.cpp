@@ -1,6 +1,7 @@
 // Users and ownership (issue "Remote for real", item 2), in-process: the job manager on behalf of two
 // users and an admin (without workers: jobs stay queued), and the Authenticator that finds the caller
-// of a call from its "authorization" metadata. The same over gRPC and TLS, with `qdstard user` and
+// of a call from its "authorization" metadata; the limits per user (item 4) and the metrics' text
+// (item 5). The same over gRPC and TLS, with `qdstard user` and
 // the CLI, is in tests/e2e/service_test.py.
 #include "auth.hpp"
 #include "jobs.hpp"
@@ -242,6 +243,34 @@ TEST(Limits, WatchSlotsPerUserAndInAll) {
   EXPECT_EQ(slots.open(), 0);  // each slot given back once
   StreamSlots::Slot again(slots, "alice");
   EXPECT_EQ(slots.open(), 1);
+}
+
+TEST_F(Ownership, MetricsCountCallsJobsAndBucketsCumulatively) {
+  (void)submit(alice_, sod_scene());
+  Metrics& x = m_->metrics();
+  x.rpc("GetJob", grpc::StatusCode::NOT_FOUND);
+  x.rpc("GetJob", grpc::StatusCode::NOT_FOUND);
+  x.rpc("SubmitJob", grpc::StatusCode::OK);
+  x.job_finished("collision", true, "COMPLETED", 2.0, 1000);
+  x.job_finished("collision", false, "FAILED", 50.0, 500);
+  const std::string t = x.text(m_->store(), dir_, 3);
+  auto has = [&](const std::string& line) { return t.find("\n" + line + "\n") != std::string::npos; };
+  EXPECT_TRUE(has("qdstar_rpcs_total{method=\"GetJob\",code=\"NOT_FOUND\"} 2")) << t;
+  EXPECT_TRUE(has("qdstar_rpcs_total{method=\"SubmitJob\",code=\"OK\"} 1")) << t;
+  EXPECT_TRUE(has("qdstar_jobs_finished_total{state=\"FAILED\"} 1")) << t;
+  // Cumulative buckets: 2 s falls in le=3, 50 s in le=100; +Inf holds both.
+  EXPECT_TRUE(has("qdstar_job_duration_seconds_bucket{kind=\"collision\",le=\"1\"} 0")) << t;
+  EXPECT_TRUE(has("qdstar_job_duration_seconds_bucket{kind=\"collision\",le=\"3\"} 1")) << t;
+  EXPECT_TRUE(has("qdstar_job_duration_seconds_bucket{kind=\"collision\",le=\"100\"} 2")) << t;
+  EXPECT_TRUE(has("qdstar_job_duration_seconds_bucket{kind=\"collision\",le=\"+Inf\"} 2")) << t;
+  EXPECT_TRUE(has("qdstar_job_duration_seconds_count{kind=\"collision\"} 2")) << t;
+  EXPECT_TRUE(has("qdstar_trial_duration_seconds_count 1")) << t;  // only the trial
+  EXPECT_TRUE(has("qdstar_particle_updates_total 1500")) << t;
+  // Gauges from the store: alice's queued job (no workers run here).
+  EXPECT_TRUE(has("qdstar_jobs{state=\"QUEUED\"} 1")) << t;
+  EXPECT_TRUE(has("qdstar_queue_depth 1")) << t;
+  EXPECT_TRUE(has("qdstar_watch_streams 3")) << t;
+  EXPECT_NE(t.find("\nqdstar_disk_free_bytes "), std::string::npos);
 }
 
 TEST(Tokens, AreRandomHexOfTheirPrefixAndNamesAreChecked) {

@@ -169,6 +169,13 @@ class Store {
   std::vector<JobRecord> list_jobs(const JobFilter& filter, int page_size, const std::string& page_token,
                                    std::string& next_page_token);
   std::int64_t count_jobs(const JobFilter& filter);
+  /// Jobs by state and by whether they run on a worker (one query, for the metrics).
+  struct JobCount {
+    std::string state;
+    bool on_worker = true;
+    std::int64_t count = 0;
+  };
+  std::vector<JobCount> job_counts();
 
   /// Latest progress of a running job (no event).
   void set_progress(const std::string& id, const std::string& progress_json);
