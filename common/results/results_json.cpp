@@ -68,10 +68,9 @@ std::optional<PhaseSeconds> seconds_of(const json& m) {
 }
 
 void put(json& j, json& m, const HydroResult& h) {
-  (void)j;
   m["boundary_work"] = number(h.boundary_work);
   m["cold_floor_energy"] = number(h.cold_floor_energy);
-  m["neighbour_list_builds"] = count(h.neighbour_list_builds);
+  j["provenance"]["neighbour_list_builds"] = count(h.neighbour_list_builds);  // a resumed run rebuilds its lists
   put(m, "l1_window_half_width", h.l1_window_half_width);
   put(m, "l1_window_radius", h.l1_window_radius);
   put(m, "shock_radius", h.shock_radius);
@@ -79,11 +78,13 @@ void put(json& j, json& m, const HydroResult& h) {
   put(m, "peak_density", h.peak_density);
   put(m, "peak_density_exact", h.peak_density_exact);
 }
-HydroResult hydro_of(const json& m) {
+HydroResult hydro_of(const json& j, const json& m) {
   HydroResult h;
   h.boundary_work = num(m, "boundary_work");
   h.cold_floor_energy = num(m, "cold_floor_energy");
-  h.neighbour_list_builds = integer(m, "neighbour_list_builds");
+  // In "provenance"; summaries written before it have it among the metrics.
+  const json& p = has(j, "provenance") && j["provenance"].is_object() ? j["provenance"] : m;
+  h.neighbour_list_builds = integer(has(p, "neighbour_list_builds") ? p : m, "neighbour_list_builds");
   h.l1_window_half_width = maybe(m, "l1_window_half_width");
   h.l1_window_radius = maybe(m, "l1_window_radius");
   h.shock_radius = maybe(m, "shock_radius");
@@ -263,6 +264,7 @@ void to_json(json& j, const Result& r) {
   if (r.l1) j["l1"] = {{"density", number(r.l1->density)}, {"velocity", number(r.l1->velocity)},
                        {"pressure", number(r.l1->pressure)}};
   json m = json::object();
+  j["provenance"] = {{"notes", r.provenance}};
   std::visit([&](const auto& part) {
     if constexpr (!std::is_same_v<std::decay_t<decltype(part)>, std::monostate>) put(j, m, part);
   }, r.problem);
@@ -285,12 +287,14 @@ void from_json(const json& j, Result& r) {
     r.l1 = L1Error{num(j["l1"], "density"), num(j["l1"], "velocity"), num(j["l1"], "pressure")};
   if (has(j, "physics") && j["physics"].is_array())
     for (const auto& s : j["physics"]) if (s.is_string()) r.physics.push_back(s.get<std::string>());
+  if (has(j, "provenance") && j["provenance"].is_object() && has(j["provenance"], "notes") && j["provenance"]["notes"].is_array())
+    for (const auto& s : j["provenance"]["notes"]) if (s.is_string()) r.provenance.push_back(s.get<std::string>());
   const json m = has(j, "metrics") && j["metrics"].is_object() ? j["metrics"] : json::object();
   if (has(j, "specific_impact_energy") || is_collision_history(j)) r.problem = collision_of(j, m);
   else if (has(j, "runs") || has(j, "qdstar")) r.problem = search_of(j, m);
   else if (has(j, "rms_speed_over_escape")) r.problem = sphere_of(j, m);
   else if (has(j, "initial_total_energy")) r.problem = evrard_of(j, m);
-  else if (has(m, "neighbour_list_builds")) r.problem = hydro_of(m);
+  else if (has(m, "boundary_work") || has(m, "neighbour_list_builds")) r.problem = hydro_of(j, m);
 }
 
 void to_json(json& j, const TrialRecord& t) {

@@ -188,6 +188,8 @@ void Collision::start_hydro() {
     wall_before_ = loop_.wall_seconds;
     hydro_before_ = loop_.hydro_seconds;
     for (const auto& row : resume_->history) history().push_back(sample_of_row(row));
+    out_.r.provenance.push_back("resumed from a checkpoint in the " + std::string(loop_.phase == 2 ? "gravity-only" : "hydro") +
+                                " phase at t = " + fmt(sim.time()) + " s (step " + std::to_string(sim.steps()) + ")");
   } else {
     sim.initialise();
     loop_.e_scale = sim.kinetic_energy() + std::abs(sim.potential_energy()) + sim.internal_energy();
@@ -359,7 +361,7 @@ CollisionRun Collision::run() {
                       " crossing times 2R/c), ended: " + loop_.hydro_end + "; peak pressure " + fmt(loop_.p_peak) +
                       " Pa");
   r.physics.push_back("hydro phase " + describe_steps(sim.time_bins(), sim.steps(), sim.moving()));
-  r.physics.push_back("hydro phase " + sim.phase_times().describe());
+  r.provenance.push_back("hydro phase " + sim.phase_times().describe());
   r.physics.push_back("detached particles (h at h_max = " + fmt(ex_.h_max) + " m, no hydro neighbours): at most " +
                       std::to_string(loop_.detached_max));
   const double vap_end = vapour_fraction(sim.particles(), s_.mats);

@@ -244,7 +244,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
       sim.restore(*resume, "sim.");
       next = static_cast<int>(checkpoint_scalar(*resume, "next_snapshot"));
       wall_before = checkpoint_scalar(*resume, "wall_seconds");
-      r.physics.push_back("resumed from a checkpoint at t = " + std::to_string(sim.time()) + " (step " +
+      r.provenance.push_back("resumed from a checkpoint at t = " + std::to_string(sim.time()) + " (step " +
                           std::to_string(sim.steps()) + ")");
     } else {
       sim.initialise();
@@ -277,7 +277,7 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
   }
   record_end(r, sim);
   r.physics.push_back(describe_steps(sim.time_bins(), sim.steps(), sim.moving()));
-  r.physics.push_back(sim.phase_times().describe());
+  r.provenance.push_back(sim.phase_times().describe());
   auto& hydro = r.as<results::HydroResult>();
   hydro.boundary_work = sim.boundary_work();
   hydro.cold_floor_energy = sim.floor_energy();

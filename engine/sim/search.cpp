@@ -130,8 +130,11 @@ Result run_search(const Ctx& c, const scene::QdstarSearch& qs) {
     r.particles = std::max(r.particles, cr.r.particles);
     r.energy_relative_error = std::max(r.energy_relative_error, cr.r.energy_relative_error);
     if (!cr.r.ok) r.physics.push_back("run " + std::to_string(trials.size()) + " failed: " + cr.r.error);
-    if (r.physics.size() < 8 && cr.r.ok)
-      for (const auto& s : cr.r.physics) if (s.rfind("hydro phase", 0) == 0) r.physics.push_back("run " + std::to_string(trials.size()) + " " + s);
+    if (r.physics.size() < 8 && cr.r.ok) {
+      const std::string run = "run " + std::to_string(trials.size()) + " ";
+      for (const auto& s : cr.r.physics) if (s.rfind("hydro phase", 0) == 0) r.physics.push_back(run + s);
+      for (const auto& s : cr.r.provenance) if (s.rfind("hydro phase", 0) == 0) r.provenance.push_back(run + s);
+    }
     if (c.obs.should_stop()) { r.ok = false; r.error = "cancelled"; return r; }
   }
   search_fields(plan, d, trials.size(), r);

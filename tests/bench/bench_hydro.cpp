@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
               static_cast<long long>(r.steps), r.t_end, r.wall_seconds, ps > 0 ? 1e9 * r.wall_seconds / ps : 0.0,
               l1.density, l1.velocity, l1.pressure, r.energy_relative_error, peak_rss_bytes());
   const nlohmann::json summary = r;  // the metrics as summary.json has them
-  for (const auto& line : r.physics)
+  for (const auto& line : r.provenance)
     if (line.rfind("time per phase", 0) == 0) std::printf(",\"phase_times\":\"%s\"", line.c_str());
   for (const auto& [k, val] : summary["metrics"].items())
     std::printf(",\"%s\":%.6g", k.c_str(), val.is_number() ? val.get<double>() : std::nan(""));

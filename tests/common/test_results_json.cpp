@@ -159,14 +159,27 @@ TEST(ResultsJson, HydroSphereAndEvrardRoundTrip) {
   hy.neighbour_list_builds = 12;
   hy.shock_radius = 0.34;
   hy.shock_radius_exact = 0.35;
+  h.provenance = {"resumed from a checkpoint at t = 0.1 (step 40)"};
   const json jh = h;
   EXPECT_DOUBLE_EQ(jh.at("l1").at("pressure").get<double>(), 0.03);
-  EXPECT_EQ(jh.at("metrics").size(), 5u);  // the three always there, and the two shock radii
+  EXPECT_EQ(jh.at("metrics").size(), 4u);  // the two always there, and the two shock radii
+  // How the run went is apart from the results: the list builds (a resumed run rebuilds) and notes.
+  EXPECT_EQ(jh.at("provenance").at("neighbour_list_builds").get<int>(), 12);
+  EXPECT_EQ(jh.at("provenance").at("notes").size(), 1u);
   EXPECT_FALSE(jh.at("metrics").contains("peak_density"));
   const Result bh = back(h);
   EXPECT_TRUE(bh.l1 == h.l1);
   ASSERT_TRUE(std::holds_alternative<HydroResult>(bh.problem));
   EXPECT_TRUE(std::get<HydroResult>(bh.problem) == hy);
+  EXPECT_EQ(bh.provenance, h.provenance);
+  // A summary written before "provenance" (the builds among the metrics) still reads back.
+  json old = jh;
+  old.erase("provenance");
+  old["metrics"]["neighbour_list_builds"] = 12;
+  Result bo;
+  from_json(old, bo);
+  ASSERT_TRUE(std::holds_alternative<HydroResult>(bo.problem));
+  EXPECT_EQ(std::get<HydroResult>(bo.problem).neighbour_list_builds, 12);
 
   Result s = core();
   auto& sp = s.as<SphereResult>();

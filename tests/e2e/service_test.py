@@ -259,6 +259,10 @@ ref2 = json.load(open(os.path.join(ref2_dir, "summary.json")))
 expect(j.get("state") == "COMPLETED" and resumed and all(ref2[k] == j.get(k) for k in KEYS),
        f"after kill -9 and a restart the job resumes and matches an uninterrupted run bit for bit: {j.get('state')} resumed={resumed} " +
        ", ".join(f"{k} {ref2[k]!r} vs {j.get(k)!r}" for k in KEYS))
+notes = (j.get("provenance") or {}).get("notes", [])
+expect(j.get("physics") == ref2.get("physics") and any(n.startswith("resumed from a checkpoint") for n in notes)
+       and not any("resumed" in n for n in ref2.get("provenance", {}).get("notes", [])),
+       f"the resumed job's physics reads as the uninterrupted run's; the resumption is in its provenance: {notes[:2]}")
 
 # --- SIGTERM drain -------------------------------------------------------------------------------
 col3 = scene_file("collision3.json", dict(COLLISION, name="drain"))

@@ -106,6 +106,9 @@ void check_resume_into(const sc::Scene& scene, std::function<bool(const sm::Prog
   else expect_same_snapshot(full.last, second.last);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(a.energy_relative_error, b.energy_relative_error);
+  // The physics reads the same; how the run went (the resumption, wall times) is provenance.
+  EXPECT_EQ(a.physics, b.physics);
+  EXPECT_FALSE(b.provenance.empty());
   using qdstar::results::CollisionResult;
   ASSERT_EQ(std::holds_alternative<CollisionResult>(a.problem), std::holds_alternative<CollisionResult>(b.problem));
   if (!std::holds_alternative<CollisionResult>(a.problem)) return;

@@ -176,6 +176,11 @@ struct Result {
   double energy_relative_error = 0;  ///< |E(t) - E(0)| / |E(0)| (or / E scale)
   std::optional<L1Error> l1;         ///< when compared against an exact solution
   std::vector<std::string> physics;  ///< what the run chose to model, in words
+  /// How this run was carried out, apart from what it found: a resumption from a checkpoint, the wall
+  /// time per phase. An uninterrupted run and a resumed one differ here (and in their wall times),
+  /// never in `physics` or the results. The JSON "provenance" object also holds the hydro's
+  /// neighbour-list builds.
+  std::vector<std::string> provenance;
   std::variant<std::monostate, HydroResult, CollisionResult, SearchResult, SphereResult, EvrardResult> problem;
 
   /// The part of kind T, made (empty) if the result holds none yet.
