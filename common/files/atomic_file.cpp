@@ -85,7 +85,14 @@ void write_file_atomic(const std::filesystem::path& final_path, std::string_view
 long temporary_writer(const std::string& filename) {
   const auto at = filename.rfind(".tmp-");
   if (filename.size() < 2 || filename[0] != '.' || at == std::string::npos || at == 0) return 0;
-  const std::string digits = filename.substr(at + 5);
+  // ".NAME.tmp-PID", or ".NAME.tmp-PID-N" (a writer's own counter: the checkpoint writer's, which two
+  // threads of one process may run on one path).
+  std::string digits = filename.substr(at + 5);
+  if (const auto dash = digits.find('-'); dash != std::string::npos) {
+    const std::string n = digits.substr(dash + 1);
+    if (n.empty() || n.size() > 19 || n.find_first_not_of("0123456789") != std::string::npos) return 0;
+    digits.resize(dash);
+  }
   if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return 0;
   return std::stol(digits);
 }

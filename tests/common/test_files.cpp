@@ -72,7 +72,11 @@ long dead_pid() {
 TEST(AtomicFile, TemporaryNamesCarryTheirWriter) {
   EXPECT_EQ(temporary_writer(temporary_path_for("/d/checkpoint.h5").filename().string()), static_cast<long>(::getpid()));
   EXPECT_EQ(temporary_writer(".snapshot_0001.hdf5.tmp-123"), 123);
-  for (const char* other : {"checkpoint.h5", "snapshot_0001.hdf5", "x.tmp-12", ".x.tmp-", ".x.tmp-12a", ".tmp-5", "."})
+  // The checkpoint writer's names carry a counter after the PID (found by the crash campaign: such
+  // files outlived a kill -9).
+  EXPECT_EQ(temporary_writer(".checkpoint.h5.tmp-20072-3"), 20072);
+  for (const char* other : {"checkpoint.h5", "snapshot_0001.hdf5", "x.tmp-12", ".x.tmp-", ".x.tmp-12a", ".tmp-5", ".",
+                            ".x.tmp-12-", ".x.tmp-12-a", ".x.tmp--3"})
     EXPECT_EQ(temporary_writer(other), 0) << other;
 }
 

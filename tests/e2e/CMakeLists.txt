@@ -21,3 +21,11 @@ if(QDSTAR_E2E_PYTHON)
             $<TARGET_FILE:qdstar> ${CMAKE_CURRENT_BINARY_DIR}/load --load-seconds 60 --clients 20)
   set_tests_properties(service_load PROPERTIES LABELS "service;load" TIMEOUT 600)
 endif()
+if(QDSTAR_E2E_PYTHON)
+  # Crash campaign: 20 kill -9 at random moments during a small sweep; every job completes with the
+  # results of the uninterrupted sweep, bit for bit; no temporary file left; the store intact.
+  add_test(NAME crash_campaign
+    COMMAND ${QDSTAR_E2E_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/crash_campaign.py $<TARGET_FILE:qdstard> $<TARGET_FILE:qdstar>
+            ${CMAKE_CURRENT_BINARY_DIR}/crash --kills 20)
+  set_tests_properties(crash_campaign PROPERTIES LABELS "service;e2e;crash" TIMEOUT 1800)
+endif()

@@ -18,7 +18,8 @@ void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& 
 /// Write `content` to `final_path` atomically (temporary file + commit_file).
 void write_file_atomic(const std::filesystem::path& final_path, std::string_view content);
 
-/// The writer's process id of a temporary_path_for name (".NAME.tmp-PID"), or 0 for any other name.
+/// The writer's process id of a temporary_path_for name (".NAME.tmp-PID", or with a writer's counter
+/// after it, ".NAME.tmp-PID-N"), or 0 for any other name.
 long temporary_writer(const std::string& filename);
 
 /// Remove the temporary files (temporary_path_for names) under `root`, recursively, whose writer's
