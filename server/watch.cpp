@@ -52,6 +52,8 @@ class Stream : public StreamBase, public grpc::ServerWriteReactor<Update>, publi
   void pump(bool draining) override {
     std::lock_guard<std::mutex> lk(mu_);
     if (finished_ || writing_) return;
+    // A cancel that came while a write was in flight (whose completion still said ok) ends it here.
+    if (cancelled_) return finish(grpc::Status(grpc::StatusCode::CANCELLED, "the watcher went away"));
     if (draining) return finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is draining; watch again after it restarts"));
     if (Clock::now() < earliest_) return;
     try {
