@@ -21,7 +21,6 @@ import json
 import os
 import shutil
 import signal
-import socket
 import statistics
 import subprocess
 import sys
@@ -40,21 +39,8 @@ ap.add_argument("--secure", action="store_true")
 ap.add_argument("--write-docs", action="store_true")
 args = ap.parse_args()
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-failures = []
-
-
-def expect(cond, what):
-    print(("ok: " if cond else "FAIL: ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
+sys.path.insert(0, os.path.join(ROOT, "tests", "e2e"))
+from e2e_checks import expect, finish, free_port  # noqa: E402
 
 
 def start_server(data, *extra, secure=False):
@@ -319,7 +305,4 @@ load_secure = load_test(args.load_seconds, args.clients, secure=True) if args.lo
 over = overhead_test(args.repeats) if args.overhead else None
 if args.write_docs:
     write_docs(load, over, load_secure)
-if failures:
-    print(f"{len(failures)} failure(s)", file=sys.stderr)
-    sys.exit(1)
-print("all passed")
+finish()

@@ -15,11 +15,13 @@ import os
 import random
 import shutil
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from e2e_checks import expect, finish, free_port, integrity  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("qdstard")
@@ -28,23 +30,8 @@ ap.add_argument("work")
 ap.add_argument("--kills", type=int, default=20)
 ap.add_argument("--seed", type=int, default=1)
 args = ap.parse_args()
-failures = []
 SWEEP = ["sweep", "--name", "crash", "--radii", "3km,10km,30km", "--materials", "basalt", "--speeds", "3000",
          "--angles", "45", "--particles", "1500"]
-
-
-def expect(cond, what):
-    print(("ok: " if cond else "FAIL: ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
 
 
 def cli(addr, *a, timeout=600):
@@ -62,14 +49,6 @@ def start(data, port, log):
             raise RuntimeError(f"qdstard exited with {proc.returncode} at start (log {log.name})")
         time.sleep(0.05)
     raise RuntimeError("qdstard did not start")
-
-
-def integrity(data):
-    con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
-    try:
-        return con.execute("pragma integrity_check").fetchone()[0]
-    finally:
-        con.close()
 
 
 def sweep_state(addr, sid):
@@ -164,7 +143,4 @@ expect(rc == 0, f"the last server drains and exits 0: rc={rc}")
 left = [os.path.join(d, f) for d, _, fs in os.walk(data) for f in fs if ".tmp-" in f]
 expect(not left, f"no temporary files left: {left[:5]}")
 expect(integrity(data) == "ok", "integrity_check at the end")
-if failures:
-    print(f"{len(failures)} failure(s)", file=sys.stderr)
-    sys.exit(1)
-print("all passed")
+finish()

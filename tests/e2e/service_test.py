@@ -21,32 +21,17 @@ import re
 import os
 import shutil
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
 import time
 import urllib.request
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from e2e_checks import expect, finish, free_port, integrity  # noqa: E402
+
 QDSTARD, QDSTAR, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
 WATCH_MANY = sys.argv[4] if len(sys.argv) > 4 else None
-failures = []
-
-
-def expect(cond, what):
-    if not cond:
-        failures.append(what)
-        print("FAIL:", what, file=sys.stderr, flush=True)
-    else:
-        print("ok:", what, flush=True)
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 class Server:
@@ -150,14 +135,6 @@ def db_rows(data):
     con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
     try:
         return {t: con.execute(f"select count(*) from {t}").fetchone()[0] for t in ("jobs", "events", "sweeps")}
-    finally:
-        con.close()
-
-
-def integrity(data):
-    con = sqlite3.connect(os.path.join(data, "qdstar.sqlite"))
-    try:
-        return con.execute("pragma integrity_check").fetchone()[0]
     finally:
         con.close()
 
@@ -677,7 +654,4 @@ p = subprocess.run([QDSTARD, "serve", "--data", orphaned, "--listen", f"127.0.0.
 expect(p.returncode != 0 and "missing or empty" in p.stderr and os.path.getsize(os.path.join(orphaned, "qdstar.sqlite")) == 0,
        f"a 0-byte store beside job folders is refused: rc={p.returncode} {p.stderr.strip()[:200]}")
 print(f"collision job wall {collision_wall:.1f} s")
-if failures:
-    print(f"{len(failures)} failure(s)", file=sys.stderr)
-    sys.exit(1)
-print("all passed")
+finish()
