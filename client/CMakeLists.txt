@@ -7,7 +7,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(ZLIB REQUIRED)
 
-add_executable(qdstar main.cpp commands.cpp image.cpp output.cpp plot.cpp render.cpp rpc.cpp watch.cpp)
+add_executable(qdstar main.cpp commands.cpp image.cpp input.cpp output.cpp plot.cpp render.cpp rpc.cpp snapshot_commands.cpp watch.cpp)
 set_target_properties(qdstar PROPERTIES OUTPUT_NAME qdstar)
 target_compile_definitions(qdstar PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstar PRIVATE qdstar::warnings qdstar::options qdstar::proto gRPC::grpc++ CLI11::CLI11

@@ -6,10 +6,11 @@
 // strings, turned back into numbers while they are exact, |x| <= 2^53). A job also carries every field
 // of its summary (summary.json) at the top level, with the summary's value where the Job has a field of
 // the same name (particles, scene, error), so that the numbers read as in summary.json; id and state
-// are always the Job's.
+// are always the Job's, and so is error where the summary's is empty.
 #pragma once
 #include <google/protobuf/message.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -44,6 +45,16 @@ Json message_json(const google::protobuf::Message& msg);
 Json job_json(const v1::Job& job);
 /// One line of JSON (no newline); invalid UTF-8 replaced.
 std::string json_line(const Json& j);
+/// `j` as one line on stdout, flushed (a script reading a pipe sees each line as it comes).
+inline void print_line(const Json& j) {
+  std::fputs((json_line(j) + "\n").c_str(), stdout);
+  std::fflush(stdout);
+}
+/// `text` on stdout as it is, flushed.
+inline void print_text(const std::string& text) {
+  std::fputs(text.c_str(), stdout);
+  std::fflush(stdout);
+}
 
 // ---- text -------------------------------------------------------------------------------------
 /// printf-style number; "-" when not finite.

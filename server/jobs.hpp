@@ -41,6 +41,7 @@ struct ServeConfig {
   std::int64_t max_jobs_per_user = 1000;  ///< unfinished jobs of one user (a search counts once); more: RESOURCE_EXHAUSTED
   int max_running_per_user = 0;       ///< worker jobs of one user running at once (the rest wait); 0 = no limit
   double max_calls_per_second = 100;  ///< calls per user (bursts of twice that); more: RESOURCE_EXHAUSTED; 0 = no limit
+  double max_failed_auth_per_second = 1;  ///< UNAUTHENTICATED calls per client address (bursts of 10); more: RESOURCE_EXHAUSTED; 0 = no limit
   int max_watches_per_user = 256;     ///< open watch streams of one user; more: RESOURCE_EXHAUSTED
   int max_watches = 8192;             ///< open watch streams in all; more: RESOURCE_EXHAUSTED
   double min_free_mb = 64;            ///< free space on the disk of `data` below which submissions are refused, MiB
@@ -165,8 +166,14 @@ class JobManager {
   /// write is tried again every 5 s. False when the server stops first (the next start requeues the
   /// job, which resumes from its checkpoint) or the write is refused for good (the job is final).
   bool until_stored(const std::string& id, const std::function<void()>& write);
-  /// Next step of a search job: enqueue its next trial, or finish it with Q_D*.
+  /// Next step of a search job: enqueue its next trial, or finish it with Q_D*. On a full disk (the
+  /// store cannot be written, or a trial failed for want of space) the search is parked instead:
+  /// it stays as it is, watchers and the log say why, and retry_parked_searches takes it up again.
   void advance_search(const std::string& id);
+  /// advance_search for each parked search, at most every 5 s (called from the worker loop).
+  void retry_parked_searches();
+  /// Parks search `id` (under search_mu_): logged and published at most once a minute.
+  void park_search(const std::string& id, const std::string& why);
   /// The stored Q_D* nearest in resolution to the search's target among its owner's searches
   /// (scheduler.cpp), for its first trial.
   std::optional<storage::QdstarPoint> stored_guess(const scene::QdstarSearch& s, const storage::JobRecord& search);
@@ -188,6 +195,9 @@ class JobManager {
   std::mutex work_mu_;
   std::condition_variable work_cv_;
   std::mutex search_mu_;
+  /// Parked searches (under search_mu_): id -> when the reason was last logged.
+  std::map<std::string, std::chrono::steady_clock::time_point> parked_;
+  std::chrono::steady_clock::time_point parked_retry_{};  ///< the next retry (under search_mu_)
   std::mutex cancel_mu_;
   std::set<std::string> cancel_;  // running jobs asked to stop
   std::string body_error_;        // the body cache's last error already logged (under cancel_mu_)

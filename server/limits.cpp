@@ -17,22 +17,51 @@ std::string number(double v) {
 
 }  // namespace
 
-void RateLimiter::admit(const std::string& user) {
-  if (!(rate_ > 0)) return;
-  const auto now = std::chrono::steady_clock::now();
-  std::lock_guard<std::mutex> lk(mu_);
-  auto [it, fresh] = buckets_.try_emplace(user, Bucket{burst_, now});
+RateLimiter::Bucket& RateLimiter::refilled(const std::string& key, std::chrono::steady_clock::time_point now) {
+  // Keys idle long enough to have a full bucket again carry no state: the map holds the active ones.
+  if (buckets_.size() > 4096)
+    std::erase_if(buckets_, [&](const auto& e) { return e.second.tokens + rate_ * std::chrono::duration<double>(now - e.second.at).count() >= burst_; });
+  auto [it, fresh] = buckets_.try_emplace(key, Bucket{burst_, now});
   Bucket& b = it->second;
   if (!fresh) b.tokens = std::min(burst_, b.tokens + rate_ * std::chrono::duration<double>(now - b.at).count());
   b.at = now;
+  return b;
+}
+
+void RateLimiter::admit(const std::string& user) {
+  if (!(rate_ > 0)) return;
+  std::lock_guard<std::mutex> lk(mu_);
+  Bucket& b = refilled(user, std::chrono::steady_clock::now());
   if (b.tokens < 1)
     throw ApiError{grpc::StatusCode::RESOURCE_EXHAUSTED,
                    who_of(user) + " made more than " + number(rate_) + " calls per second (bursts of " + number(burst_) +
                        "; the limit of qdstard serve --max-calls-per-second): retry after a pause"};
   b.tokens -= 1;
-  // Users idle long enough to have a full bucket again carry no state: the map holds the active ones.
-  if (buckets_.size() > 4096)
-    std::erase_if(buckets_, [&](const auto& e) { return e.second.tokens + rate_ * std::chrono::duration<double>(now - e.second.at).count() >= burst_; });
+}
+
+bool RateLimiter::has_room(const std::string& key) {
+  if (!(rate_ > 0)) return true;
+  std::lock_guard<std::mutex> lk(mu_);
+  return refilled(key, std::chrono::steady_clock::now()).tokens >= 1;
+}
+
+void RateLimiter::charge(const std::string& key) {
+  if (!(rate_ > 0)) return;
+  std::lock_guard<std::mutex> lk(mu_);
+  Bucket& b = refilled(key, std::chrono::steady_clock::now());
+  b.tokens = std::max(0.0, b.tokens - 1);
+}
+
+std::string peer_host(std::string_view peer) {
+  for (const std::string_view scheme : {"ipv4:", "ipv6:"})
+    if (peer.starts_with(scheme)) {
+      peer.remove_prefix(scheme.size());
+      const auto colon = peer.rfind(':');
+      const auto bracket = peer.rfind(']');
+      if (colon != std::string_view::npos && (bracket == std::string_view::npos || colon > bracket)) peer = peer.substr(0, colon);
+      return std::string(peer);
+    }
+  return std::string(peer);
 }
 
 void StreamSlots::take(const std::string& user) {

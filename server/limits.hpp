@@ -6,10 +6,15 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 #include "jobs.hpp"
 
 namespace qdstar::server {
+
+/// The client's address without its port, from gRPC's peer string: "ipv4:10.0.0.7:51234" ->
+/// "10.0.0.7", "ipv6:[::1]:5000" -> "[::1]", "unix:/run/q.sock" -> "unix:/run/q.sock".
+std::string peer_host(std::string_view peer);
 
 /// Calls per second per user: a bucket of `burst` calls that refills at `rate` per second.
 class RateLimiter {
@@ -18,12 +23,18 @@ class RateLimiter {
   explicit RateLimiter(double rate) : rate_(rate), burst_(rate > 0 ? std::max(10.0, 2 * rate) : 0) {}
   /// Admit one call of `user`, or throw RESOURCE_EXHAUSTED naming the limit.
   void admit(const std::string& user);
+  /// Whether the bucket of `key` holds a call now (nothing is taken).
+  bool has_room(const std::string& key);
+  /// Take one call from the bucket of `key` (down to none; never throws).
+  void charge(const std::string& key);
 
  private:
   struct Bucket {
     double tokens = 0;
     std::chrono::steady_clock::time_point at;
   };
+  /// The bucket of `key`, refilled up to now; under mu_.
+  Bucket& refilled(const std::string& key, std::chrono::steady_clock::time_point now);
   double rate_, burst_;
   std::mutex mu_;
   std::map<std::string, Bucket> buckets_;

@@ -236,6 +236,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256))->capture_default_str();
   serve_cmd->add_option("--max-calls-per-second", cfg.max_calls_per_second, "Calls per second of one user, bursts of twice that (0: no limit)")
       ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  serve_cmd->add_option("--max-failed-auth-per-second", cfg.max_failed_auth_per_second,
+                        "Calls with a missing or bad token per second from one client address, bursts of 10 (0: no limit)")
+      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
   serve_cmd->add_option("--max-watches-per-user", cfg.max_watches_per_user, "Most open watch streams of one user")
       ->check(CLI::Range(1, 1'000'000))->capture_default_str();
   serve_cmd->add_option("--max-watches", cfg.max_watches, "Most open watch streams in all")

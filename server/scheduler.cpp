@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <thread>
+
+#include <pthread.h>
 
 #include <nlohmann/json.hpp>
 
@@ -82,8 +85,13 @@ void JobManager::drain() {
   workers_.clear();
 }
 
-void JobManager::worker_loop(int) {
+void JobManager::worker_loop(int index) {
+  // Named for `top -H` and the service bench, which tells the engine's CPU (this thread and the
+  // OpenMP threads it starts, which inherit the name) from the service's. 15 characters at most.
+  const std::string name = "qds-worker-" + std::to_string(index % 1000);
+  pthread_setname_np(pthread_self(), name.c_str());
   while (!stopping_) {
+    retry_parked_searches();
     std::optional<storage::JobRecord> job;
     try {
       job = store_->claim_next(cfg_.max_running_per_user);
@@ -298,8 +306,49 @@ std::optional<storage::QdstarPoint> JobManager::stored_guess(const scene::Qdstar
   return best;
 }
 
+void JobManager::retry_parked_searches() {
+  std::vector<std::string> ids;
+  {
+    std::lock_guard<std::mutex> lk(search_mu_);
+    const auto now = std::chrono::steady_clock::now();
+    if (parked_.empty() || now < parked_retry_) return;
+    parked_retry_ = now + std::chrono::seconds(5);
+    for (const auto& [id, logged] : parked_) ids.push_back(id);
+  }
+  for (const auto& id : ids) advance_search(id);
+}
+
+void JobManager::park_search(const std::string& id, const std::string& why) {
+  const auto now = std::chrono::steady_clock::now();
+  auto [it, fresh] = parked_.try_emplace(id, now);
+  if (!fresh && now - it->second < std::chrono::minutes(1)) return;
+  it->second = now;
+  std::fprintf(stderr, "qdstard: search %s waits for disk space (%s); it is tried again every 5 s\n", id.c_str(), why.c_str());
+  try {
+    store_->add_event(id, "message", "waiting for disk space: " + why);
+  } catch (const std::exception&) {
+    it->second = now - std::chrono::minutes(2);  // the store is full too: again at the next retry
+  }
+  hub_.publish(id, nullptr, "waiting for disk space: " + why);
+}
+
+namespace {
+
+/// A trial that failed for want of disk space (the observer's and the store's reasons say so): not
+/// a result of the physics. A search runs it again once there is space, up to kDiskRetries times.
+bool failed_for_disk(const storage::JobRecord& trial) {
+  return trial.state == storage::kFailed && (trial.error.find("no space left on device") != std::string::npos ||
+                                             trial.error.find("no space left on the disk") != std::string::npos);
+}
+constexpr int kDiskRetries = 3;
+
+}  // namespace
+
 void JobManager::advance_search(const std::string& id) {
   std::lock_guard<std::mutex> lk(search_mu_);
+  // Room to go on: --min-free-mb, and at least no_space's default margin (16 MiB: a trial's
+  // snapshots and checkpoint, which the observer refuses to start without).
+  const auto min_free = std::max(static_cast<std::int64_t>(cfg_.min_free_mb * 1048576.0), std::int64_t{16} << 20);
   try {
     const auto job = store_->get_job(id);
     if (!job || storage::is_final_state(job->state)) return;
@@ -312,9 +361,13 @@ void JobManager::advance_search(const std::string& id) {
     const auto children = store_->list_jobs(f, 1000, "", next);
     std::vector<analysis::Trial> trials;
     sim::Result r;
+    int disk_failures = 0;
+    for (const auto& c : children)
+      if (failed_for_disk(c)) ++disk_failures;
     for (const auto& c : children) {
       if (!storage::is_final_state(c.state)) return;  // a trial is still queued or running
       if (c.state == storage::kCancelled) return;      // the search is being cancelled
+      if (disk_failures <= kDiskRetries && failed_for_disk(c)) continue;  // run again (below), not a result
       // The trial's stored summary, read back into the engine's result by the one mapping.
       const auto s = nlohmann::json::parse(c.summary_json.empty() ? "{}" : c.summary_json, nullptr, false);
       const bool ok = c.state == storage::kCompleted;
@@ -344,11 +397,17 @@ void JobManager::advance_search(const std::string& id) {
     }
     const sim::SearchPlan plan = sim::search_plan(sc);
     r.physics.insert(r.physics.begin(), plan.first_line);
-    if (trials.empty()) store_->add_event(id, "message", first_event.empty() ? plan.first_line : first_event);
+    if (children.empty()) store_->add_event(id, "message", first_event.empty() ? plan.first_line : first_event);
     if (job->state == storage::kQueued) {
       store_->mark_running(id);
       if (!job->sweep_id.empty()) store_->refresh_sweep(job->sweep_id);
     }
+    // The last trial failed for the disk: wait for space, then run it again (the same decision, as
+    // the failed trial is left out).
+    if (!children.empty() && failed_for_disk(children.back()) && disk_failures <= kDiskRetries) {
+      if (std::string full = files::no_space(cfg_.data, min_free); !full.empty()) return park_search(id, full);
+    }
+    parked_.erase(id);
     const analysis::Decision d = analysis::next_step(plan.spec, trials);
     v1::Progress pg;
     pg.set_phase("search");
@@ -411,6 +470,12 @@ void JobManager::advance_search(const std::string& id) {
     hub_.retire(id);
     if (!job->sweep_id.empty()) store_->refresh_sweep(job->sweep_id);
   } catch (const std::exception& e) {
+    // A full disk (a store write or the summary failed for it): parked, retried once there is room.
+    const auto* store_error = dynamic_cast<const storage::StoreError*>(&e);
+    std::string full = files::no_space(cfg_.data, min_free);
+    if (full.empty() && store_error && store_error->code == storage::StoreError::Code::kResourceExhausted) full = e.what();
+    if (!full.empty()) return park_search(id, full);
+    parked_.erase(id);
     std::fprintf(stderr, "qdstard: search %s: %s\n", id.c_str(), e.what());
     try { store_->finish_job(id, storage::kFailed, std::string("search scheduling failed: ") + e.what(), ""); } catch (...) {}
     hub_.publish(id, nullptr, e.what());

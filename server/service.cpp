@@ -90,6 +90,7 @@ class Service final : public ServiceBase {
       : m_(m),
         auth_(auth),
         rate_(cfg.max_calls_per_second),
+        failures_(cfg.max_failed_auth_per_second),
         slots_(cfg.max_watches_per_user, cfg.max_watches),
         pump_(m, [this](const grpc::CallbackServerContext* ctx, bool opening) { return caller(ctx, opening); }, slots_) {}
 
@@ -187,9 +188,21 @@ class Service final : public ServiceBase {
     return Status::OK;
   }
 
-  /// The caller of a call, which counts against their call rate (`counted`).
+  /// The caller of a call, which counts against their call rate (`counted`). A client address that
+  /// sent too many missing or bad tokens is refused before its token is looked up, whatever it sends.
   Caller caller(const grpc::ServerContextBase* ctx, bool counted) {
-    Caller c = auth_.authenticate(ctx->client_metadata());
+    const std::string from = peer_host(ctx->peer());
+    if (!failures_.has_room(from))
+      throw ApiError{StatusCode::RESOURCE_EXHAUSTED,
+                     "too many calls with a missing or bad token from " + from +
+                         " (the limit of qdstard serve --max-failed-auth-per-second): retry after a pause"};
+    Caller c;
+    try {
+      c = auth_.authenticate(ctx->client_metadata());
+    } catch (const ApiError& e) {
+      if (e.code == StatusCode::UNAUTHENTICATED) failures_.charge(from);
+      throw;
+    }
     if (counted) rate_.admit(c.user);
     return c;
   }
@@ -198,6 +211,7 @@ class Service final : public ServiceBase {
   JobManager& m_;
   Authenticator& auth_;
   RateLimiter rate_;
+  RateLimiter failures_;  ///< UNAUTHENTICATED calls per client address
   StreamSlots slots_;
   WatchPump pump_;
 };

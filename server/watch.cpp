@@ -55,9 +55,8 @@ class Stream : public StreamBase, public grpc::ServerWriteReactor<Update>, publi
     // A cancel that came while a write was in flight (whose completion still said ok) ends it here.
     if (cancelled_) return finish(grpc::Status(grpc::StatusCode::CANCELLED, "the watcher went away"));
     if (draining) return finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is draining; watch again after it restarts"));
-    if (Clock::now() < earliest_) return;
     try {
-      if (!next(update_)) return;
+      if (!next(update_, Clock::now() >= earliest_)) return;
     } catch (const ApiError& e) {
       return finish(status_of(e));
     } catch (const std::exception& e) {
@@ -87,8 +86,9 @@ class Stream : public StreamBase, public grpc::ServerWriteReactor<Update>, publi
   }
 
  protected:
-  /// The next update into `u` if there is a change to send (false: nothing new yet).
-  virtual bool next(Update& u) = 0;
+  /// The next update into `u` if there is a change to send (false: nothing new yet). Before `due`
+  /// (kMinInterval after the last write) only an urgent change goes: a job's event, such as its end.
+  virtual bool next(Update& u, bool due) = 0;
   virtual bool is_final(const Update& u) const = 0;
   virtual const char* method() const = 0;
 
@@ -129,14 +129,17 @@ class JobStream final : public Stream<v1::JobUpdate> {
   }
 
  protected:
-  bool next(v1::JobUpdate& u) override {
+  bool next(v1::JobUpdate& u, bool due) override {
     const auto v = m_.hub().version(id_);
     if (v == seen_) return false;
-    seen_ = v;
     // Progress comes from the hub; the store (and the token) is read again when the job reported an
-    // event (a state change comes with one) or every two seconds.
+    // event (a state change comes with one: it goes at once, so a watch ends as the job does) or
+    // every two seconds.
     std::uint64_t peek = cursor_;
-    if (!m_.hub().messages(id_, peek).empty() || Clock::now() - last_read_ > kStoreInterval) {
+    const bool event = !m_.hub().messages(id_, peek).empty();
+    if (!due && !event) return false;
+    seen_ = v;
+    if (event || Clock::now() - last_read_ > kStoreInterval) {
       job_ = m_.get_job(who_(), id_, false);
       last_read_ = Clock::now();
     } else if (auto p = m_.hub().progress(id_)) {
@@ -176,9 +179,9 @@ class SweepStream final : public Stream<v1::SweepUpdate> {
   }
 
  protected:
-  bool next(v1::SweepUpdate& u) override {
+  bool next(v1::SweepUpdate& u, bool due) override {
     const auto v = m_.hub().version();
-    if (v == seen_) return false;
+    if (!due || v == seen_) return false;
     seen_ = v;
     u = read();
     return true;

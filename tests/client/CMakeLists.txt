@@ -11,7 +11,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(ZLIB REQUIRED)
 set(client_dir ${PROJECT_SOURCE_DIR}/client)
 
-qdstar_add_test(test_client_output SOURCES test_output.cpp ${client_dir}/output.cpp ${client_dir}/watch.cpp
+qdstar_add_test(test_client_output SOURCES test_output.cpp ${client_dir}/input.cpp ${client_dir}/output.cpp ${client_dir}/watch.cpp
   LIBS qdstar::options qdstar::proto qdstar::results_json qdstar::term qdstar::cli nlohmann_json::nlohmann_json LABELS unit)
 qdstar_add_test(test_client_plot SOURCES test_plot.cpp ${client_dir}/plot.cpp
   LIBS qdstar::options qdstar::proto LABELS unit)

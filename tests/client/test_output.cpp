@@ -67,6 +67,20 @@ TEST(ClientJobJson, ProtoFieldNamesEnumNamesAndNumbers) {
   EXPECT_EQ(job_json(queued)["particles"], 1234);  // the Job's int64, as a number
 }
 
+// The summary's error wins where it says something; an empty one does not hide the Job's reason.
+TEST(ClientJobJson, AnEmptySummaryErrorKeepsTheJobsReason) {
+  v1::Job job = completed_job();
+  job.set_state(v1::FAILED);
+  job.set_error("no space left on device (/data: 12 KiB free)");
+  (*job.mutable_summary()->mutable_fields())["error"].set_string_value("");
+  EXPECT_EQ(job_json(job)["error"], "no space left on device (/data: 12 KiB free)");
+  (*job.mutable_summary()->mutable_fields())["error"].set_string_value("energy error 0.2 above 0.1");
+  EXPECT_EQ(job_json(job)["error"], "energy error 0.2 above 0.1");
+  job.clear_error();
+  (*job.mutable_summary()->mutable_fields())["error"].set_string_value("");
+  EXPECT_EQ(job_json(job)["error"], "");
+}
+
 TEST(ClientJobJson, StateAlwaysPresentAndOneLine) {
   v1::Job job;
   job.set_id("job-1");

@@ -465,6 +465,17 @@ if shutil.which("openssl"):
     p = user("list")
     expect(p.returncode == 0 and "revoked" in p.stdout and "admin" in p.stdout and alice not in p.stdout,
            f"user list shows roles and revocations, never tokens: {p.stdout.strip()[:300]}")
+    # Missing or bad tokens are counted per client address: past the burst of 10 (refilled at 1 per
+    # second), that address is refused before any token is looked up, a valid one included.
+    errs = [as_user(tls + ["--token", "qds_" + "1" * 64], "list")[2] for _ in range(14)]
+    limited = [e for e in errs if "RESOURCE_EXHAUSTED" in e and "--max-failed-auth-per-second" in e]
+    expect("UNAUTHENTICATED" in errs[0] and len(limited) >= 2 and all("UNAUTHENTICATED" in e or e in limited for e in errs),
+           f"bad tokens past the burst: RESOURCE_EXHAUSTED naming the limit ({len(limited)} of {len(errs)}): {errs[-1].strip()[:160]}")
+    rc, _, err = as_user(A, "list")
+    expect(rc == 3 and "RESOURCE_EXHAUSTED" in err, f"meanwhile a valid token from that address waits too: rc={rc}")
+    time.sleep(2.5)
+    rc, _, err = as_user(A, "list")
+    expect(rc == 0, f"once the count has refilled, the valid token works again: rc={rc} {err.strip()[:160]}")
     asrv.term()
     with open(asrv.log.name) as f:
         log = f.read()
@@ -640,6 +651,42 @@ if mounted.returncode == 0:
         rc, took = fsrv.term()
         expect(rc == 0, f"SIGTERM after a full disk exits 0 (F9): rc={rc} in {took:.1f} s")
         expect(integrity(os.path.join(full, "data")) == "ok", "the store on the once full disk passes integrity_check")
+        # A search on a full disk: its trial fails for want of space, which is no result of the
+        # physics; the search waits, RUNNING, saying why, and runs that trial again once there is room.
+        ssrv = Server(os.path.join(full, "search-data"), "--min-free-mb", "0.5").start()
+        st = os.statvfs(full)
+        with open(filler, "wb") as f:  # about 0.8 MiB free: a submit passes, a trial's snapshot does not
+            f.write(b"\0" * max(0, st.f_bavail * st.f_frsize - (800 << 10)))
+        search = {"name": "search-on-a-full-disk", "dimension": 3,
+                  "qdstar": {"target": {"radius": 10000, "material": "basalt", "particles": 400, "settle": False},
+                             "speed": 3000, "angle_degrees": 45}}
+        rc, sj, err = submit(ssrv.addr, scene_file("full-search.json", search))
+        sid = sj.get("id", "x")
+        expect(rc == 0, f"a search is taken with 0.8 MiB free: rc={rc} {err.strip()[:160]}")
+
+        def trials(addr, parent):
+            rc, out, _ = cli("list", "--parent", parent, "--all", "-o", "json", server=addr, check=False)
+            return [json.loads(l) for l in out.splitlines() if l.strip()] if rc == 0 else []
+        deadline = time.time() + 120
+        while time.time() < deadline and not any(t.get("state") == "FAILED" for t in trials(ssrv.addr, sid)):
+            time.sleep(0.5)
+        time.sleep(6)  # a parked search is tried again every 5 s: it must stay parked
+        ts, j = trials(ssrv.addr, sid), get(ssrv.addr, sid)
+        waiting = [e for e in j.get("events", []) if "waiting for disk space" in e.get("message", "")]
+        expect(len(ts) == 1 and ts[0].get("state") == "FAILED" and "no space left on device" in ts[0].get("error", "") and
+               j.get("state") == "RUNNING" and waiting,
+               f"the trial failed for the disk; the search waits, RUNNING, saying why: {[t.get('state') for t in ts]} "
+               f"{j.get('state')} {[e.get('message') for e in j.get('events', [])][-2:]}")
+        os.remove(filler)
+        j = wait_state(ssrv.addr, sid, ("COMPLETED", "FAILED", "CANCELLED"), 600)
+        ts = trials(ssrv.addr, sid)
+        done = [t for t in ts if t.get("state") == "COMPLETED"]
+        expect(j.get("state") == "COMPLETED" and j.get("qdstar", 0) > 0 and len(j.get("runs", [])) == len(done) == len(ts) - 1,
+               f"space freed: the search runs that trial again and completes, the failed trial left out of its runs: "
+               f"{j.get('state')} Q_D*={j.get('qdstar')} runs={len(j.get('runs', []))} trials={[t.get('state') for t in ts]} "
+               f"{j.get('error', '')[:160]}")
+        rc, took = ssrv.term()
+        expect(rc == 0, f"SIGTERM after the search exits 0: rc={rc}")
     finally:
         subprocess.run(["umount", "-l", full], capture_output=True)
 else:

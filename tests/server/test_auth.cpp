@@ -11,12 +11,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace qdstar::server {
 namespace {
@@ -226,6 +228,33 @@ TEST(Limits, CallRateIsABucketPerUser) {
   EXPECT_NO_THROW(r.admit("bob"));  // another user's bucket is full
   RateLimiter none(0);
   for (int i = 0; i < 1000; ++i) EXPECT_NO_THROW(none.admit("alice"));
+}
+
+// Failed authentications are counted per client address (charge), and a full count is seen before a
+// token is looked up (has_room): the service then refuses that address whatever it sends.
+TEST(Limits, FailedAuthenticationsAreABucketPerAddress) {
+  RateLimiter failures(1);  // bursts of 10
+  int charged = 0;
+  while (failures.has_room("10.0.0.7") && charged < 100) {
+    failures.charge("10.0.0.7");
+    ++charged;
+  }
+  EXPECT_GE(charged, 10);
+  EXPECT_LE(charged, 11);  // the burst, and what 1 per second refills during the loop
+  failures.charge("10.0.0.7");  // never throws, and does not go below empty
+  EXPECT_FALSE(failures.has_room("10.0.0.7"));
+  EXPECT_TRUE(failures.has_room("10.0.0.8"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  EXPECT_TRUE(failures.has_room("10.0.0.7"));  // refilled at 1 per second
+  RateLimiter none(0);
+  for (int i = 0; i < 100; ++i) none.charge("x");
+  EXPECT_TRUE(none.has_room("x"));
+
+  EXPECT_EQ(peer_host("ipv4:10.0.0.7:51234"), "10.0.0.7");
+  EXPECT_EQ(peer_host("ipv6:[::1]:5000"), "[::1]");
+  EXPECT_EQ(peer_host("ipv6:%5B::1%5D:5000"), "%5B::1%5D");
+  EXPECT_EQ(peer_host("unix:/run/q.sock"), "unix:/run/q.sock");
+  EXPECT_EQ(peer_host(""), "");
 }
 
 TEST(Limits, WatchSlotsPerUserAndInAll) {
