@@ -28,10 +28,9 @@ std::string space_for(const std::filesystem::path& dir, std::int64_t last, const
 
 }  // namespace
 
-JobObserver::JobObserver(JobManager& m, const storage::JobRecord& job, std::filesystem::path dir,
-            std::function<bool()> stop, std::size_t first_snapshot, int trials_done)
-    : m_(m), job_(job), dir_(std::move(dir)), stop_(std::move(stop)), trials_done_(trials_done),
-      writer_(dir_, {"qdstar", QDSTAR_VERSION, job.scene_json}, first_snapshot) {
+JobObserver::JobObserver(JobSink& sink, ObservedJob job, std::function<bool()> stop, std::size_t first_snapshot)
+    : sink_(sink), job_(std::move(job)), dir_(job_.dir), stop_(std::move(stop)),
+      writer_(dir_, {"qdstar", QDSTAR_VERSION, job_.scene_json}, first_snapshot) {
   last_cp_ = last_store_ = Clock::now();
 }
 
@@ -72,23 +71,11 @@ void JobObserver::on_progress(const sim::Progress& p) {
     g.set_stalled(p.dt > 0 && p.dt < 1e-4 * dt_median_);
   }
   const auto now = Clock::now();
-  if (now - last_pub_ > std::chrono::milliseconds(200)) {
-    m_.hub().publish(job_.id, &g);
-    if (!job_.parent_id.empty()) {
-      // The search shows its running trial: trials done plus this one's fraction, over the four
-      // window runs a search needs at least.
-      v1::Progress sp = g;
-      sp.set_phase("search: trial " + std::to_string(trials_done_ + 1));
-      sp.set_trials_done(trials_done_);
-      sp.set_fraction(std::min(0.95, (trials_done_ + f) / std::max(4.0, trials_done_ + 1.0)));
-      sp.set_eta_seconds(-1);
-      m_.hub().publish(job_.parent_id, &sp);
-    }
+  const bool store_it = now - last_store_ > std::chrono::seconds(5);
+  if (store_it || now - last_pub_ > std::chrono::milliseconds(200)) {
+    sink_.progress(g, store_it);
     last_pub_ = now;
-  }
-  if (now - last_store_ > std::chrono::seconds(5)) {
-    try { m_.store().set_progress(job_.id, progress_to_json(g)); } catch (...) {}
-    last_store_ = now;
+    if (store_it) last_store_ = now;
   }
 }
 
@@ -103,7 +90,7 @@ void JobObserver::on_snapshot(const sim::Snapshot& s) {
     std::int64_t size = 0;
     const std::string sha = storage::sha256_file_hex(path, size);  // FetchSnapshot serves only this file
     snapshot_bytes_ = size;
-    m_.store().add_snapshot(job_.id, std::filesystem::relative(path, m_.config().data).string(), size, sha);
+    sink_.snapshot(std::filesystem::relative(path, job_.data).string(), size, sha);
   } catch (const std::exception& e) {
     const std::string full = space_for(dir_, snapshot_bytes_, "snapshot");
     error_ = (full.empty() ? "" : full + ": ") + "writing snapshot: " + e.what();
@@ -111,14 +98,14 @@ void JobObserver::on_snapshot(const sim::Snapshot& s) {
 }
 
 bool JobObserver::want_checkpoint() {
-  return stop_() || Clock::now() - last_cp_ > std::chrono::duration<double>(m_.config().checkpoint_seconds);
+  return stop_() || Clock::now() - last_cp_ > std::chrono::duration<double>(job_.checkpoint_seconds);
 }
 
 void JobObserver::on_checkpoint(const sim::Checkpoint& cp) {
   last_cp_ = Clock::now();
   if (std::string full = space_for(dir_, checkpoint_bytes_, "checkpoint"); !full.empty()) {
     // The run goes on from the previous checkpoint's protection (if any); the reason is recorded.
-    try { m_.store().add_event(job_.id, "message", "checkpoint not written: " + full); } catch (...) {}
+    sink_.event("checkpoint not written: " + full);
     return;
   }
   try {
@@ -129,12 +116,12 @@ void JobObserver::on_checkpoint(const sim::Checkpoint& cp) {
     storage::write_checkpoint_hdf5(dir_ / "checkpoint.h5", c, {"qdstar", QDSTAR_VERSION, job_.scene_json});
     std::error_code ec;
     checkpoint_bytes_ = static_cast<std::int64_t>(std::filesystem::file_size(dir_ / "checkpoint.h5", ec));
-    m_.store().set_checkpoint(job_.id, std::filesystem::relative(dir_ / "checkpoint.h5", m_.config().data).string());
+    sink_.checkpoint(std::filesystem::relative(dir_ / "checkpoint.h5", job_.data).string());
     checkpoints_++;
   } catch (const std::exception& e) {
     // A failed checkpoint does not stop the run; the previous one (if any) stays valid.
     const std::string full = space_for(dir_, checkpoint_bytes_, "checkpoint");
-    try { m_.store().add_event(job_.id, "message", "checkpoint failed: " + (full.empty() ? "" : full + ": ") + e.what()); } catch (...) {}
+    sink_.event("checkpoint failed: " + (full.empty() ? "" : full + ": ") + e.what());
   }
 }
 

@@ -1,6 +1,8 @@
-// qdstar server: the observer of a job on a worker. Progress goes to the hub (and the store every
-// 5 s), snapshots to the job's directory, checkpoints every checkpoint_seconds (or when asked to
-// stop); it stops the run on a cancel or a drain, and on a snapshot it cannot write. Before each
+// qdstar server: the observer of a running job. Snapshots go to the job's directory, checkpoints
+// every checkpoint_seconds (or when asked to stop), and what was written, and the progress (every
+// 200 ms, worth storing every 5 s), to a JobSink (sink.hpp: the store and the hub on this server's
+// workers, files in the job folder elsewhere); it stops the run on a cancel or a drain, and on a
+// snapshot it cannot write. Before each
 // write it checks the disk for the size of the last one and a margin: a full disk gives the reason
 // "no space left on device (DIR: N KiB free ...)" instead of the writing library's error, and no
 // half-written file.
@@ -12,20 +14,28 @@
 #include <string>
 #include <vector>
 
-#include "jobs.hpp"
+#include "qdstar/v1/service.pb.h"
 #include "sim/run.hpp"
+#include "sink.hpp"
 #include "storage/snapshot_writer.hpp"
 
 namespace qdstar::server {
+
+/// What the observer of a job needs to know of it.
+struct ObservedJob {
+  std::string id;                  ///< job id, recorded in its checkpoints
+  std::string scene_json;          ///< the stored scene: provenance of the files written
+  std::filesystem::path data;      ///< the data directory: records name files relative to it
+  std::filesystem::path dir;       ///< the job's folder
+  double checkpoint_seconds = 60;  ///< wall time between checkpoints, s
+};
 
 /// The observer of one job attempt.
 class JobObserver final : public sim::Observer {
  public:
   using Clock = std::chrono::steady_clock;
-  /// `trials_done`: for a search's trial, the search's finished trials (its progress is shown on
-  /// the search too).
-  JobObserver(JobManager& m, const storage::JobRecord& job, std::filesystem::path dir,
-              std::function<bool()> stop, std::size_t first_snapshot, int trials_done);
+  /// `first_snapshot`: the snapshots already written (a resumed run numbers on after them).
+  JobObserver(JobSink& sink, ObservedJob job, std::function<bool()> stop, std::size_t first_snapshot);
 
   void on_progress(const sim::Progress& p) override;
   void on_snapshot(const sim::Snapshot& s) override;
@@ -40,11 +50,10 @@ class JobObserver final : public sim::Observer {
   }
 
  private:
-  JobManager& m_;
-  const storage::JobRecord& job_;
+  JobSink& sink_;
+  ObservedJob job_;
   std::filesystem::path dir_;
   std::function<bool()> stop_;
-  int trials_done_ = 0;
   std::string phase_;
   double phase_t0_ = 0;  ///< simulated time at which the current phase began, s
   storage::SnapshotWriter writer_;

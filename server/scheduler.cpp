@@ -174,6 +174,7 @@ void JobManager::run_job(const storage::JobRecord& job) {
     return;
   }
   hub_.publish(job.id, nullptr, resume ? "resumed from checkpoint" : "started");
+  std::optional<StoreSink> sink;
   std::optional<JobObserver> obs;
   try {
     scene::Scene sc = stored_scene(job.scene_json);
@@ -187,7 +188,8 @@ void JobManager::run_job(const storage::JobRecord& job) {
       for (const auto& c : store_->list_jobs(f, storage::Store::kMaxPageSize, "", next))
         trials_done += storage::is_final_state(c.state) ? 1 : 0;
     }
-    obs.emplace(*this, job, dir, stop, first_snapshot, trials_done);
+    sink.emplace(*store_, hub_, job.id, job.parent_id, trials_done);
+    obs.emplace(*sink, ObservedJob{job.id, job.scene_json, cfg_.data, dir, cfg_.checkpoint_seconds}, stop, first_snapshot);
     // A checkpoint the engine cannot use (another driver, or the layout of an older version after an
     // upgrade) costs the job its progress, not its result: it starts again from t = 0.
     if (resume)

@@ -16,14 +16,15 @@ qdstar_add_test(test_checkpoint_io SOURCES test_checkpoint_io.cpp
 
 # The job manager (server/jobs.cpp and the files it is split into) in-process, without the gRPC layer:
 # the bad-input table (test_validation.cpp: malformed requests, without workers) and the faults found
-# under test (test_faults.cpp, with workers where a job must run), users and ownership (test_auth.cpp).
+# under test (test_faults.cpp, with workers where a job must run), users and ownership (test_auth.cpp),
+# a job's reports through files (test_sink.cpp).
 if(TARGET qdstard)
   find_package(gRPC CONFIG REQUIRED)
   find_package(nlohmann_json CONFIG REQUIRED)
   set(manager_dir ${PROJECT_SOURCE_DIR}/server)
-  foreach(name test_validation test_faults test_auth)
+  foreach(name test_validation test_faults test_auth test_sink)
     qdstar_add_test(${name} SOURCES ${name}.cpp ${manager_dir}/jobs.cpp ${manager_dir}/validation.cpp ${manager_dir}/auth.cpp ${manager_dir}/limits.cpp ${manager_dir}/metrics.cpp
-      ${manager_dir}/sweeps.cpp ${manager_dir}/curve.cpp ${manager_dir}/scheduler.cpp ${manager_dir}/observer.cpp
+      ${manager_dir}/sweeps.cpp ${manager_dir}/curve.cpp ${manager_dir}/scheduler.cpp ${manager_dir}/observer.cpp ${manager_dir}/sink.cpp
       ${manager_dir}/hub.cpp ${manager_dir}/records.cpp ${manager_dir}/convert.cpp
       LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage gRPC::grpc++ nlohmann_json::nlohmann_json qdstar::civetweb
            SQLite::SQLite3 LABELS unit)
