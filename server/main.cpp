@@ -25,6 +25,7 @@
 #include "auth.hpp"
 #include "runner.hpp"
 #include "service.hpp"
+#include "work.hpp"
 
 #ifndef QDSTAR_VERSION
 #define QDSTAR_VERSION "unknown"
@@ -262,6 +263,11 @@ int main(int argc, char** argv) {
 
   std::string user_data = cfg.data.string(), user_name;
   bool user_admin = false;
+  std::string work_data, work_job;
+  auto* work_cmd = app.add_subcommand("work", "Run one job handed out by a server (DATA/jobs/ID/work.json) away from its store, "
+                                              "reporting to files; for cluster executors");
+  work_cmd->add_option("--data", work_data, "The data directory as this machine sees it")->required();
+  work_cmd->add_option("--job", work_job, "The job id")->required();
   auto* user_cmd = app.add_subcommand("user", "Users of `serve` and their bearer tokens (the store keeps only a hash)");
   user_cmd->require_subcommand(1);
   auto* user_add_cmd = user_cmd->add_subcommand("add", "Add NAME (or give a revoked NAME a new token); print its token once on stdout");
@@ -295,6 +301,7 @@ int main(int argc, char** argv) {
     cfg.data = data_dir;
     return serve(cfg);
   }
+  if (*work_cmd) return cmd_work(work_data, work_job);
   if (*user_add_cmd) return user_add(user_data, user_name, user_admin);
   if (*user_list_cmd) return user_list(user_data);
   if (*user_revoke_cmd) return user_revoke(user_data, user_name);

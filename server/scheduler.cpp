@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "attempt.hpp"
 #include "convert.hpp"
 #include "core/error.hpp"
 #include "jobs.hpp"
@@ -121,9 +122,6 @@ void JobManager::worker_loop(int index) {
 // ---- running a job --------------------------------------------------------------------------------
 
 void JobManager::run_job(const storage::JobRecord& job) {
-  const auto dir = job_dir(job.id);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
   auto stop = [this, id = job.id] {
     if (draining_) return true;
     std::lock_guard<std::mutex> lk(cancel_mu_);
@@ -133,30 +131,6 @@ void JobManager::run_job(const storage::JobRecord& job) {
     std::lock_guard<std::mutex> lk(cancel_mu_);
     return cancel_.count(id) > 0;
   };
-  std::string error;
-  sim::Result result;
-  bool ran = false;
-  std::optional<sim::Checkpoint> resume;
-  if (!job.checkpoint.empty()) {
-    try {
-      resume = storage::read_checkpoint_hdf5(cfg_.data / job.checkpoint);
-    } catch (const std::exception& e) {
-      store_->add_event(job.id, "message", std::string("checkpoint unreadable, starting from t = 0: ") + e.what());
-    }
-    // Written for another job (a file copied over this one's): as unusable as an unreadable one.
-    // Checkpoints of versions before the job id was recorded carry none and are taken as this job's.
-    if (resume)
-      if (const auto it = resume->strings.find("server.job_id"); it != resume->strings.end() && it->second != job.id) {
-        store_->add_event(job.id, "message", "checkpoint not usable (written by " + it->second.substr(0, 64) +
-                                                 ", not this job), starting from t = 0");
-        resume.reset();
-      }
-  }
-  // Snapshots already written by earlier attempts stay; new ones continue the numbering.
-  std::size_t first_snapshot = 0;
-  if (resume)
-    if (const auto it = resume->scalars.find("server.snapshots"); it != resume->scalars.end())
-      first_snapshot = static_cast<std::size_t>(it->second);
   if (job.cancel_requested) {  // cancelled while running, then drained or crashed
     store_->finish_job(job.id, storage::kCancelled, "cancelled by request", "");
     hub_.publish(job.id, nullptr, "cancelled");
@@ -173,37 +147,20 @@ void JobManager::run_job(const storage::JobRecord& job) {
     if (!job.parent_id.empty()) advance_search(job.parent_id);
     return;
   }
-  hub_.publish(job.id, nullptr, resume ? "resumed from checkpoint" : "started");
-  std::optional<StoreSink> sink;
-  std::optional<JobObserver> obs;
-  try {
-    scene::Scene sc = stored_scene(job.scene_json);
-    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    sc.solver.threads = cfg_.threads_per_job > 0 ? cfg_.threads_per_job : std::max(1, hw / cfg_.workers);
-    int trials_done = 0;
-    if (!job.parent_id.empty()) {
-      storage::JobFilter f;
-      f.parent_id = job.parent_id;
-      std::string next;
-      for (const auto& c : store_->list_jobs(f, storage::Store::kMaxPageSize, "", next))
-        trials_done += storage::is_final_state(c.state) ? 1 : 0;
-    }
-    sink.emplace(*store_, hub_, job.id, job.parent_id, trials_done);
-    obs.emplace(*sink, ObservedJob{job.id, job.scene_json, cfg_.data, dir, cfg_.checkpoint_seconds}, stop, first_snapshot);
-    // A checkpoint the engine cannot use (another driver, or the layout of an older version after an
-    // upgrade) costs the job its progress, not its result: it starts again from t = 0.
-    if (resume)
-      if (const std::string why = sim::resume_refusal(sc, *resume); !why.empty()) {
-        store_->add_event(job.id, "message", "checkpoint not usable (" + why + "), starting from t = 0");
-        resume.reset();
-      }
-    result = sim::run(sc, *obs, *bodies_, resume ? &*resume : nullptr);
-    ran = true;
-  } catch (const InvalidInput& e) {
-    error = std::string("invalid scene: ") + e.what();
-  } catch (const std::exception& e) {
-    error = std::string("internal error: ") + e.what();
+  hub_.publish(job.id, nullptr, job.checkpoint.empty() ? "started" : "resumed from checkpoint");
+  int trials_done = 0;
+  if (!job.parent_id.empty()) {
+    storage::JobFilter f;
+    f.parent_id = job.parent_id;
+    std::string next;
+    for (const auto& c : store_->list_jobs(f, storage::Store::kMaxPageSize, "", next))
+      trials_done += storage::is_final_state(c.state) ? 1 : 0;
   }
+  StoreSink sink(*store_, hub_, job.id, job.parent_id, trials_done);
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const AttemptInput in{job.id, job.scene_json, job.checkpoint, cfg_.data,
+                        cfg_.threads_per_job > 0 ? cfg_.threads_per_job : std::max(1, hw / cfg_.workers), cfg_.checkpoint_seconds};
+  const AttemptOutcome out = run_attempt(in, sink, *bodies_, stop);
   if (auto* dc = dynamic_cast<storage::DiskBodyCache*>(bodies_.get())) {
     const std::string e = dc->last_error();
     std::lock_guard<std::mutex> lk(cancel_mu_);
@@ -212,51 +169,22 @@ void JobManager::run_job(const storage::JobRecord& job) {
       try { store_->add_event(job.id, "message", "body cache: " + e); } catch (...) {}
     }
   }
-  if (draining_ && !cancelled() && !(ran && result.ok)) {
+  if (draining_ && !cancelled() && out.state != storage::kCompleted) {
     if (until_stored(job.id, [&] { store_->requeue(job.id, "server draining: checkpointed and requeued"); }))
       hub_.publish(job.id, nullptr, "requeued (server draining)");
     return;
   }
-  std::string state = storage::kCompleted;
+  std::string state = out.state, error = out.error;
   if (cancelled()) { state = storage::kCancelled; error = "cancelled by request"; }
-  else if (obs && obs->error()) {
-    // The observer stopped the run (a snapshot it could not write): the summary says so, not "cancelled".
-    state = storage::kFailed;
-    error = *obs->error();
-    result.ok = false;
-    result.error = error;
-  }
-  else if (!ran) state = storage::kFailed;
-  else if (!result.ok) { state = storage::kFailed; error = result.error.empty() ? "run failed (no reason given)" : result.error; }
-  std::string summary;
-  if (ran) {
-    try {
-      nlohmann::json scene_json = nlohmann::json::parse(job.scene_json, nullptr, false);
-      auto s = storage::make_summary(result, obs ? obs->last_snapshot() : "", scene_json, QDSTAR_VERSION);
-      s["job_id"] = job.id;
-      summary = s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-      // The store holds the summary too: a summary.json the disk has no room for costs no result.
-      try {
-        storage::write_summary(dir / "summary.json", s);
-      } catch (const std::exception& e) {
-        const std::string full = files::no_space(dir);
-        std::fprintf(stderr, "qdstard: %s: summary.json not written: %s\n", job.id.c_str(), (full.empty() ? e.what() : full).c_str());
-      }
-    } catch (const std::exception& e) {
-      state = storage::kFailed;
-      error = std::string("writing the result: ") + e.what();
-    }
-  }
-  v1::Progress last = obs ? obs->progress() : v1::Progress{};
+  v1::Progress last = out.progress;
   if (state == storage::kCompleted) { last.set_fraction(1); last.set_eta_seconds(0); }
   (void)until_stored(job.id, [&] {
-    if (obs) store_->set_progress(job.id, progress_to_json(last));
-    store_->finish_job(job.id, state, error, summary);
+    if (out.observed) store_->set_progress(job.id, progress_to_json(last));
+    store_->finish_job(job.id, state, error, out.summary);
   });
-  metrics_.job_finished(job.kind, !job.parent_id.empty(), state, ran ? result.wall_seconds : -1,
-                        ran ? result.steps * result.particles : 0);
+  metrics_.job_finished(job.kind, !job.parent_id.empty(), state, out.wall_seconds, out.particle_updates);
   { std::lock_guard<std::mutex> lk(cancel_mu_); cancel_.erase(job.id); }
-  hub_.publish(job.id, obs ? &obs->progress() : nullptr, "finished");
+  hub_.publish(job.id, out.observed ? &out.progress : nullptr, "finished");
   hub_.retire(job.id);
   if (!job.parent_id.empty()) advance_search(job.parent_id);
   if (!job.sweep_id.empty()) store_->refresh_sweep(job.sweep_id);

@@ -29,3 +29,10 @@ if(QDSTAR_E2E_PYTHON)
             ${CMAKE_CURRENT_BINARY_DIR}/crash --kills 20)
   set_tests_properties(crash_campaign PROPERTIES LABELS "service;e2e;crash" TIMEOUT 1800)
 endif()
+if(QDSTAR_E2E_PYTHON)
+  # `qdstard work`: a job run away from the store (issue 15), to its end, stopped by SIGTERM and
+  # resumed (the same summary), and a worker that cannot start.
+  add_test(NAME work_e2e
+    COMMAND ${QDSTAR_E2E_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/work_test.py $<TARGET_FILE:qdstard> ${CMAKE_CURRENT_BINARY_DIR}/work-cmd)
+  set_tests_properties(work_e2e PROPERTIES LABELS "service;e2e" TIMEOUT 900)
+endif()
