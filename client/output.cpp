@@ -256,14 +256,20 @@ std::string format_table(const std::vector<Column>& columns, const std::vector<s
   return out;
 }
 
+std::string runs_on(const v1::Job& job) {
+  if (job.executor().empty()) return "-";
+  if (job.executor() != "slurm" || job.slurm_job_id().empty()) return job.executor();
+  return "slurm " + job.slurm_job_id();
+}
+
 std::string jobs_table(const std::vector<v1::Job>& jobs) {
-  const std::vector<Column> columns{{"ID"},      {"STATE"},          {"KIND"},  {"PRIORITY", true}, {"PARTICLES", true},
-                                    {"CREATED"}, {"PROGRESS", true}, {"RESULT"}};
+  const std::vector<Column> columns{{"ID"},      {"STATE"},          {"KIND"}, {"PRIORITY", true}, {"PARTICLES", true},
+                                    {"CREATED"}, {"PROGRESS", true}, {"RUNS"}, {"RESULT"}};
   std::vector<std::vector<std::string>> rows;
   for (const auto& j : jobs) {
     rows.push_back({j.id(), v1::State_Name(j.state()), j.kind(), std::to_string(j.priority()),
                     std::to_string(j.particles()), format_time(j.created_at()),
-                    printf_string("%.1f%%", 100.0 * std::clamp(j.progress().fraction(), 0.0, 1.0)), result_text(j)});
+                    printf_string("%.1f%%", 100.0 * std::clamp(j.progress().fraction(), 0.0, 1.0)), runs_on(j), result_text(j)});
   }
   return format_table(columns, rows);
 }
@@ -304,6 +310,11 @@ std::string job_details(const v1::Job& job) {
   if (job.has_started_at()) kv.add("started", format_time(job.started_at()));
   if (job.has_finished_at()) kv.add("finished", format_time(job.finished_at()));
   kv.add("attempts", job.attempts() > 0 ? std::to_string(job.attempts()) : "");
+  if (!job.executor().empty())
+    kv.add("runs on", job.executor() == "slurm" ? "slurm, batch job " + job.slurm_job_id() + " (" +
+                                                       std::to_string(job.slurm_submissions()) + " submission" +
+                                                       (job.slurm_submissions() == 1 ? ")" : "s)")
+                                                 : job.executor());
   if (job.has_progress()) kv.add("progress", progress_text(job.progress()));
   kv.add("error", job.error());
   std::string snapshots;

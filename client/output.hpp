@@ -77,6 +77,8 @@ struct Column {
 /// Aligned columns (two spaces apart) under a header line; no trailing spaces; ends with a newline.
 std::string format_table(const std::vector<Column>& columns, const std::vector<std::vector<std::string>>& rows);
 
+/// Where a job's latest attempt ran, for tables: "local", "slurm 1234" (its batch job), "-" not yet.
+std::string runs_on(const v1::Job& job);
 std::string jobs_table(const std::vector<v1::Job>& jobs);
 std::string sweeps_table(const std::vector<v1::Sweep>& sweeps);
 /// "key  value" lines of one job, its summary, runs and events.

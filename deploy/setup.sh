@@ -21,6 +21,7 @@ APT_PACKAGES=(
   protobuf-compiler grpc-proto libhdf5-dev hdf5-tools libsqlite3-dev sqlite3 libeigen3-dev libcli11-dev
   libspdlog-dev libfmt-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy python3-matplotlib openssl libcivetweb-dev
+  slurm-wlm munge
 )
 
 log() { printf '==> %s\n' "$*" >&2; }

@@ -48,13 +48,18 @@ void check_store_beside_jobs(const std::filesystem::path& data) {
 
 JobManager::JobManager(ServeConfig config) : cfg_(std::move(config)) {
   if (cfg_.workers < 1 || cfg_.workers > 256) throw std::runtime_error("workers must be in [1, 256]");
+  if (cfg_.executor != "local" && cfg_.executor != "slurm")
+    throw std::runtime_error("--executor " + cfg_.executor.substr(0, 64) + ": expected local or slurm");
   std::filesystem::create_directories(cfg_.data / "jobs");
   const auto db = cfg_.data / "qdstar.sqlite";
   check_store_beside_jobs(cfg_.data);
   // Temporary files of writes that a kill -9 interrupted (their writer's process is gone). Nothing of
   // this process writes there before this point, so files carrying its own PID are stale as well.
-  if (const auto removed = files::remove_orphan_temporaries(cfg_.data, true); removed > 0)
-    std::fprintf(stderr, "qdstard: removed %zu temporary file(s) left by an interrupted write\n", removed);
+  // With Slurm the writers of job folders and bodies may be batch jobs on other nodes, whose PIDs
+  // mean nothing here: a job folder is swept when its next batch job is submitted instead.
+  if (cfg_.executor == "local")
+    if (const auto removed = files::remove_orphan_temporaries(cfg_.data, true); removed > 0)
+      std::fprintf(stderr, "qdstard: removed %zu temporary file(s) left by an interrupted write\n", removed);
   store_ = std::make_unique<storage::Store>(db);
   bodies_ = std::make_unique<storage::DiskBodyCache>(cfg_.data / "bodies");
   const auto requeued = store_->requeue_all_running("the server stopped while the job ran; it resumes from its last checkpoint");
@@ -67,6 +72,7 @@ JobManager::~JobManager() {
   notify_workers();
   hub_.wake_all();
   for (auto& t : workers_) if (t.joinable()) t.join();
+  if (slurm_thread_.joinable()) slurm_thread_.join();
 }
 
 storage::JobRecord JobManager::new_record(const v1::Scene& scene, const std::string& key, int priority,
@@ -182,13 +188,19 @@ v1::Job JobManager::cancel_job(const Caller& who, const std::string& id) {
       for (const auto& c : store_->list_jobs(f, 1000, "", next))
         if (!storage::is_final_state(c.state)) {
           try { (void)store_->request_cancel(c.id); } catch (const storage::StoreError&) {}
-          std::lock_guard<std::mutex> lc(cancel_mu_);
-          cancel_.insert(c.id);
+          {
+            std::lock_guard<std::mutex> lc(cancel_mu_);
+            cancel_.insert(c.id);
+          }
+          slurm_cancel(c.id);
         }
       try { store_->finish_job(id, storage::kCancelled, "cancelled by request", ""); } catch (const storage::StoreError&) {}
     } else {
-      std::lock_guard<std::mutex> lc(cancel_mu_);
-      cancel_.insert(id);
+      {
+        std::lock_guard<std::mutex> lc(cancel_mu_);
+        cancel_.insert(id);
+      }
+      slurm_cancel(id);
     }
   }
   if (!rec.sweep_id.empty()) store_->refresh_sweep(rec.sweep_id);

@@ -25,6 +25,7 @@
 #include <grpcpp/support/status.h>
 
 #include "qdstar/v1/service.pb.h"
+#include "attempt.hpp"
 #include "metrics.hpp"
 #include "sim/bodies.hpp"
 #include "storage/store.hpp"
@@ -51,6 +52,20 @@ struct ServeConfig {
   std::string tls_client_ca;          ///< PEM file: client certificates signed by it are required (mTLS)
   bool insecure = false;              ///< allow plaintext, or no users, on an address other than loopback
   std::string reflection = "auto";    ///< gRPC reflection: "on", "off", "auto" (on unless the store has users)
+  /// Where runnable jobs run: "local" (the worker threads) or "slurm" (a batch job each, running
+  /// `qdstard work` on a node that shares the data directory; the workers only hand jobs out).
+  std::string executor = "local";
+  struct Slurm {
+    std::string partition, account, qos;  ///< sbatch --partition, --account, --qos ("" = Slurm's default)
+    std::string options;                  ///< more sbatch arguments, separated by spaces
+    double minutes = 30;                  ///< time limit of a batch job: this, plus...
+    double minutes_per_million = 600;     ///< ...this per million particles
+    int cpus = 0;                         ///< CPUs (OpenMP threads) of a batch job; 0 = threads_per_job, else 1
+    std::string data;                     ///< the data directory as the nodes see it ("" = the server's, absolute)
+    std::string qdstard;                  ///< qdstard as the nodes see it ("" = this server's binary)
+    int max_submissions = 5;              ///< batch jobs per job (each ended early: timeout, node failure...) before it fails
+    int max_jobs = 64;                    ///< batch jobs submitted and not ended, at most
+  } slurm;
   std::string metrics_listen;         ///< HOST:PORT of the Prometheus endpoint (/metrics); "" = none
 };
 
@@ -160,7 +175,26 @@ class JobManager {
 
  private:
   void worker_loop(int index);
+  /// A claimed job that must not run: cancelled while it ran before a restart, or past the limit of
+  /// attempts without a checkpoint. Finishes it and returns true.
+  bool ended_before_start(const storage::JobRecord& job);
+  /// The sink of a job's reports (a search's trial: with the search's finished trials).
+  StoreSink sink_for(const storage::JobRecord& job);
+  int threads_per_job() const;
+  /// Runs a claimed job on this worker thread.
   void run_job(const storage::JobRecord& job);
+  /// Slurm (slurm.cpp): hand a claimed job to Slurm as a batch job; the thread that follows the
+  /// batch jobs (their journals, end.json and Slurm's state) and ends, requeues or fails their jobs;
+  /// one pass of it over one job; scancel a job's batch job if it has one.
+  void dispatch_slurm(const storage::JobRecord& job);
+  void slurm_loop();
+  void slurm_check(const std::string& id);
+  void slurm_cancel(const std::string& id);
+  void slurm_track(const storage::JobRecord& job);
+  std::size_t slurm_in_flight();
+  /// Records how an attempt ended (any executor): the job's final state, its progress and summary,
+  /// the metrics, the watchers, and the next step of its search or sweep.
+  void finish_attempt(const storage::JobRecord& job, const AttemptOutcome& out, bool cancelled);
   /// Run `write` (the store writes that end job `id`) until it succeeds. While the store cannot be
   /// written (a full disk) the job is parked: it stays RUNNING, watchers and the log say why, and the
   /// write is tried again every 5 s. False when the server stops first (the next start requeues the
@@ -202,6 +236,17 @@ class JobManager {
   std::set<std::string> cancel_;  // running jobs asked to stop
   std::string body_error_;        // the body cache's last error already logged (under cancel_mu_)
   std::atomic<int> running_{0};
+  /// The batch jobs followed (Slurm executor), by job id, under slurm_mu_.
+  struct SlurmTracked {
+    storage::JobRecord job;
+    std::unique_ptr<StoreSink> sink;
+    std::unique_ptr<JournalReader> reader;
+    std::chrono::steady_clock::time_point next_state_check{};
+    int ended_checks = 0;  ///< passes that found the batch job ended without end.json
+  };
+  std::mutex slurm_mu_;
+  std::map<std::string, SlurmTracked> slurm_jobs_;
+  std::thread slurm_thread_;
 };
 
 }  // namespace qdstar::server

@@ -237,6 +237,26 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256))->capture_default_str();
   serve_cmd->add_option("--max-calls-per-second", cfg.max_calls_per_second, "Calls per second of one user, bursts of twice that (0: no limit)")
       ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  serve_cmd->add_option("--executor", cfg.executor, "Where jobs run: local (worker threads) or slurm (a batch job each, "
+                                                 "running qdstard work on a node that shares the data directory)")
+      ->check(CLI::IsMember({"local", "slurm"}))->capture_default_str();
+  serve_cmd->add_option("--slurm-partition", cfg.slurm.partition, "sbatch --partition (default: Slurm's)");
+  serve_cmd->add_option("--slurm-account", cfg.slurm.account, "sbatch --account");
+  serve_cmd->add_option("--slurm-qos", cfg.slurm.qos, "sbatch --qos");
+  serve_cmd->add_option("--slurm-options", cfg.slurm.options, "More sbatch arguments, separated by spaces");
+  serve_cmd->add_option("--slurm-minutes", cfg.slurm.minutes, "Time limit of a batch job: this many minutes...")
+      ->check(CLI::Range(1.0, 1e6))->capture_default_str();
+  serve_cmd->add_option("--slurm-minutes-per-million", cfg.slurm.minutes_per_million, "...plus this many per million particles")
+      ->check(CLI::Range(0.0, 1e7))->capture_default_str();
+  serve_cmd->add_option("--slurm-cpus", cfg.slurm.cpus, "CPUs (OpenMP threads) of a batch job (0: --threads-per-job, else 1)")
+      ->check(CLI::Range(0, 4096))->capture_default_str();
+  serve_cmd->add_option("--slurm-data", cfg.slurm.data, "The data directory as the compute nodes see it (default: --data, absolute)");
+  serve_cmd->add_option("--slurm-qdstard", cfg.slurm.qdstard, "qdstard as the compute nodes see it (default: this binary)");
+  serve_cmd->add_option("--slurm-max-submissions", cfg.slurm.max_submissions,
+                        "Batch jobs per job (each ended early: timeout, node failure, preemption) before it fails")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
+  serve_cmd->add_option("--slurm-max-jobs", cfg.slurm.max_jobs, "Batch jobs in flight at most")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
   serve_cmd->add_option("--max-failed-auth-per-second", cfg.max_failed_auth_per_second,
                         "Calls with a missing or bad token per second from one client address, bursts of 10 (0: no limit)")
       ->check(CLI::Range(0.0, 1e6))->capture_default_str();

@@ -74,6 +74,9 @@ v1::Job to_proto(const storage::JobRecord& r, bool summary, const std::vector<st
   if (!r.progress_json.empty()) *j.mutable_progress() = progress_from_json(r.progress_json);
   j.set_error(r.error);
   j.set_attempts(r.attempts);
+  if (r.attempts > 0 || r.slurm_submissions > 0) j.set_executor(r.executor);
+  j.set_slurm_job_id(r.slurm_job_id);
+  j.set_slurm_submissions(r.slurm_submissions);
   if (summary && !r.summary_json.empty()) (void)pb::util::JsonStringToMessage(r.summary_json, j.mutable_summary());
   for (const auto& s : r.snapshots) {
     const std::string name = std::filesystem::path(s).filename().string();

@@ -61,6 +61,20 @@ void JobManager::start() {
     if (next.empty()) break;
     token = next;
   }
+  if (cfg_.executor == "slurm") {
+    // Batch jobs a previous process handed to Slurm run on without it: follow them again.
+    storage::JobFilter r;
+    r.states = {storage::kRunning};
+    std::string page, more;
+    for (;;) {
+      for (const auto& j : store_->list_jobs(r, 1000, page, more))
+        if (j.executor == "slurm" && !j.slurm_job_id.empty() && j.runs_on_worker) slurm_track(j);
+      if (more.empty()) break;
+      page = more;
+    }
+    if (const auto n = slurm_in_flight(); n > 0) std::fprintf(stderr, "qdstard: following %zu Slurm batch job(s) again\n", n);
+    slurm_thread_ = std::thread([this] { slurm_loop(); });
+  }
   for (int i = 0; i < cfg_.workers; ++i) workers_.emplace_back([this, i] { worker_loop(i); });
 }
 
@@ -84,6 +98,7 @@ void JobManager::drain() {
     for (auto& t : workers_) if (t.joinable()) t.detach();
   }
   workers_.clear();
+  if (slurm_thread_.joinable()) slurm_thread_.join();
 }
 
 void JobManager::worker_loop(int index) {
@@ -93,6 +108,12 @@ void JobManager::worker_loop(int index) {
   pthread_setname_np(pthread_self(), name.c_str());
   while (!stopping_) {
     retry_parked_searches();
+    const bool slurm = cfg_.executor == "slurm";
+    if (slurm && slurm_in_flight() >= static_cast<std::size_t>(cfg_.slurm.max_jobs)) {
+      std::unique_lock<std::mutex> lk(work_mu_);
+      work_cv_.wait_for(lk, std::chrono::milliseconds(500));
+      continue;
+    }
     std::optional<storage::JobRecord> job;
     try {
       job = store_->claim_next(cfg_.max_running_per_user);
@@ -102,6 +123,15 @@ void JobManager::worker_loop(int index) {
     if (!job) {
       std::unique_lock<std::mutex> lk(work_mu_);
       work_cv_.wait_for(lk, std::chrono::milliseconds(500));
+      continue;
+    }
+    if (slurm) {
+      try {
+        dispatch_slurm(*job);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "qdstard: handing %s to Slurm: %s\n", job->id.c_str(), e.what());
+        (void)until_stored(job->id, [&] { store_->requeue(job->id, capped(std::string("handing it to Slurm failed: ") + e.what())); });
+      }
       continue;
     }
     ++running_;
@@ -121,33 +151,24 @@ void JobManager::worker_loop(int index) {
 
 // ---- running a job --------------------------------------------------------------------------------
 
-void JobManager::run_job(const storage::JobRecord& job) {
-  auto stop = [this, id = job.id] {
-    if (draining_) return true;
-    std::lock_guard<std::mutex> lk(cancel_mu_);
-    return cancel_.count(id) > 0;
-  };
-  auto cancelled = [this, id = job.id] {
-    std::lock_guard<std::mutex> lk(cancel_mu_);
-    return cancel_.count(id) > 0;
-  };
+bool JobManager::ended_before_start(const storage::JobRecord& job) {
   if (job.cancel_requested) {  // cancelled while running, then drained or crashed
     store_->finish_job(job.id, storage::kCancelled, "cancelled by request", "");
     hub_.publish(job.id, nullptr, "cancelled");
-    hub_.retire(job.id);
-    if (!job.parent_id.empty()) advance_search(job.parent_id);
-    return;
-  }
-  if (job.stalled_attempts > kMaxStalledAttempts) {
+  } else if (job.stalled_attempts > kMaxStalledAttempts) {
     store_->finish_job(job.id, storage::kFailed,
                        "gave up after " + std::to_string(kMaxStalledAttempts) +
                            " attempts in a row that each ended (the server stopped) before a checkpoint", "");
     hub_.publish(job.id, nullptr, "failed: too many attempts without progress");
-    hub_.retire(job.id);
-    if (!job.parent_id.empty()) advance_search(job.parent_id);
-    return;
+  } else {
+    return false;
   }
-  hub_.publish(job.id, nullptr, job.checkpoint.empty() ? "started" : "resumed from checkpoint");
+  hub_.retire(job.id);
+  if (!job.parent_id.empty()) advance_search(job.parent_id);
+  return true;
+}
+
+StoreSink JobManager::sink_for(const storage::JobRecord& job) {
   int trials_done = 0;
   if (!job.parent_id.empty()) {
     storage::JobFilter f;
@@ -156,10 +177,24 @@ void JobManager::run_job(const storage::JobRecord& job) {
     for (const auto& c : store_->list_jobs(f, storage::Store::kMaxPageSize, "", next))
       trials_done += storage::is_final_state(c.state) ? 1 : 0;
   }
-  StoreSink sink(*store_, hub_, job.id, job.parent_id, trials_done);
+  return StoreSink(*store_, hub_, job.id, job.parent_id, trials_done);
+}
+
+int JobManager::threads_per_job() const {
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const AttemptInput in{job.id, job.scene_json, job.checkpoint, cfg_.data,
-                        cfg_.threads_per_job > 0 ? cfg_.threads_per_job : std::max(1, hw / cfg_.workers), cfg_.checkpoint_seconds};
+  return cfg_.threads_per_job > 0 ? cfg_.threads_per_job : std::max(1, hw / cfg_.workers);
+}
+
+void JobManager::run_job(const storage::JobRecord& job) {
+  auto stop = [this, id = job.id] {
+    if (draining_) return true;
+    std::lock_guard<std::mutex> lk(cancel_mu_);
+    return cancel_.count(id) > 0;
+  };
+  if (ended_before_start(job)) return;
+  hub_.publish(job.id, nullptr, job.checkpoint.empty() ? "started" : "resumed from checkpoint");
+  StoreSink sink = sink_for(job);
+  const AttemptInput in{job.id, job.scene_json, job.checkpoint, cfg_.data, threads_per_job(), cfg_.checkpoint_seconds};
   const AttemptOutcome out = run_attempt(in, sink, *bodies_, stop);
   if (auto* dc = dynamic_cast<storage::DiskBodyCache*>(bodies_.get())) {
     const std::string e = dc->last_error();
@@ -169,13 +204,21 @@ void JobManager::run_job(const storage::JobRecord& job) {
       try { store_->add_event(job.id, "message", "body cache: " + e); } catch (...) {}
     }
   }
-  if (draining_ && !cancelled() && out.state != storage::kCompleted) {
+  const bool cancelled = [&] {
+    std::lock_guard<std::mutex> lk(cancel_mu_);
+    return cancel_.count(job.id) > 0;
+  }();
+  if (draining_ && !cancelled && out.state != storage::kCompleted) {
     if (until_stored(job.id, [&] { store_->requeue(job.id, "server draining: checkpointed and requeued"); }))
       hub_.publish(job.id, nullptr, "requeued (server draining)");
     return;
   }
+  finish_attempt(job, out, cancelled);
+}
+
+void JobManager::finish_attempt(const storage::JobRecord& job, const AttemptOutcome& out, bool cancelled) {
   std::string state = out.state, error = out.error;
-  if (cancelled()) { state = storage::kCancelled; error = "cancelled by request"; }
+  if (cancelled) { state = storage::kCancelled; error = "cancelled by request"; }
   v1::Progress last = out.progress;
   if (state == storage::kCompleted) { last.set_fraction(1); last.set_eta_seconds(0); }
   (void)until_stored(job.id, [&] {

@@ -153,6 +153,13 @@ CREATE UNIQUE INDEX sweeps_idempotency ON sweeps(owner, idempotency_key) WHERE i
 CREATE INDEX jobs_owner ON jobs(owner, seq);
 CREATE INDEX sweeps_owner ON sweeps(owner, seq);
 )sql",
+    // 4 -> 5: where a job runs (issue 15): the executor of its latest attempt, and on Slurm the
+    // batch job id of the latest submission and how many submissions it took.
+    R"sql(
+ALTER TABLE jobs ADD COLUMN executor TEXT NOT NULL DEFAULT 'local';  -- 'local' or 'slurm'
+ALTER TABLE jobs ADD COLUMN slurm_job_id TEXT NOT NULL DEFAULT '';   -- '' = never submitted to Slurm
+ALTER TABLE jobs ADD COLUMN slurm_submissions INTEGER NOT NULL DEFAULT 0;
+)sql",
 };
 
 constexpr int kSchemaVersion = static_cast<int>(std::size(kMigrations));

@@ -315,7 +315,10 @@ std::vector<std::string> Store::requeue_all_running(const std::string& reason) {
   Txn t(db_->get(), true, "requeue_all_running");
   std::vector<std::string> ids;
   {
-    Stmt s(db_->get(), "SELECT id FROM jobs WHERE state = 'RUNNING' AND runs_on_worker = 1 ORDER BY seq", t.op());
+    Stmt s(db_->get(),
+           "SELECT id FROM jobs WHERE state = 'RUNNING' AND runs_on_worker = 1 AND NOT (executor = 'slurm' AND slurm_job_id <> '') "
+           "ORDER BY seq",
+           t.op());
     while (s.step()) ids.push_back(s.text(0));
   }
   for (const auto& id : ids) {
@@ -325,6 +328,18 @@ std::vector<std::string> Store::requeue_all_running(const std::string& reason) {
   }
   t.commit();
   return ids;
+}
+
+void Store::set_slurm_submission(const std::string& id, const std::string& slurm_job_id) {
+  std::lock_guard lk(mu_);
+  Txn t(db_->get(), true, "set_slurm_submission(" + id + ")");
+  const JobRecord j = require_job(db_->get(), id, t.op());
+  if (j.state != kRunning) throw StoreError(Code::kFailedPrecondition, t.op() + ": job " + id + " is " + j.state + ", not RUNNING");
+  Stmt s(db_->get(), "UPDATE jobs SET executor = 'slurm', slurm_job_id = ?, slurm_submissions = slurm_submissions + 1 WHERE id = ?", t.op());
+  s.bind(1, slurm_job_id).bind(2, id).run();
+  insert_event(db_->get(), id, "message", "submitted to Slurm as batch job " + slurm_job_id + " (submission " +
+                                               std::to_string(j.slurm_submissions + 1) + ")", t.op());
+  t.commit();
 }
 
 JobRecord Store::request_cancel(const std::string& id) {

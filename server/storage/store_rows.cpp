@@ -83,6 +83,9 @@ JobRecord job_from_row(const Stmt& s) {
   j.cancel_requested = s.int64(22) != 0;
   j.stalled_attempts = s.int32(23);
   j.owner = s.text(24);
+  j.executor = s.text(25);
+  j.slurm_job_id = s.text(26);
+  j.slurm_submissions = s.int32(27);
   return j;
 }
 

@@ -195,7 +195,7 @@ try:
     expect(rc == 0 and all(l["labels"] == {"campaign": "x"} for l in json_lines(out)), "list --label sent")
     rc, out, _ = run("list", *S)
     header = out.splitlines()[0].split() if out else []
-    expect(header == ["ID", "STATE", "KIND", "PRIORITY", "PARTICLES", "CREATED", "PROGRESS", "RESULT"],
+    expect(header == ["ID", "STATE", "KIND", "PRIORITY", "PARTICLES", "CREATED", "PROGRESS", "RUNS", "RESULT"],
            f"list table header: {header}")
     rc, out, err = run("list", "--kind", "nothing", *S)
     expect(rc == 0 and out == "" and "no jobs" in err, f"list empty: {rc} {out!r}")

@@ -162,13 +162,20 @@ TEST(ClientTables, JobsTableRow) {
   running.set_particles(20000);
   running.mutable_progress()->set_fraction(0.425);
   running.mutable_progress()->set_largest_remnant_mass_fraction(0.61);
+  running.set_executor("slurm");
+  running.set_slurm_job_id("4711");
+  job.set_executor("local");
   const std::string t = jobs_table({job, running});
   EXPECT_EQ(t,
-            "ID                    STATE      KIND       PRIORITY  PARTICLES  CREATED              PROGRESS  RESULT\n"
-            "job-00000000000000ab  COMPLETED  qdstar            5       1234  2023-11-14 22:13:20    100.0%  "
+            "ID                    STATE      KIND       PRIORITY  PARTICLES  CREATED              PROGRESS  RUNS        RESULT\n"
+            "job-00000000000000ab  COMPLETED  qdstar            5       1234  2023-11-14 22:13:20    100.0%  local       "
             "Q_D*=1.2e+04 J/kg\n"
-            "job-00000000000000ac  RUNNING    collision         0      20000  -                       42.5%  "
+            "job-00000000000000ac  RUNNING    collision         0      20000  -                       42.5%  slurm 4711  "
             "M_lr/M_t~0.610\n");
+  v1::Job queued;
+  EXPECT_EQ(runs_on(queued), "-");
+  running.set_slurm_submissions(2);
+  EXPECT_NE(job_details(running).find("slurm, batch job 4711 (2 submissions)"), std::string::npos) << job_details(running);
 }
 
 TEST(ClientTables, CurveTableSaysHowConverged) {

@@ -36,3 +36,13 @@ if(QDSTAR_E2E_PYTHON)
     COMMAND ${QDSTAR_E2E_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/work_test.py $<TARGET_FILE:qdstard> ${CMAKE_CURRENT_BINARY_DIR}/work-cmd)
   set_tests_properties(work_e2e PROPERTIES LABELS "service;e2e" TIMEOUT 900)
 endif()
+if(QDSTAR_E2E_PYTHON)
+  # The Slurm executor against a single-node Slurm (deploy/slurm-local.sh; as root, else skipped):
+  # a sweep equal to the local executor's bit for bit, cancel, kill -9 of the server, scancel from
+  # outside, a worker that cannot start, the server's CPU while it waits. Alone (RUN_SERIAL): it
+  # times the executors against each other.
+  add_test(NAME slurm_e2e
+    COMMAND ${QDSTAR_E2E_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.py $<TARGET_FILE:qdstard> $<TARGET_FILE:qdstar>
+            ${CMAKE_CURRENT_BINARY_DIR}/slurm)
+  set_tests_properties(slurm_e2e PROPERTIES LABELS "service;e2e;slurm" TIMEOUT 2400 RUN_SERIAL TRUE)
+endif()

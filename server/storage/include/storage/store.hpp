@@ -61,6 +61,9 @@ struct JobRecord {
   bool runs_on_worker = true;      ///< false for search jobs (scheduled by the server, not run)
   bool cancel_requested = false;   ///< a cancel was asked for (read only: set by request_cancel)
   std::string owner;               ///< the user who submitted it (a trial: its search's); "" = none
+  std::string executor = "local";  ///< where its latest attempt ran: "local" (a worker thread) or "slurm"
+  std::string slurm_job_id;        ///< Slurm: the batch job of the latest submission ("" = none)
+  int slurm_submissions = 0;       ///< Slurm: batch jobs submitted for it so far
 };
 
 struct EventRecord {
@@ -202,8 +205,12 @@ class Store {
   /// Put a RUNNING job back in the queue (SIGTERM drain), keeping its checkpoint, with an event.
   void requeue(const std::string& id, const std::string& reason);
   /// At start-up: every RUNNING job that runs on a worker back to QUEUED (keeping its checkpoint),
-  /// with a "restart" event. Returns their ids.
+  /// with a "restart" event. Returns their ids. Jobs handed to Slurm (executor "slurm" with a
+  /// batch job) stay RUNNING: their batch jobs run on without the server, which re-attaches to them.
   std::vector<std::string> requeue_all_running(const std::string& reason);
+  /// A RUNNING job handed to Slurm as batch job `slurm_job_id`: executor "slurm", the id, one more
+  /// submission, and an event.
+  void set_slurm_submission(const std::string& id, const std::string& slurm_job_id);
 
   /// Cancel: QUEUED -> CANCELLED now (returns the job). A RUNNING job is returned unchanged with
   /// cancel_requested set; the worker finishes it as CANCELLED. Final states: kFailedPrecondition.

@@ -25,7 +25,8 @@ std::vector<std::string> strings_from_json(const std::string& text, const std::s
 inline constexpr const char* kJobColumns =
     "id, state, kind, scene_json, scene_hash, idempotency_key, priority, labels, coalesce(parent_id, ''), "
     "coalesce(sweep_id, ''), particles, seq, created_ms, started_ms, finished_ms, attempts, error, progress_json, "
-    "summary_json, checkpoint, snapshots, runs_on_worker, cancel_requested, stalled_attempts, owner";
+    "summary_json, checkpoint, snapshots, runs_on_worker, cancel_requested, stalled_attempts, owner, executor, "
+    "slurm_job_id, slurm_submissions";
 inline constexpr const char* kSweepColumns =
     "id, name, state, request_json, request_hash, idempotency_key, priority, labels, created_ms, finished_ms, job_ids, owner";
 

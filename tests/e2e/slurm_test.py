@@ -1,0 +1,237 @@
+#!/usr/bin/env python3
+"""The Slurm executor (issue 15) against a real single-node Slurm (deploy/slurm-local.sh, as root).
+
+  slurm_test.py QDSTARD QDSTAR WORK
+
+- a sweep of four small Q_D* searches (1,000-particle targets) completes through Slurm with the
+  Q_D* values of the local executor, bit for bit; every trial ran as one batch job (one submission);
+- qdstar cancel of a running job ends its batch job (scontrol: not running) and the job is CANCELLED;
+- kill -9 of qdstard while batch jobs run, then a restart: it follows them again, every job
+  completes, none was submitted twice, SQLite integrity ok;
+- a batch job cancelled from outside (scancel) is requeued and resumes from its checkpoint: the
+  result equals an uninterrupted run's;
+- a worker that cannot start (--slurm-qdstard /nonexistent) fails its job with a reason saying so;
+- while a batch job runs, the server's CPU stays near zero (no busy polling).
+Skipped (exit 0 with a message) where Slurm cannot be started (not root, no packages).
+Standard library only.
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+from e2e_checks import expect, finish, free_port, integrity  # noqa: E402
+
+QDSTARD, QDSTAR, WORK = (os.path.abspath(a) for a in sys.argv[1:4])
+shutil.rmtree(WORK, ignore_errors=True)
+os.makedirs(WORK)
+env = dict(os.environ, QDSTAR_SLURM_DIR=os.path.join(WORK, "slurm"))
+started = subprocess.run(["bash", os.path.join(ROOT, "deploy", "slurm-local.sh"), "start"], env=env,
+                         capture_output=True, text=True, timeout=600)
+if started.returncode != 0:
+    print(f"skip: a single-node Slurm cannot be started here: {started.stderr.strip()[-300:]}")
+    sys.exit(0)
+env["SLURM_CONF"] = os.path.join(env["QDSTAR_SLURM_DIR"], "slurm.conf")
+os.environ.update(env)
+
+
+class Server:
+    def __init__(self, data, *extra):
+        self.data, self.extra, self.port = data, extra, free_port()
+        self.addr = f"127.0.0.1:{self.port}"
+
+    def start(self):
+        self.log = open(os.path.join(WORK, f"server-{self.port}-{time.time():.0f}.log"), "w")
+        self.proc = subprocess.Popen([QDSTARD, "serve", "--data", self.data, "--listen", self.addr, "--checkpoint-seconds", "1",
+                                      *self.extra], stdout=self.log, stderr=subprocess.STDOUT)
+        for _ in range(300):
+            if cli(self, "list", "--limit", "1")[0] == 0:
+                return self
+            time.sleep(0.1)
+        raise RuntimeError("qdstard did not start")
+
+    def term(self):
+        self.proc.send_signal(signal.SIGTERM)
+        return self.proc.wait(timeout=120)
+
+    def kill(self):
+        self.proc.kill()
+        self.proc.wait()
+
+
+def cli(srv, *a, timeout=600):
+    p = subprocess.run([QDSTAR, "--server", srv.addr, *a], capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stdout, p.stderr
+
+
+def get(srv, jid):
+    rc, out, err = cli(srv, "get", jid, "-o", "json")
+    return json.loads(out) if rc == 0 else {"state": "ERROR", "error": err}
+
+
+def jobs(srv):
+    rc, out, _ = cli(srv, "list", "--all", "-o", "json")
+    return [json.loads(l) for l in out.splitlines() if l.strip()] if rc == 0 else []
+
+
+def wait_state(srv, jid, states, timeout=900):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        j = get(srv, jid)
+        if j.get("state") in states:
+            return j
+        time.sleep(0.5)
+    return get(srv, jid)
+
+
+def submit(srv, name, scene):
+    path = os.path.join(WORK, name + ".json")
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    rc, out, err = cli(srv, "submit", path, "-o", "json")
+    return json.loads(out.splitlines()[0]) if rc == 0 else {"error": err}
+
+
+def slurm_state(slurm_id):
+    p = subprocess.run(["scontrol", "show", "job", "-o", slurm_id], capture_output=True, text=True)
+    for w in p.stdout.split():
+        if w.startswith("JobState="):
+            return w.split("=", 1)[1]
+    return "gone"
+
+
+def physics(summary):
+    out = {k: v for k, v in summary.items() if k not in ("provenance", "job_id") and not k.endswith("_seconds")}
+    if isinstance(out.get("metrics"), dict):
+        out["metrics"] = {k: v for k, v in out["metrics"].items() if not k.endswith("_seconds")}
+    return out
+
+
+SWEEP = ["sweep", "--name", "slurm", "--radii", "3km,10km", "--materials", "basalt", "--speeds", "3000,5000",
+         "--angles", "45", "--particles", "1000", "-o", "json"]
+LONG = {"dimension": 3, "collision": {"target": {"radius": 10000, "material": "basalt", "particles": 4000, "settle": False},
+        "impactor": {"radius": 1500, "material": "basalt", "settle": False}, "speed": 3000, "angle_degrees": 45}}
+
+
+def sweep_points(srv, timeout=1800):
+    rc, out, err = cli(srv, *SWEEP)
+    sid = json.loads(out.splitlines()[0])["id"] if rc == 0 else "x"
+    cli(srv, "watch", sid, "-o", "json", timeout=timeout)
+    points = {}
+    for j in jobs(srv):
+        if j.get("kind") == "qdstar":
+            q = get(srv, j["id"])
+            s = q.get("scene", {}).get("qdstar", {})
+            points[(s.get("target", {}).get("radius"), s.get("speed"))] = q.get("qdstar")
+    return sid, points
+
+
+# --- a sweep: local, then Slurm, the same Q_D* bit for bit ------------------------------------------
+t0 = time.time()
+local = Server(os.path.join(WORK, "local"), "--workers", "2", "--threads-per-job", "1").start()
+_, local_points = sweep_points(local)
+local_wall = time.time() - t0
+local.term()
+t0 = time.time()
+slurm = Server(os.path.join(WORK, "slurm-data"), "--executor", "slurm", "--workers", "2", "--threads-per-job", "1").start()
+sid, slurm_points = sweep_points(slurm)
+slurm_wall = time.time() - t0
+# (3 km at 5 km/s fails alike in both at this resolution: the impactor's particle quantum is too coarse.)
+expect(len(local_points) == 4 and sum(1 for v in local_points.values() if v) >= 3 and slurm_points == local_points,
+       f"a sweep of four searches through Slurm: the local executor's Q_D*, bit for bit: {slurm_points} vs {local_points}")
+trials = [get(slurm, j["id"]) for j in jobs(slurm) if j.get("kind") == "collision"]
+expect(trials and all(t.get("executor") == "slurm" and t.get("slurm_submissions") == 1 and t.get("slurm_job_id") for t in trials),
+       f"each of the {len(trials)} trials ran as one batch job: "
+       f"{sorted(set((t.get('executor'), t.get('slurm_submissions')) for t in trials))}")
+# The cost of Slurm is per trial (a batch job's launch, about 0.5-1 s here, and its end seen within
+# 0.2 s), so on these 2-5 s trials it is tens of percent of the sweep; on trials of minutes it is not.
+per_trial = (slurm_wall - local_wall) / max(1, len(trials))
+print(f"sweep wall: local {local_wall:.1f} s, Slurm {slurm_wall:.1f} s ({100 * (slurm_wall / local_wall - 1):+.1f}%), "
+      f"{per_trial:+.2f} s a trial over {len(trials)} trials")
+expect(per_trial < 2.0, f"Slurm costs {per_trial:.2f} s a trial over the local executor (< 2 s)")
+
+# --- the server's CPU while a batch job runs -----------------------------------------------------
+j = submit(slurm, "long", LONG)
+jid = j.get("id", "x")
+wait_state(slurm, jid, ("RUNNING",), 120)
+tick = os.sysconf("SC_CLK_TCK")
+
+
+def server_cpu(pid):
+    f = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(f[11]) + int(f[12])) / tick
+
+
+c0, w0 = server_cpu(slurm.proc.pid), time.time()
+time.sleep(8)
+cpu = (server_cpu(slurm.proc.pid) - c0) / (time.time() - w0)
+expect(cpu < 0.02, f"while a batch job runs the server uses {100 * cpu:.2f}% of a CPU (< 2%)")
+
+# --- scancel from outside: requeued, resumed, the uninterrupted result ----------------------------
+deadline = time.time() + 300
+while time.time() < deadline and not any(e.get("kind") == "checkpoint" or "checkpoint" in e.get("message", "")
+                                         for e in get(slurm, jid).get("events", [])) and not get(slurm, jid).get("checkpoint"):
+    if os.path.exists(os.path.join(slurm.data, "jobs", jid, "checkpoint.h5")):
+        break
+    time.sleep(0.2)
+first = get(slurm, jid).get("slurm_job_id", "")
+subprocess.run(["scancel", first], check=False)
+done = wait_state(slurm, jid, ("COMPLETED", "FAILED", "CANCELLED"), 900)
+resumed = any("resumed" in n for n in done.get("provenance", {}).get("notes", []))
+expect(done.get("state") == "COMPLETED" and done.get("slurm_submissions") == 2 and done.get("slurm_job_id") != first and resumed,
+       f"scancel from outside: requeued, a second batch job resumed it: {done.get('state')} submissions="
+       f"{done.get('slurm_submissions')} resumed={resumed} {done.get('error', '')[:160]}")
+ref = Server(os.path.join(WORK, "ref"), "--threads-per-job", "1").start()
+rj = submit(ref, "long", LONG)
+rdone = wait_state(ref, rj.get("id", "x"), ("COMPLETED", "FAILED"), 900)
+ref.term()
+a, b = physics(rdone), physics(done)
+diff = sorted(k for k in set(a) | set(b) if k not in ("id", "state", "events", "progress", "created_at", "started_at", "finished_at",
+                                                     "attempts", "executor", "slurm_job_id", "slurm_submissions", "summary",
+                                                     "snapshots", "scene_hash", "scene")
+              and a.get(k) != b.get(k))
+expect(rdone.get("state") == "COMPLETED" and not diff, f"the resumed job's result equals an uninterrupted local run's: differs in {diff[:8]}")
+
+# --- cancel of a running batch job -----------------------------------------------------------------
+j = submit(slurm, "cancel-me", dict(LONG, name="cancel-me"))
+cid = j.get("id", "x")
+wait_state(slurm, cid, ("RUNNING",), 120)
+time.sleep(2)
+cslurm = get(slurm, cid).get("slurm_job_id", "")
+cli(slurm, "cancel", cid)
+c = wait_state(slurm, cid, ("COMPLETED", "FAILED", "CANCELLED"), 120)
+expect(c.get("state") == "CANCELLED" and slurm_state(cslurm) not in ("RUNNING", "PENDING"),
+       f"qdstar cancel ends the batch job: {c.get('state')}, Slurm {slurm_state(cslurm)}")
+
+# --- kill -9 of the server while batch jobs run ----------------------------------------------------
+ids = [submit(slurm, f"k{i}", dict(LONG, name=f"k{i}", collision=dict(LONG["collision"], speed=3000 + 100 * i))).get("id", "x")
+       for i in range(2)]
+for i in ids:
+    wait_state(slurm, i, ("RUNNING",), 120)
+time.sleep(3)
+slurm.kill()
+time.sleep(2)
+slurm.start()
+ends = [wait_state(slurm, i, ("COMPLETED", "FAILED", "CANCELLED"), 900) for i in ids]
+expect(all(e.get("state") == "COMPLETED" and e.get("slurm_submissions") == 1 for e in ends),
+       f"kill -9 and a restart: followed again, every job completes, none submitted twice: "
+       f"{[(e.get('state'), e.get('slurm_submissions')) for e in ends]}")
+slurm.term()
+expect(integrity(slurm.data) == "ok", "the store passes integrity_check")
+
+# --- a worker that cannot start --------------------------------------------------------------------
+bad = Server(os.path.join(WORK, "bad"), "--executor", "slurm", "--slurm-qdstard", "/nonexistent/qdstard").start()
+j = submit(bad, "bad", {"dimension": 1, "shock_tube": {"left": {"density": 1, "pressure": 1},
+                                                        "right": {"density": 0.125, "pressure": 0.1}, "gamma": 1.4, "particles": 100}})
+b = wait_state(bad, j.get("id", "x"), ("COMPLETED", "FAILED", "CANCELLED"), 120)
+expect(b.get("state") == "FAILED" and "did not start" in b.get("error", "") and "/nonexistent/qdstard" in b.get("error", ""),
+       f"a worker that cannot start fails its job saying so: {b.get('state')} {b.get('error', '')[:300]}")
+bad.term()
+subprocess.run(["bash", os.path.join(ROOT, "deploy", "slurm-local.sh"), "stop"], env=env, capture_output=True, timeout=120)
+finish()
