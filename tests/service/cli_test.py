@@ -69,6 +69,11 @@ expect(rc == 2 and "workers" in err, f"serve --config with a value out of range:
 rc, _, err = run("serve", "--config", scene_file("cli.conf", "[serve]\nworkers = 0\n"), "--workers", "2",
                  "--data", no_data)
 expect(rc == 1, f"serve: the command line overrides the config file: rc={rc} {err!r}")
+rc, _, err = run("serve", "--config", scene_file("exec.conf", "[serve]\nexecutor = cluster\n"), "--data", no_data)
+expect(rc == 2 and "executor" in err and "slurm" in err, f"serve --config with an unknown executor: rc={rc} {err!r}")
+rc, _, err = run("serve", "--config", scene_file("slurm.conf", "[serve]\nexecutor = slurm\nslurm-partition = compute\n"
+                                                 "slurm-cpus = 8\nslurm-max-submissions = 3\n"), "--data", no_data)
+expect(rc == 1 and "cannot open" in err, f"serve --config with the Slurm options is read: rc={rc} {err!r}")
 rc, _, err = run("serve", "--config", os.path.join(WORK, "missing.conf"))
 expect(rc == 2 and "missing.conf" in err, f"serve --config missing file: rc={rc} {err!r}")
 rc, _, err = run("run", os.path.join(WORK, "missing.json"), "--out", os.path.join(WORK, "o"))
