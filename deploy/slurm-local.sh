@@ -1,7 +1,8 @@
 #!/bin/bash
 # A single-node Slurm on this machine, for the Slurm executor's tests and for trying it out
 # (issue 15): munged, slurmctld and slurmd from Debian 12's slurm-wlm and munge packages, with a
-# generated slurm.conf under a state folder of its own. Run as root (CI runs it so).
+# generated slurm.conf under a state folder of its own. Run as root (CI runs it so). Addresses are
+# 127.0.0.1, so the host name need not resolve.
 #
 #   deploy/slurm-local.sh start   install the packages if missing, write the configuration, start the
 #                                 daemons and wait until the node takes jobs
@@ -36,7 +37,7 @@ write_conf() {
   cat >"$CONF" <<EOF
 # Written by deploy/slurm-local.sh: a single-node cluster on $NODE.
 ClusterName=qdstar-local
-SlurmctldHost=$NODE
+SlurmctldHost=$NODE(127.0.0.1)
 SlurmctldPort=6917
 SlurmdPort=6918
 SlurmUser=root
@@ -63,7 +64,7 @@ JobAcctGatherType=jobacct_gather/none
 SlurmdTimeout=30
 KillWait=5
 MinJobAge=300
-NodeName=$NODE CPUs=$cpus RealMemory=$mem State=UNKNOWN
+NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=local Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
 EOF
 }
