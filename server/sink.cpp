@@ -142,7 +142,11 @@ int JournalReader::apply_new(JobSink& to) {
     s << p.rdbuf();
     if (!s.str().empty() && s.str() != progress_seen_) {
       progress_seen_ = s.str();
-      to.progress(progress_from_json(progress_seen_), true);
+      // Watchers get each change; the store one every 5 s, as from a job on a worker thread.
+      const auto now = std::chrono::steady_clock::now();
+      const bool store_it = now - stored_at_ > std::chrono::seconds(5);
+      if (store_it) stored_at_ = now;
+      to.progress(progress_from_json(progress_seen_), store_it);
     }
   }
   return applied;

@@ -5,6 +5,7 @@
 // to a StoreSink. Durable records (snapshots, checkpoints, events) are lines of journal.jsonl, each
 // fsynced; progress, of which only the latest matters, is progress.json, replaced as it changes.
 #pragma once
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -77,8 +78,9 @@ class JournalReader {
  public:
   explicit JournalReader(std::filesystem::path dir, std::int64_t offset = 0) : dir_(std::move(dir)), offset_(offset) {}
   /// Applies the records appended since the last call to `to` (complete lines only: a line being
-  /// written is taken at the next call), then the progress if it changed. A line that is not a
-  /// record is skipped and counted (damaged()). Returns the number of records applied.
+  /// written is taken at the next call), then the progress if it changed (worth storing at the first
+  /// change and then every 5 s). A line that is not a record is skipped and counted (damaged()).
+  /// Returns the number of records applied.
   int apply_new(JobSink& to);
   std::int64_t offset() const { return offset_; }  ///< bytes of the journal read so far
   int damaged() const { return damaged_; }
@@ -88,6 +90,7 @@ class JournalReader {
   std::int64_t offset_ = 0;
   int damaged_ = 0;
   std::string progress_seen_;
+  std::chrono::steady_clock::time_point stored_at_{};  ///< when progress was last passed on to be stored
 };
 
 }  // namespace qdstar::server

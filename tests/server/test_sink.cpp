@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 class Recorder final : public JobSink {
  public:
   void progress(const v1::Progress& p, bool store_it) override {
+    ++progress_calls;
     if (store_it) progress_lines.push_back(progress_to_json(p));
   }
   void snapshot(const std::string& path, std::int64_t size, const std::string& sha256) override {
@@ -39,7 +40,8 @@ class Recorder final : public JobSink {
   }
   void event(const std::string& message) override { lines.push_back("event " + message); }
   void checkpoint(const std::string& path) override { lines.push_back("checkpoint " + path); }
-  std::vector<std::string> lines, progress_lines;
+  std::vector<std::string> lines, progress_lines;  ///< progress_lines: the progress worth storing
+  int progress_calls = 0;
   bool refuse = false;
 };
 
@@ -120,8 +122,15 @@ TEST_F(SinkTest, ProgressIsTheLatestAndAppliedOncePerChange) {
   reader.apply_new(in);
   reader.apply_new(in);
   ASSERT_EQ(in.progress_lines.size(), 1u);
+  EXPECT_EQ(in.progress_calls, 1);  // nothing new at the second read
   EXPECT_EQ(progress_from_json(in.progress_lines[0]).step(), 9);
   EXPECT_FALSE(fs::exists(dir_ / ".progress.json.tmp"));
+  // A change within 5 s goes to the watchers, not to the store.
+  p.set_step(11);
+  out.progress(p, false);
+  reader.apply_new(in);
+  EXPECT_EQ(in.progress_calls, 2);
+  EXPECT_EQ(in.progress_lines.size(), 1u);
 }
 
 // The observer of a real run reports the same through the journal as directly: the same snapshot
