@@ -189,13 +189,16 @@ class Service final : public ServiceBase {
   }
 
   /// The caller of a call, which counts against their call rate (`counted`). A client address that
-  /// sent too many missing or bad tokens is refused before its token is looked up, whatever it sends.
+  /// sent too many missing or bad tokens is refused before its token is looked up, whatever it sends,
+  /// and each refused call counts as one more: it gets in again only after a pause.
   Caller caller(const grpc::ServerContextBase* ctx, bool counted) {
     const std::string from = peer_host(ctx->peer());
-    if (!failures_.has_room(from))
+    if (!failures_.has_room(from)) {
+      failures_.charge(from);
       throw ApiError{StatusCode::RESOURCE_EXHAUSTED,
                      "too many calls with a missing or bad token from " + from +
                          " (the limit of qdstard serve --max-failed-auth-per-second): retry after a pause"};
+    }
     Caller c;
     try {
       c = auth_.authenticate(ctx->client_metadata());

@@ -425,7 +425,10 @@ if shutil.which("openssl"):
     con.close()
     expect(all(t and t not in stored for t in (alice, bob, root)) and hashlib.sha256(alice.encode()).hexdigest() in stored,
            "the store keeps each token's SHA-256, never the token")
-    asrv = Server(adata, "--tls-cert", scert, "--tls-key", skey, client=tls + ["--token", root]).start()
+    # Failed tokens refill at 1 per 5 s here (default 1 per second), so that the checks of that limit
+    # below do not depend on how fast this machine runs the CLI.
+    asrv = Server(adata, "--tls-cert", scert, "--tls-key", skey, "--max-failed-auth-per-second", "0.2",
+                  client=tls + ["--token", root]).start()
     A, B, R = tls + ["--token", alice], tls + ["--token", bob], tls + ["--token", root]
 
     def as_user(who, *args, check=False):
@@ -466,14 +469,15 @@ if shutil.which("openssl"):
     expect(p.returncode == 0 and "revoked" in p.stdout and "admin" in p.stdout and alice not in p.stdout,
            f"user list shows roles and revocations, never tokens: {p.stdout.strip()[:300]}")
     # Missing or bad tokens are counted per client address: past the burst of 10 (refilled at 1 per
-    # second), that address is refused before any token is looked up, a valid one included.
+    # 5 s on this server), that address is refused before any token is looked up, a valid one
+    # included; a refused call counts too, so it gets in only after a pause.
     errs = [as_user(tls + ["--token", "qds_" + "1" * 64], "list")[2] for _ in range(14)]
     limited = [e for e in errs if "RESOURCE_EXHAUSTED" in e and "--max-failed-auth-per-second" in e]
     expect("UNAUTHENTICATED" in errs[0] and len(limited) >= 2 and all("UNAUTHENTICATED" in e or e in limited for e in errs),
            f"bad tokens past the burst: RESOURCE_EXHAUSTED naming the limit ({len(limited)} of {len(errs)}): {errs[-1].strip()[:160]}")
     rc, _, err = as_user(A, "list")
     expect(rc == 3 and "RESOURCE_EXHAUSTED" in err, f"meanwhile a valid token from that address waits too: rc={rc}")
-    time.sleep(2.5)
+    time.sleep(6)
     rc, _, err = as_user(A, "list")
     expect(rc == 0, f"once the count has refilled, the valid token works again: rc={rc} {err.strip()[:160]}")
     asrv.term()
