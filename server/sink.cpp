@@ -8,11 +8,11 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "files/atomic_file.hpp"
 #include "jobs.hpp"
 #include "records.hpp"
 #include "storage/store.hpp"
@@ -136,12 +136,9 @@ int JournalReader::apply_new(JobSink& to) {
       ++applied;
     }
   }
-  std::ifstream p(dir_ / "progress.json", std::ios::binary);
-  if (p) {
-    std::ostringstream s;
-    s << p.rdbuf();
-    if (!s.str().empty() && s.str() != progress_seen_) {
-      progress_seen_ = s.str();
+  if (const auto text = files::read_file(dir_ / "progress.json")) {
+    if (!text->empty() && *text != progress_seen_) {
+      progress_seen_ = *text;
       // Watchers get each change; the store one every 5 s, as from a job on a worker thread.
       const auto now = std::chrono::steady_clock::now();
       const bool store_it = now - stored_at_ > std::chrono::seconds(5);

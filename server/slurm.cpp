@@ -12,7 +12,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <cstring>
@@ -86,11 +85,7 @@ std::string quoted(const std::string& s) {
 
 /// The last lines of a text file (at most `bytes` of its end), for a reason.
 std::string tail_of(const std::filesystem::path& path, std::size_t bytes = 600) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
-  std::ostringstream s;
-  s << in.rdbuf();
-  std::string t = trimmed(s.str());
+  std::string t = trimmed(files::read_file(path).value_or(""));
   if (t.size() > bytes) t = "..." + t.substr(t.size() - bytes);
   std::replace(t.begin(), t.end(), '\n', ' ');
   return t;

@@ -4,8 +4,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -18,14 +16,6 @@
 
 namespace qdstar::server {
 namespace {
-
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string dump(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
 
@@ -47,7 +37,9 @@ void write_work_file(const std::filesystem::path& job_dir, const AttemptInput& i
 
 AttemptInput read_work_file(const std::filesystem::path& data, const std::string& id) {
   const auto path = data / "jobs" / id / "work.json";
-  const auto j = nlohmann::json::parse(read_text(path), nullptr, false);
+  const auto text = files::read_file(path);
+  if (!text) throw std::runtime_error("cannot read " + path.string());
+  const auto j = nlohmann::json::parse(*text, nullptr, false);
   auto str = [&](const char* k) {
     if (!j.contains(k) || !j[k].is_string()) throw std::runtime_error(path.string() + ": no string \"" + k + "\"");
     return j[k].get<std::string>();
@@ -79,13 +71,9 @@ void write_end_file(const std::filesystem::path& job_dir, const AttemptOutcome& 
 }
 
 std::optional<AttemptOutcome> read_end_file(const std::filesystem::path& job_dir) {
-  std::string text;
-  try {
-    text = read_text(job_dir / "end.json");
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  const auto j = nlohmann::json::parse(text, nullptr, false);
+  const auto text = files::read_file(job_dir / "end.json");
+  if (!text) return std::nullopt;
+  const auto j = nlohmann::json::parse(*text, nullptr, false);
   if (!j.is_object() || !j.contains("state") || !j["state"].is_string()) return std::nullopt;
   AttemptOutcome out;
   const std::string state = j["state"].get<std::string>();

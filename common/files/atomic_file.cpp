@@ -8,6 +8,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -115,6 +117,15 @@ std::size_t remove_orphan_temporaries(const std::filesystem::path& root, bool ow
     if (fs::remove(it->path(), rm)) ++removed;
   }
   return removed;
+}
+
+std::optional<std::string> read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) return std::nullopt;
+  return std::move(s).str();
 }
 
 }  // namespace qdstar::files

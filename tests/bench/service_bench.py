@@ -288,6 +288,9 @@ def overhead_test(repeats):
         res["secure_overhead"] = t / r - 1
         res["secure_vs_plaintext"] = t / s - 1
         cost = res["secure_cost"]
+        # The whole walls, at the noise-proof bound they always had (the 2% is the split's below).
+        expect(res["secure_overhead"] < 0.05,
+               f"overhead with TLS and a token: {t:.2f} s against run {r:.2f} s: {100 * res['secure_overhead']:+.1f}% (< 5%)")
         expect(cost["fraction"] < 0.02,
                f"overhead with TLS and a token: {cost['total']:.3f} s per job beyond the compute, "
                f"{100 * cost['fraction']:.2f}% of qdstard run's wall (< 2%); "

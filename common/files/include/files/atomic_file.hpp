@@ -3,6 +3,7 @@
 #pragma once
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -17,6 +18,9 @@ void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& 
 
 /// Write `content` to `final_path` atomically (temporary file + commit_file).
 void write_file_atomic(const std::filesystem::path& final_path, std::string_view content);
+
+/// The whole contents of `path`, or nullopt when it cannot be read (missing, a folder, no access).
+std::optional<std::string> read_file(const std::filesystem::path& path);
 
 /// The writer's process id of a temporary_path_for name (".NAME.tmp-PID", or with a writer's counter
 /// after it, ".NAME.tmp-PID-N"), or 0 for any other name.
