@@ -64,6 +64,9 @@ JobAcctGatherType=jobacct_gather/none
 SlurmdTimeout=30
 KillWait=5
 MinJobAge=300
+# Schedule a batch job at the controller's next pass, not up to 3 s later (the default delay, for
+# sites that take thousands of submissions a second).
+SchedulerParameters=batch_sched_delay=0
 NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=local Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
 EOF

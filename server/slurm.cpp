@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <cstring>
@@ -141,6 +142,31 @@ std::filesystem::path self_exe() {
   return ec ? std::filesystem::path("qdstard") : p;
 }
 
+// How much of a batch job's journal the server has applied: journal.applied in its folder, bytes,
+// so that a restarted server follows the journal from there and does not store its events and
+// snapshots twice. Written after each pass that applied records (a crash between the two repeats at
+// most that pass's records); 0 where missing, unreadable or past the journal's end.
+std::int64_t applied_offset(const std::filesystem::path& dir) {
+  const auto text = files::read_file(dir / "journal.applied");
+  if (!text) return 0;
+  char* end = nullptr;
+  const long long n = std::strtoll(text->c_str(), &end, 10);
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(dir / "journal.jsonl", ec);
+  if (end == text->c_str() || n < 0 || ec || static_cast<std::uintmax_t>(n) > size) return 0;
+  return n;
+}
+
+void apply_journal(JournalReader& reader, JobSink& sink, const std::filesystem::path& dir) {
+  if (reader.apply_new(sink) == 0) return;
+  try {
+    files::write_file_atomic(dir / "journal.applied", std::to_string(reader.offset()));
+  } catch (const std::exception& e) {
+    // a full disk: a restart would apply these records again, nothing is lost
+    std::fprintf(stderr, "qdstard: %s\n", e.what());
+  }
+}
+
 }  // namespace
 
 std::size_t JobManager::slurm_in_flight() {
@@ -152,7 +178,7 @@ void JobManager::slurm_track(const storage::JobRecord& job) {
   SlurmTracked t;
   t.job = job;
   t.sink = std::make_unique<StoreSink>(sink_for(job));
-  t.reader = std::make_unique<JournalReader>(job_dir(job.id));
+  t.reader = std::make_unique<JournalReader>(job_dir(job.id), applied_offset(job_dir(job.id)));
   std::lock_guard<std::mutex> lk(slurm_mu_);
   slurm_jobs_[job.id] = std::move(t);
 }
@@ -174,7 +200,7 @@ void JobManager::dispatch_slurm(const storage::JobRecord& job) {
   std::filesystem::create_directories(dir, ec);
   // The files of an earlier batch job, applied already: this one starts them afresh; so do the
   // temporaries a killed one left (no batch job of this job runs now).
-  for (const char* f : {"end.json", "journal.jsonl", "progress.json"}) std::filesystem::remove(dir / f, ec);
+  for (const char* f : {"end.json", "journal.jsonl", "journal.applied", "progress.json"}) std::filesystem::remove(dir / f, ec);
   (void)files::remove_orphan_temporaries(dir, true);
   const std::filesystem::path node_data = sc.data.empty() ? std::filesystem::absolute(cfg_.data) : std::filesystem::path(sc.data);
   const std::string exe = sc.qdstard.empty() ? self_exe().string() : sc.qdstard;
@@ -268,10 +294,10 @@ void JobManager::slurm_check(const std::string& id) {
     hub_.publish(id, nullptr, "requeued (" + why + ")");
     untrack();
   };
-  reader->apply_new(*sink);  // what it wrote since the last pass (a refused record: at the next)
   const auto dir = job_dir(id);
+  apply_journal(*reader, *sink, dir);  // what it wrote since the last pass (a refused record: at the next)
   if (const auto end = read_end_file(dir)) {
-    reader->apply_new(*sink);
+    apply_journal(*reader, *sink, dir);
     const bool cancel = cancel_requested();
     if (end->stopped && !cancel) return requeue("Slurm stopped batch job " + job.slurm_job_id + " before its end");
     finish_attempt(job, *end, cancel);

@@ -208,7 +208,8 @@ void Store::add_snapshot(const std::string& id, const std::string& snapshot, std
   std::lock_guard lk(mu_);
   Txn t(db_->get(), true, "add_snapshot(" + id + ")");
   JobRecord j = require_job(db_->get(), id, t.op());
-  j.snapshots.push_back(snapshot);
+  // Once each: a resumed run writes a snapshot again under its name, a restarted server may report it again.
+  if (std::find(j.snapshots.begin(), j.snapshots.end(), snapshot) == j.snapshots.end()) j.snapshots.push_back(snapshot);
   Stmt s(db_->get(), "UPDATE jobs SET snapshots = ? WHERE id = ?", t.op());
   s.bind(1, strings_to_json(j.snapshots, "snapshot")).bind(2, id).run();
   if (size >= 0) {

@@ -10,7 +10,10 @@
   completes, none was submitted twice, SQLite integrity ok;
 - a batch job cancelled from outside (scancel) is requeued and resumes from its checkpoint: the
   result equals an uninterrupted run's;
+- its node set DOWN under a running batch job and back (scontrol): the same, requeued and resumed;
+- after the kill -9 and restart, every record of the followed jobs' journals is stored once;
 - a worker that cannot start (--slurm-qdstard /nonexistent) fails its job with a reason saying so;
+- --slurm-max-submissions 1 and a batch job cancelled from outside: the job fails, saying why;
 - while a batch job runs, the server's CPU stays near zero (no busy polling).
 Skipped (exit 0 with a message) where Slurm cannot be started (not root, no packages).
 Standard library only.
@@ -198,6 +201,35 @@ diff = sorted(k for k in set(a) | set(b) if k not in ("id", "state", "events", "
               and a.get(k) != b.get(k))
 expect(rdone.get("state") == "COMPLETED" and not diff, f"the resumed job's result equals an uninterrupted local run's: differs in {diff[:8]}")
 
+# --- the node set DOWN under a running batch job, and back: requeued, resumed, the same result -----
+NODE = subprocess.run(["sinfo", "-h", "-N", "-o", "%N"], capture_output=True, text=True).stdout.split()
+j = submit(slurm, "node-down", dict(LONG, name="node-down"))
+nid = j.get("id", "x")
+wait_state(slurm, nid, ("RUNNING",), 120)
+deadline = time.time() + 300
+while time.time() < deadline and not os.path.exists(os.path.join(slurm.data, "jobs", nid, "checkpoint.h5")):
+    time.sleep(0.2)
+down_slurm = get(slurm, nid).get("slurm_job_id", "")
+try:
+    subprocess.run(["scontrol", "update", f"NodeName={NODE[0] if NODE else '?'}", "State=DOWN", "Reason=qdstar-test"], check=False)
+    deadline = time.time() + 120
+    while time.time() < deadline and slurm_state(down_slurm) in ("RUNNING", "COMPLETING"):
+        time.sleep(0.5)
+    killed_as = slurm_state(down_slurm)
+    time.sleep(3)
+finally:
+    # (ReturnToService=2 has it back as soon as its slurmd answers; RESUME in case it has not.)
+    subprocess.run(["scontrol", "update", f"NodeName={NODE[0] if NODE else '?'}", "State=RESUME"], check=False, capture_output=True)
+nd = wait_state(slurm, nid, ("COMPLETED", "FAILED", "CANCELLED"), 900)
+nd_resumed = any("resumed" in n for n in nd.get("provenance", {}).get("notes", []))
+nd_diff = sorted(k for k in set(a) | set(physics(nd)) if k not in ("id", "name", "state", "events", "progress", "created_at", "started_at",
+                                                                     "finished_at", "attempts", "executor", "slurm_job_id",
+                                                                     "slurm_submissions", "summary", "snapshots", "scene_hash", "scene")
+                 and a.get(k) != physics(nd).get(k))
+expect(nd.get("state") == "COMPLETED" and nd.get("slurm_submissions") == 2 and nd_resumed and not nd_diff,
+       f"its node set DOWN (batch job {killed_as}) and back: requeued, resumed, the uninterrupted result: {nd.get('state')} "
+       f"submissions={nd.get('slurm_submissions')} resumed={nd_resumed} differs in {nd_diff[:8]} {nd.get('error', '')[:160]}")
+
 # --- cancel of a running batch job -----------------------------------------------------------------
 j = submit(slurm, "cancel-me", dict(LONG, name="cancel-me"))
 cid = j.get("id", "x")
@@ -222,6 +254,30 @@ ends = [wait_state(slurm, i, ("COMPLETED", "FAILED", "CANCELLED"), 900) for i in
 expect(all(e.get("state") == "COMPLETED" and e.get("slurm_submissions") == 1 for e in ends),
        f"kill -9 and a restart: followed again, every job completes, none submitted twice: "
        f"{[(e.get('state'), e.get('slurm_submissions')) for e in ends]}")
+
+
+def journal(data, jid, kind, key):
+    try:
+        lines = open(os.path.join(data, "jobs", jid, "journal.jsonl")).read().splitlines()
+    except OSError:
+        return []
+    return [r[key] for r in map(json.loads, lines) if r.get("kind") == kind]
+
+
+# What the restarted server read again from the journals is stored once: each snapshot, checkpoint
+# and event of a journal shows in the job as often as in the journal.
+once = []
+for i, e in zip(ids, ends):
+    snaps = [os.path.basename(p) for p in journal(slurm.data, i, "snapshot", "path")]
+    cps, msgs = journal(slurm.data, i, "checkpoint", "path"), journal(slurm.data, i, "event", "message")
+    evs = e.get("events", [])
+    stored_cps = [ev for ev in evs if ev.get("kind") == "checkpoint"]
+    stored_msgs = [ev.get("message") for ev in evs if ev.get("kind") == "message"]
+    once.append((len(snaps), len(e.get("snapshots", [])), len(cps), len(stored_cps),
+                 all(stored_msgs.count(m) == msgs.count(m) for m in msgs)))
+expect(all(a and a == b and c and c == d and m for a, b, c, d, m in once),
+       f"after the restart each journal record of the followed jobs is stored once "
+       f"(snapshots, stored; checkpoints, stored; events): {once}")
 slurm.term()
 expect(integrity(slurm.data) == "ok", "the store passes integrity_check")
 
@@ -233,5 +289,20 @@ b = wait_state(bad, j.get("id", "x"), ("COMPLETED", "FAILED", "CANCELLED"), 120)
 expect(b.get("state") == "FAILED" and "did not start" in b.get("error", "") and "/nonexistent/qdstard" in b.get("error", ""),
        f"a worker that cannot start fails its job saying so: {b.get('state')} {b.get('error', '')[:300]}")
 bad.term()
+
+# --- the submission limit: a job whose batch jobs keep ending before it does fails, saying why ----
+lim = Server(os.path.join(WORK, "limit"), "--executor", "slurm", "--slurm-max-submissions", "1").start()
+j = submit(lim, "limit", LONG)
+lid = j.get("id", "x")
+wait_state(lim, lid, ("RUNNING",), 120)
+deadline = time.time() + 120
+while time.time() < deadline and slurm_state(get(lim, lid).get("slurm_job_id", "")) != "RUNNING":
+    time.sleep(0.2)
+subprocess.run(["scancel", get(lim, lid).get("slurm_job_id", "")], check=False)
+lj = wait_state(lim, lid, ("COMPLETED", "FAILED", "CANCELLED"), 300)
+expect(lj.get("state") == "FAILED" and lj.get("slurm_submissions") == 1 and "--slurm-max-submissions" in lj.get("error", ""),
+       f"--slurm-max-submissions 1 and its batch job cancelled from outside: FAILED, not submitted again: {lj.get('state')} "
+       f"submissions={lj.get('slurm_submissions')} {lj.get('error', '')[:200]}")
+lim.term()
 subprocess.run(["bash", os.path.join(ROOT, "deploy", "slurm-local.sh"), "stop"], env=env, capture_output=True, timeout=120)
 finish()
