@@ -26,6 +26,7 @@
 
 #include "qdstar/v1/service.pb.h"
 #include "attempt.hpp"
+#include "folder_watch.hpp"
 #include "metrics.hpp"
 #include "sim/bodies.hpp"
 #include "storage/store.hpp"
@@ -246,6 +247,7 @@ class JobManager {
   };
   std::mutex slurm_mu_;
   std::map<std::string, SlurmTracked> slurm_jobs_;
+  FolderWatch watch_;  ///< the followed batch jobs' folders
   std::thread slurm_thread_;
 };
 

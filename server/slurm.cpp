@@ -179,6 +179,7 @@ void JobManager::slurm_track(const storage::JobRecord& job) {
   t.job = job;
   t.sink = std::make_unique<StoreSink>(sink_for(job));
   t.reader = std::make_unique<JournalReader>(job_dir(job.id), applied_offset(job_dir(job.id)));
+  (void)watch_.add(job.id, job_dir(job.id));  // else it is read at each pass
   std::lock_guard<std::mutex> lk(slurm_mu_);
   slurm_jobs_[job.id] = std::move(t);
 }
@@ -248,11 +249,32 @@ void JobManager::slurm_cancel(const std::string& id) {
 }
 
 void JobManager::slurm_loop() {
+  // A job's files are read when its folder changes (inotify), and all of them at every pass: every
+  // 1 s where inotify sees the workers' writes (a local file system), every 0.2 s where it may not (a
+  // network one: they write from other nodes) or is not available. A pass also asks Slurm for each
+  // job's state, at most every 5 s a job (slurm_check).
+  const std::string network = network_fs_name(cfg_.data);
+  const auto pass_every = std::chrono::milliseconds(network.empty() && watch_.ok() ? 1000 : 200);
+  std::fprintf(stderr, "qdstard: following batch jobs' folders %s, and all of them every %.1f s\n",
+               !watch_.ok() ? "by reading them (inotify is not available)"
+               : network.empty() ? "as they change (inotify)"
+                                 : ("as this machine sees them change, on " + network).c_str(),
+               static_cast<double>(pass_every.count()) / 1000.0);
+  auto next_pass = std::chrono::steady_clock::now();
+  FolderWatch::Changes changed;
   while (!stopping_) {
+    const auto now = std::chrono::steady_clock::now();
+    const bool pass = now >= next_pass || changed.all;
+    if (pass) next_pass = now + pass_every;
     std::vector<std::string> ids;
     {
       std::lock_guard<std::mutex> lk(slurm_mu_);
-      for (const auto& [id, t] : slurm_jobs_) ids.push_back(id);
+      if (pass) {
+        for (const auto& [id, t] : slurm_jobs_) ids.push_back(id);
+      } else {
+        for (const auto& id : changed.ids)
+          if (slurm_jobs_.count(id)) ids.push_back(id);
+      }
     }
     for (const auto& id : ids) {
       try {
@@ -261,10 +283,9 @@ void JobManager::slurm_loop() {
         std::fprintf(stderr, "qdstard: following job %s on Slurm: %s\n", id.c_str(), e.what());
       }
     }
-    // Files every 0.2 s (a stat and a read of small files per batch job; a job's end is seen within
-    // that), Slurm's own state every 5 s per job (slurm_check).
-    std::unique_lock<std::mutex> lk(work_mu_);
-    work_cv_.wait_for(lk, std::chrono::milliseconds(200), [&] { return stopping_.load(); });
+    // At most 0.2 s, so that a stop is seen soon.
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_pass - std::chrono::steady_clock::now());
+    changed = watch_.wait(std::clamp(left, std::chrono::milliseconds(0), std::chrono::milliseconds(200)));
   }
 }
 
@@ -280,6 +301,7 @@ void JobManager::slurm_check(const std::string& id) {
     reader = t.reader.get();
   }
   auto untrack = [&] {
+    watch_.remove(id);
     std::lock_guard<std::mutex> lk(slurm_mu_);
     slurm_jobs_.erase(id);
     notify_workers();  // room for another batch job

@@ -14,12 +14,15 @@
 - after the kill -9 and restart, every record of the followed jobs' journals is stored once;
 - a worker that cannot start (--slurm-qdstard /nonexistent) fails its job with a reason saying so;
 - --slurm-max-submissions 1 and a batch job cancelled from outside: the job fails, saying why;
+- the server submits a search's next trial within 0.05 s of a trial's end (it follows the job
+  folders by inotify); it prints how long a freed CPU waited for Slurm to start the next batch job;
 - while a batch job runs, the server's CPU stays near zero (no busy polling).
 Skipped (exit 0 with a message) where Slurm cannot be started (not root, no packages).
 Standard library only.
 """
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -116,8 +119,10 @@ def physics(summary):
     return out
 
 
+# QDSTAR_SLURM_SWEEP_PARTICLES (default 1000) sizes the sweep's targets, to measure Slurm's cost on
+# longer trials (docs/benchmarks.md).
 SWEEP = ["sweep", "--name", "slurm", "--radii", "3km,10km", "--materials", "basalt", "--speeds", "3000,5000",
-         "--angles", "45", "--particles", "1000", "-o", "json"]
+         "--angles", "45", "--particles", os.environ.get("QDSTAR_SLURM_SWEEP_PARTICLES", "1000"), "-o", "json"]
 LONG = {"dimension": 3, "collision": {"target": {"radius": 10000, "material": "basalt", "particles": 4000, "settle": False},
         "impactor": {"radius": 1500, "material": "basalt", "settle": False}, "speed": 3000, "angle_degrees": 45}}
 
@@ -158,6 +163,33 @@ per_trial = (slurm_wall - local_wall) / max(1, len(trials))
 print(f"sweep wall: local {local_wall:.1f} s, Slurm {slurm_wall:.1f} s ({100 * (slurm_wall / local_wall - 1):+.1f}%), "
       f"{per_trial:+.2f} s a trial over {len(trials)} trials")
 expect(per_trial < 2.0, f"Slurm costs {per_trial:.2f} s a trial over the local executor (< 2 s)")
+
+
+def controller_log(ids):
+    """The sweep's batch jobs in slurmctld.log: submission, allocation and end times [s], by id."""
+    out = {}
+    for line in open(os.path.join(env["QDSTAR_SLURM_DIR"], "log", "slurmctld.log"), errors="replace"):
+        m = re.match(r"\[[\d-]+T(\d+):(\d+):([\d.]+)\] (.*)", line)
+        k = m and re.search(r"(submit_batch_job:|Allocate|Started|_job_complete:) JobId=(\d+)( done)?", m[4])
+        if k and k[2] in ids and (k[1] != "_job_complete:" or k[3]):
+            what = {"submit_batch_job:": "submit", "_job_complete:": "end"}.get(k[1], "start")
+            out.setdefault(k[2], {})[what] = int(m[1]) * 3600 + int(m[2]) * 60 + float(m[3])
+    return out
+
+
+# Where the time goes: the server's part (a trial's end to the next submission) and Slurm's (a freed
+# CPU waits for the controller's next scheduling pass, about once a second).
+log = controller_log({t.get("slurm_job_id") for t in trials})
+ends = sorted(v["end"] for v in log.values() if "end" in v)
+subs = sorted(v["submit"] for v in log.values() if "submit" in v)
+react = [min(s - e for s in subs if s >= e) for e in ends if any(0 <= s - e < 1.5 for s in subs)]
+waits = [min(v["start"] for v in log.values() if v.get("start", -1) >= e) - e for e in ends
+         if any(v.get("submit", 1e9) <= e + 0.3 and v.get("start", -1) >= e for v in log.values())]
+react_median = sorted(react)[len(react) // 2] if react else 1e9
+print(f"  the next batch job submitted {react_median:.3f} s after a trial's end (median of {len(react)}); "
+      f"a freed CPU with a batch job waiting waited {sum(waits) / max(1, len(waits)):.2f} s for it "
+      f"(mean of {len(waits)}, Slurm's scheduling passes)")
+expect(react_median < 0.05, f"the server submits a search's next trial within 0.05 s of a trial's end: {react_median:.3f} s")
 
 # --- the server's CPU while a batch job runs -----------------------------------------------------
 j = submit(slurm, "long", LONG)

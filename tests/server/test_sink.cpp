@@ -2,6 +2,7 @@
 // arrive as they would have directly: the same records in the same order, nothing twice, nothing
 // lost to a line still being written or to a store that refused a record. This is the path of a job
 // run away from the store (issue 15).
+#include "folder_watch.hpp"
 #include "observer.hpp"
 #include "records.hpp"
 #include "sink.hpp"
@@ -9,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -183,6 +185,34 @@ TEST_F(SinkTest, ARunReportsTheSameThroughTheJournal) {
   for (const auto& l : direct.lines) snapshots += l.rfind("snapshot ", 0) == 0 ? 1 : 0;
   EXPECT_EQ(snapshots, 4);  // t = 0 and the three asked for
   EXPECT_EQ(checked(replayed, dir_ / "journal"), checked(direct, dir_ / "direct"));
+}
+
+// The server reads a batch job's files when its worker writes them (folder_watch.cpp): a file
+// renamed into a watched folder, as progress.json and end.json are, wakes the wait with that folder's
+// name at once; nothing else does, and a folder no longer followed stays quiet.
+TEST_F(SinkTest, AWatchedFolderWakesTheWaitWhenAFileIsRenamedIntoIt) {
+  using namespace std::chrono_literals;
+  FolderWatch w;
+  ASSERT_TRUE(w.ok());
+  fs::create_directories(dir_ / "a");
+  fs::create_directories(dir_ / "b");
+  ASSERT_TRUE(w.add("job-a", dir_ / "a"));
+  ASSERT_TRUE(w.add("job-b", dir_ / "b"));
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(w.wait(50ms).ids.empty());
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 45ms);
+  std::ofstream(dir_ / "a" / ".end.json.tmp") << "{}";
+  fs::rename(dir_ / "a" / ".end.json.tmp", dir_ / "a" / "end.json");
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto c = w.wait(5000ms);
+  EXPECT_LT(std::chrono::steady_clock::now() - t1, 1000ms);
+  EXPECT_EQ(c.ids, std::vector<std::string>{"job-a"});  // once, though three events came
+  EXPECT_TRUE(w.wait(20ms).ids.empty());
+  w.remove("job-b");
+  std::ofstream(dir_ / "b" / "progress.json") << "{}";
+  EXPECT_TRUE(w.wait(50ms).ids.empty());
+  EXPECT_FALSE(w.add("job-c", dir_ / "missing"));
+  EXPECT_EQ(network_fs_name(dir_), "");  // the test's temporary folder is local
 }
 
 }  // namespace
