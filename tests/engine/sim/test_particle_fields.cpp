@@ -85,7 +85,7 @@ TEST(ParticleFields, RegistryNamesEveryMemberOnceWithAUnit) {
       EXPECT_TRUE(datasets.insert(f.snapshot).second) << f.snapshot;
     }
   });
-  EXPECT_EQ(names.size(), 19u);
+  EXPECT_EQ(names.size(), 20u);
   EXPECT_EQ(datasets, (std::set<std::string>{"Coordinates", "Velocities", "Density", "Pressure", "InternalEnergy",
                                              "Masses", "SmoothingLength", "ParticleIDs", "MaterialIDs"}));
 }
@@ -98,7 +98,7 @@ TEST(ParticleFields, TheRegistryCoversEveryMemberAndStoresNothing) {
   EXPECT_EQ(sizeof(Particles<1>), registry_arrays<Particles<1>>() * sizeof(std::vector<double>));
   EXPECT_EQ(sizeof(Particles<2>), registry_arrays<Particles<2>>() * sizeof(std::vector<double>));
   EXPECT_EQ(sizeof(Particles<3>), registry_arrays<Particles<3>>() * sizeof(std::vector<double>));
-  EXPECT_EQ(registry_arrays<Particles<3>>(), 37u);  // 5 vectors, 1 tensor, 10 scalars, 3 integer arrays
+  EXPECT_EQ(registry_arrays<Particles<3>>(), 46u);  // 5 vectors, 2 tensors, 10 scalars, 3 integer arrays
   EXPECT_EQ(sizeof(WithDummy<3>), registry_arrays<WithDummy<3>>() * sizeof(std::vector<double>));
 }
 
@@ -120,10 +120,10 @@ TEST(ParticleFields, CheckpointNamesAndRoundTrip) {
   sim::save_particles(p, "s.", cp);
   // The names of today's checkpoints, and the added fields by their registry names.
   for (const char* a : {"s.x0", "s.x1", "s.v1", "s.a0", "s.grad_v01", "s.grad_v10", "s.grad_rho1", "s.m", "s.rho",
-                        "s.u", "s.du", "s.p", "s.c", "s.h", "s.vsig", "s.gamma", "s.alpha", "s.damage", "s.w0", "s.w1"})
+                        "s.u", "s.du", "s.p", "s.c", "s.h", "s.vsig", "s.gamma", "s.alpha", "s.S01", "s.damage", "s.w0", "s.w1"})
     EXPECT_EQ(cp.arrays.count(a), 1u) << a;
   for (const char* a : {"s.id", "s.mat", "s.fixed"}) EXPECT_EQ(cp.ints.count(a), 1u) << a;
-  EXPECT_EQ(cp.arrays.size(), 2u * 5 + 4 + 10 + 1 + 2);  // x v a grad_rho grad_p, grad_v, scalars, damage, w
+  EXPECT_EQ(cp.arrays.size(), 2u * 5 + 4 + 4 + 10 + 1 + 2);  // x v a grad_rho grad_p, grad_v, S, scalars, damage, w
   EXPECT_EQ(cp.ints.size(), 3u);                    // flags is for snapshots only
 
   const auto q = sim::restore_particles<2, DummyFields>(cp, "s.");
@@ -142,6 +142,11 @@ TEST(ParticleFields, CheckpointNamesAndRoundTrip) {
   } catch (const NumericalFailure& e) {
     EXPECT_NE(std::string(e.what()).find("s.damage"), std::string::npos) << e.what();
   }
+  // A checkpoint from before the stress field (zero_if_absent) restores it as 0, the rest as saved.
+  for (const char* a : {"s.S00", "s.S01", "s.S10", "s.S11"}) cp.arrays.erase(a);
+  const auto old = sim::restore_particles<2>(cp, "s.");
+  EXPECT_EQ(old.S[0][1], std::vector<double>(4, 0.0));
+  EXPECT_EQ(old.rho, p.rho);
 }
 
 TEST(ParticleFields, SnapshotCarriesTheAddedFieldOfTheMovingParticles) {

@@ -31,6 +31,7 @@ struct FieldInfo {
   const char* unit;           ///< SI unit ("1": dimensionless)
   Saved where;                ///< checkpoint, snapshot, both or neither
   const char* snapshot = "";  ///< snapshot dataset name (/PartType0/...), when in_snapshot(where)
+  bool zero_if_absent = false;  ///< a checkpoint written before the field existed restores it as 0
 };
 
 /// Shape of a field member: value type and rank (0 scalar, 1 vector, 2 tensor).
@@ -106,6 +107,9 @@ struct Particles : Extra<D> {
   VecField grad_rho;               ///< density gradient, kg/m^4 (second order / cubic V^2)
   VecField grad_p;                 ///< pressure gradient, Pa/m
   std::array<VecField, D> grad_v;  ///< grad_v[k][l] = d v_k / d x_l, 1/s
+  /// Deviatoric stress S[k][l], Pa, symmetric: the in-plane block of the 3D deviator (sph/strength.hpp;
+  /// docs/physics.md section 10c). 0 where the run models no strength.
+  std::array<VecField, D> S;
   std::vector<std::uint64_t> id;   ///< particle id
   std::vector<std::uint16_t> mat;  ///< material id (index into the run's MaterialTable)
   std::vector<std::uint8_t> fixed; ///< 1 = boundary particle: state frozen, moves ballistically
@@ -133,6 +137,7 @@ struct Particles : Extra<D> {
     f(FieldInfo{"grad_rho", "kg/m^4", Saved::kCheckpoint}, q.grad_rho);
     f(FieldInfo{"grad_p", "Pa/m", Saved::kCheckpoint}, q.grad_p);
     f(FieldInfo{"grad_v", "1/s", Saved::kCheckpoint}, q.grad_v);
+    f(FieldInfo{"S", "Pa", Saved::kCheckpoint, "", true}, q.S);
     f(FieldInfo{"fixed", "1", Saved::kCheckpoint}, q.fixed);
     Extra<D>::for_each_field(q, f);
   }

@@ -61,12 +61,21 @@ inline constexpr double kGammaSmallP = 1e-12;
 
 enum class Kind : std::uint8_t { kIdealGas, kTillotson };
 
+/// Elastic-perfectly plastic strength of a solid (docs/physics.md section 10c; Benz & Asphaug 1994).
+/// Used where the run models strength (sph::SphOptions::strength); shear_modulus 0: a fluid.
+struct StrengthParams {
+  double shear_modulus = 0;   ///< mu, Pa, >= 0
+  double yield_strength = 0;  ///< von Mises yield stress Y0 of the cold solid, Pa, >= 0
+  double melt_energy = 0;     ///< specific energy at which the yield stress reaches 0, J/kg, > 0 where mu > 0
+};
+
 struct Material {
   std::string name;      ///< e.g. "basalt", "ideal_gas"
   Kind kind = Kind::kIdealGas;
   IdealGas ideal{};
   TillotsonParams till{};
   TensionPolicy policy{};
+  StrengthParams strength{};  ///< the named solids' values (named_material); none for gases
 };
 
 /// Result of one EOS call.

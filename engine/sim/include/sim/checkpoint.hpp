@@ -60,6 +60,7 @@ Particles<D, X> restore_particles(const Checkpoint& cp, const std::string& prefi
       using T = typename std::decay_t<decltype(a)>::value_type;
       if constexpr (std::is_same_v<T, double>) {
         const auto it = cp.arrays.find(name);
+        if (it == cp.arrays.end() && f.zero_if_absent) return;  // resize() left it 0
         if (it == cp.arrays.end() || it->second.size() != n) throw missing(name);
         a = it->second;
       } else {

@@ -6,7 +6,8 @@
 
 namespace qdstar::sim {
 
-/// What a scene adds to the hydro: self-gravity, a cap on h, velocity damping (settling bodies).
+/// What a scene adds to the hydro: self-gravity, a cap on h, velocity damping (settling bodies),
+/// strength.
 struct Extras {
   bool gravity = false;               ///< self-gravity by the tree (3D only)
   gravity::Options grav;              ///< G, opening angle, relative criterion
@@ -20,6 +21,9 @@ struct Extras {
   /// fixed so that the pair potential does not change in time and energy is conserved (an adaptive
   /// softening would need the Price & Monaghan 2007 correction terms).
   double softening = 0;
+  /// Elastic-perfectly plastic strength of the solids (docs/physics.md section 10c): each material's
+  /// eos::StrengthParams; standard SPH only.
+  bool strength = false;
 };
 
 }  // namespace qdstar::sim

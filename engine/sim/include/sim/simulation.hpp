@@ -47,6 +47,17 @@ class Simulation {
     bins_.limiter = solver.time_bin_limiter;
     if (bins_.max_bin > 0 && !std::visit([](auto s) { return decltype(s)::kIndividualSteps; }, scheme_))
       throw InvalidInput("solver.time_bins", "individual time steps need solver.scheme \"gsph\"");
+    if (extras_.strength) {
+      if (!std::holds_alternative<sph::SphScheme>(scheme_))
+        throw InvalidInput("physics.strength", "strength needs solver.scheme \"sph\" (Godunov SPH with elastic dynamics is not built yet)");
+      for (std::size_t m = 0; m < mats_.size(); ++m) {
+        const eos::StrengthParams& sp = mats_[static_cast<std::uint16_t>(m)].strength;
+        if (!(sp.shear_modulus >= 0) || !(sp.yield_strength >= 0) || (sp.shear_modulus > 0 && !(sp.melt_energy > 0)))
+          throw InvalidInput("physics.strength", "material " + mats_[static_cast<std::uint16_t>(m)].name +
+                                                     ": shear modulus and yield stress must be >= 0 Pa, the melt energy > 0 J/kg");
+      }
+      hydro_.sph.strength = true;
+    }
     p_.shrink_to_fit();
   }
 
@@ -330,6 +341,7 @@ class Simulation {
     {
       PhaseTimer pt(times_.eos);
       sph::eos_pass<D>(p_, mats_);
+      if (extras_.strength) solid_sound_speeds();
     }
     if (extras_.gravity) {
       PhaseTimer pt(times_.gravity);
@@ -456,6 +468,7 @@ class Simulation {
         de += 0.5 * p_.m[i] * v2 * (1 - f * f);
       }
       p_.u[i] += dt * p_.du[i];
+      if (extras_.strength) update_stress(i, dt);
       // Cold-state floor (docs/physics.md section 6, time integration): a Tillotson particle at u ~ 0 (a
       // solid at its reference state) can dip below zero by a round-off-sized amount; it is set to 0 and
       // the energy added is booked, so the energy error still measures the scheme. Anything larger fails
@@ -472,6 +485,30 @@ class Simulation {
     floor_energy_ += fe;
     damped_energy_ += de;
     check_state();
+  }
+
+  /// Strength (docs/physics.md section 10c): a solid's signal speed is its longitudinal sound speed.
+  void solid_sound_speeds() {
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      const double mu = mats_[p_.mat[i]].strength.shear_modulus;
+      if (mu > 0) p_.c[i] = std::sqrt(sph::longitudinal_c2(p_.c[i] * p_.c[i], mu, p_.rho[i]));
+    }
+  }
+
+  /// Strength: S += dt dS/dt (Hooke and Jaumann, from grad_v and S of the force pass), then the radial
+  /// return onto the von Mises surface of the yield stress at the new u.
+  void update_stress(std::size_t i, double dt) {
+    const eos::StrengthParams& sp = mats_[p_.mat[i]].strength;
+    if (!(sp.shear_modulus > 0)) return;
+    sph::Tensor<D> S, G;
+    for (int k = 0; k < D; ++k)
+      for (int l = 0; l < D; ++l) { S[k][l] = p_.S[k][l][i]; G[k][l] = p_.grad_v[k][l][i]; }
+    const sph::Tensor<D> dS = sph::stress_rate<D>(S, G, sp.shear_modulus);
+    for (int k = 0; k < D; ++k)
+      for (int l = 0; l < D; ++l) S[k][l] += dt * dS[k][l];
+    const double f = sph::von_mises_factor(sph::second_invariant<D>(S), sph::yield_stress(sp.yield_strength, p_.u[i], sp.melt_energy));
+    for (int k = 0; k < D; ++k)
+      for (int l = 0; l < D; ++l) p_.S[k][l][i] = f * S[k][l];
   }
 
   [[noreturn]] void fail_step(double dt, double dt_min) const {

@@ -14,6 +14,7 @@
 #include "sph/pair_workspace.hpp"
 #include "sph/sph_block.hpp"
 #include "sph/sph_pair.hpp"
+#include "sph/strength.hpp"
 #include "sph/vec.hpp"
 
 namespace qdstar::sph {
@@ -91,7 +92,8 @@ struct SphGather {
 /// terms cancel exactly), plus the artificial conductivity (antisymmetric, so it cancels too);
 /// (3) the viscosity switch advances each alpha over dt, after both passes read the same alphas.
 /// A step retried with a smaller dt advances alpha once per force pass. ext: an external
-/// acceleration (self-gravity) added to a, m/s^2.
+/// acceleration (self-gravity) added to a, m/s^2. opt.strength: the deviatoric stress's pair terms
+/// too (sph/strength.hpp; each pair from both sides, as in 1D and 2D), and grad_v for dS/dt.
 template <int D>
 void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborList& nl, const SphOptions& opt,
                double dt, const std::array<std::vector<double>, D>* ext = nullptr, PairWorkspace<D>* ws = nullptr) {
@@ -100,7 +102,7 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
   for (std::size_t i = 0; i < n; ++i) p.alpha[i] = std::clamp(p.alpha[i], opt.alpha_min, opt.alpha);
   std::vector<double> div_v(opt.switched() ? n : 0);
   const bool gravity = ext != nullptr;
-  if constexpr (D == 3) {  // each pair once, in vectorised blocks (sph/sph_block.hpp)
+  if constexpr (D == 3) if (!opt.strength) {  // each pair once, in vectorised blocks (sph/sph_block.hpp)
     PairWorkspace<3> own;
     PairWorkspace<3>& w = ws ? *ws : own;
     const int threads = PairWorkspace<3>::max_threads();
@@ -157,11 +159,17 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
       for (std::size_t i = 0; i < n; ++i) p.alpha[i] = switch_alpha(p.alpha[i], div_v[i], p.h[i], p.c[i], dt, opt);
     return;
   }
+  // With strength, T = S / rho^2 of each particle (sph/strength.hpp), read by both passes.
+  std::vector<Tensor<D>> T(opt.strength ? n : 0);
+  for (std::size_t i = 0; i < T.size(); ++i)
+    for (int k = 0; k < D; ++k)
+      for (int l = 0; l < D; ++l) T[i][k][l] = p.S[k][l][i] / (p.rho[i] * p.rho[i]);
 #pragma omp parallel for schedule(dynamic, 64)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec<D> xi = p.pos(i);
     const SphSide<D> si = sph_side<D>(p, i);
     Vec<D> acc{};
+    Tensor<D> G{};  // -sum_j m_j (v_i - v_j) (x) grad_i W_ij = rho_i grad v_i (strength)
     double vsig = p.c[i], dv = 0;
     for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
       const auto j = nl.index[s];
@@ -169,10 +177,22 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
       const SphPairTerms t = sph_pair<D>(si, sph_side<D>(p, j), r, dot<D>(r, r), opt);
       if (t.gw == 0.0) continue;  // outside both kernels
       for (int k = 0; k < D; ++k) acc[k] -= p.m[j] * t.F * t.gw * r[k];
+      if (opt.strength) {
+        Vec<D> gwr;
+        for (int k = 0; k < D; ++k) gwr[k] = t.gw * r[k];
+        const Vec<D> as = stress_pair_accel<D>(T[i], T[j], gwr);
+        for (int k = 0; k < D; ++k) {
+          acc[k] += p.m[j] * as[k];
+          for (int l = 0; l < D; ++l) G[k][l] -= p.m[j] * (si.v[k] - p.v[k][j]) * gwr[l];
+        }
+      }
       vsig = std::max(vsig, p.c[i] + p.c[j] - 3.0 * std::min(0.0, t.w));
       dv -= p.m[j] * t.vgw;
     }
     for (int k = 0; k < D; ++k) p.a[k][i] = ext ? acc[k] + (*ext)[k][i] : acc[k];
+    if (opt.strength)
+      for (int k = 0; k < D; ++k)
+        for (int l = 0; l < D; ++l) p.grad_v[k][l][i] = G[k][l] / p.rho[i];
     p.vsig[i] = vsig;
     if (!div_v.empty()) div_v[i] = dv / p.rho[i];
   }
@@ -191,6 +211,11 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
       double vg = 0;
       for (int k = 0; k < D; ++k) vg += (xdot(i, k) - xdot(j, k)) * t.gw * r[k];
       du += p.m[j] * t.Fu * vg;
+      if (opt.strength) {
+        Vec<D> w, gwr;
+        for (int k = 0; k < D; ++k) { w[k] = xdot(i, k) - xdot(j, k); gwr[k] = t.gw * r[k]; }
+        du += p.m[j] * stress_pair_work<D>(T[i], w, gwr);
+      }
       if (opt.alpha_u > 0) {
         const double rhobar = 0.5 * (p.rho[i] + p.rho[j]);
         const double vu = conductivity_signal(p.p[i], p.p[j], rhobar, t.w, gravity);

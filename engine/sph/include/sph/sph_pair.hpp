@@ -23,6 +23,9 @@ struct SphOptions {
   /// The pressure work in du_i: false, P_i/rho_i^2 of particle i alone (Monaghan 1992 eq. 2.24, the
   /// adiabatic form); true, half of P_i/rho_i^2 + P_j/rho_j^2 (seed eq. 4, the old default).
   bool symmetric_work = false;
+  /// Elastic-perfectly plastic strength (sph/strength.hpp; docs/physics.md section 10c): the pair
+  /// forces and work of each particle's deviatoric stress S, and its velocity gradient for dS/dt.
+  bool strength = false;
   bool switched() const { return alpha_min < alpha; }
 };
 
