@@ -41,6 +41,7 @@ template <class P>
 P filled(std::size_t n) {
   P p;
   p.resize(n);
+  p.hold(p.S);  // the optional field too
   double value = 0.5;
   for_each_field(p, [&](const FieldInfo&, auto& member) {
     for_each_component(member, [&](const Component&, auto& a) {
@@ -142,11 +143,31 @@ TEST(ParticleFields, CheckpointNamesAndRoundTrip) {
   } catch (const NumericalFailure& e) {
     EXPECT_NE(std::string(e.what()).find("s.damage"), std::string::npos) << e.what();
   }
-  // A checkpoint from before the stress field (zero_if_absent) restores it as 0, the rest as saved.
+  // A checkpoint without the optional stress field (a run without strength) restores it empty.
   for (const char* a : {"s.S00", "s.S01", "s.S10", "s.S11"}) cp.arrays.erase(a);
   const auto old = sim::restore_particles<2>(cp, "s.");
-  EXPECT_EQ(old.S[0][1], std::vector<double>(4, 0.0));
+  EXPECT_TRUE(old.S[0][1].empty());
   EXPECT_EQ(old.rho, p.rho);
+}
+
+TEST(ParticleFields, AnOptionalFieldCostsNothingUntilHeld) {
+  Particles<3> p;
+  p.push({1, 2, 3}, {0, 0, 0}, 1, 1, 1, 1, 0);
+  p.resize(5);
+  EXPECT_TRUE(p.S[0][0].empty());
+  EXPECT_EQ(p.S[2][1].capacity(), 0u);
+  sim::Checkpoint cp;
+  sim::save_particles(p, "s.", cp);
+  EXPECT_EQ(cp.arrays.count("s.S00"), 0u);  // not held: not saved
+  EXPECT_TRUE(sim::restore_particles<3>(cp, "s.").S[1][1].empty());
+  p.hold(p.S);
+  p.S[0][1][4] = 2.5;
+  p.push({0, 0, 0}, {0, 0, 0}, 1, 1, 1, 1, 0);  // held: follows the particle count
+  EXPECT_EQ(p.S[2][2].size(), 6u);
+  EXPECT_EQ(p.S[0][1][4], 2.5);
+  cp = {};
+  sim::save_particles(p, "s.", cp);
+  EXPECT_EQ(sim::restore_particles<3>(cp, "s.").S[0][1], p.S[0][1]);
 }
 
 TEST(ParticleFields, SnapshotCarriesTheAddedFieldOfTheMovingParticles) {

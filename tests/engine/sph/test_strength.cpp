@@ -135,7 +135,7 @@ Wave<D> standing_wave(bool strength, int n, int dir, int wave_axis, double amp, 
     w.a.push_back(mode());
     sim.step(t_end, 1e-12);
     const auto& p = sim.particles();
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t i = 0; strength && i < p.size(); ++i) {
       sph::Tensor<D> S;
       for (int k = 0; k < D; ++k)
         for (int l = 0; l < D; ++l) S[k][l] = p.S[k][l][i];
@@ -191,6 +191,42 @@ TEST(Strength, ShearWaveRunsAtTheShearSpeedIn2DAndAFluidCarriesNone) {
   const auto fluid = standing_wave<2>(false, 20, 0, 1, 0.1, 0.8 * period);
   EXPECT_TRUE(zero_crossings(fluid.t, fluid.a).empty());
   EXPECT_NEAR(fluid.a.back(), 0.1, 0.01);  // the shear flow just persists
+}
+
+TEST(Strength, ResumesBitForBitWithItsStress) {
+  // Half a P wave, a checkpoint, the rest; against the same run straight through.
+  auto make = [] {
+    scene::Setup<1> s;
+    eos::Material basalt;
+    EXPECT_TRUE(eos::named_material("basalt", basalt));
+    basalt.policy.p_floor = -std::numeric_limits<double>::infinity();
+    s.materials.add(basalt);
+    s.domain.box[0] = 1.0;
+    for (int i = 0; i < 100; ++i) {
+      const double x = (i + 0.5) / 100;
+      s.particles.push({x}, {300.0 * std::sin(2 * std::numbers::pi * x)}, kRho / 100, kRho, 0.0, 0.01, 0);
+    }
+    scene::Solver solver;
+    solver.scheme = scene::Scheme::kSPH;
+    sim::Extras ex;
+    ex.strength = true;
+    return sim::Simulation<1>(std::move(s.particles), s.domain, std::move(s.materials), solver, scene::default_eta(solver, 1), ex);
+  };
+  auto straight = make(), first = make(), resumed = make();
+  straight.initialise();
+  first.initialise();
+  for (int k = 0; k < 40; ++k) { straight.step(1, 1e-12); first.step(1, 1e-12); }
+  sim::Checkpoint cp;
+  first.save(cp, "sim.");
+  ASSERT_EQ(cp.arrays.count("sim.p.S00"), 1u);
+  resumed.restore(cp, "sim.");
+  for (int k = 0; k < 40; ++k) { straight.step(1, 1e-12); resumed.step(1, 1e-12); }
+  EXPECT_EQ(resumed.particles().S[0][0], straight.particles().S[0][0]);
+  EXPECT_EQ(resumed.particles().x[0], straight.particles().x[0]);
+  EXPECT_EQ(resumed.particles().u, straight.particles().u);
+  double smax = 0;
+  for (double v : straight.particles().S[0][0]) smax = std::max(smax, std::abs(v));
+  EXPECT_GT(smax, 1e8);  // the stress is not trivially 0
 }
 
 TEST(Strength, PastTheYieldStressTheStressStaysOnTheSurface) {

@@ -31,7 +31,9 @@ struct FieldInfo {
   const char* unit;           ///< SI unit ("1": dimensionless)
   Saved where;                ///< checkpoint, snapshot, both or neither
   const char* snapshot = "";  ///< snapshot dataset name (/PartType0/...), when in_snapshot(where)
-  bool zero_if_absent = false;  ///< a checkpoint written before the field existed restores it as 0
+  /// Held only by the runs that use it (Particles::hold): otherwise its arrays stay empty and cost no
+  /// memory, and checkpoints leave it out (one without it restores it empty).
+  bool optional = false;
 };
 
 /// Shape of a field member: value type and rank (0 scalar, 1 vector, 2 tensor).
@@ -108,7 +110,7 @@ struct Particles : Extra<D> {
   VecField grad_p;                 ///< pressure gradient, Pa/m
   std::array<VecField, D> grad_v;  ///< grad_v[k][l] = d v_k / d x_l, 1/s
   /// Deviatoric stress S[k][l], Pa, symmetric: the in-plane block of the 3D deviator (sph/strength.hpp;
-  /// docs/physics.md section 10c). 0 where the run models no strength.
+  /// docs/physics.md section 10c). Optional: held (hold(S)) by runs that model strength only.
   std::array<VecField, D> S;
   std::vector<std::uint64_t> id;   ///< particle id
   std::vector<std::uint16_t> mat;  ///< material id (index into the run's MaterialTable)
@@ -137,15 +139,28 @@ struct Particles : Extra<D> {
     f(FieldInfo{"grad_rho", "kg/m^4", Saved::kCheckpoint}, q.grad_rho);
     f(FieldInfo{"grad_p", "Pa/m", Saved::kCheckpoint}, q.grad_p);
     f(FieldInfo{"grad_v", "1/s", Saved::kCheckpoint}, q.grad_v);
-    f(FieldInfo{"S", "Pa", Saved::kCheckpoint, "", true}, q.S);
+    f(FieldInfo{"S", "Pa", Saved::kCheckpoint, "", true}, q.S);  // optional
     f(FieldInfo{"fixed", "1", Saved::kCheckpoint}, q.fixed);
     Extra<D>::for_each_field(q, f);
   }
 
   std::size_t size() const { return m.size(); }
 
+  /// Every field to n particles (new entries 0); an optional field only where it is held.
   void resize(std::size_t n) {
-    for_each_array([n](auto& f) { f.resize(n); });
+    for_each_field(*this, [n](const FieldInfo& info, auto& member) {
+      for_each_component(member, [&](const Component&, auto& f) {
+        if (!info.optional || !f.empty()) f.resize(n);
+      });
+    });
+  }
+
+  /// Hold optional field `member` (e.g. S) from now on: its arrays sized to the particles, existing
+  /// entries kept, new ones 0. A no-op for a held field.
+  template <class M>
+  void hold(M& member) {
+    const std::size_t n = size();
+    for_each_component(member, [n](const Component&, auto& f) { f.resize(n); });
   }
 
   /// Release the spare capacity left by push() (memory per particle matters at 1e6 particles).

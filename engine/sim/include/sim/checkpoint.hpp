@@ -34,6 +34,7 @@ void save_particles(const Particles<D, X>& p, const std::string& prefix, Checkpo
   for_each_field(p, [&](const FieldInfo& f, const auto& member) {
     if (!in_checkpoint(f.where)) return;
     for_each_component(member, [&](const Component& c, const auto& a) {
+      if (f.optional && a.empty()) return;  // not held by this run
       const std::string name = prefix + f.name + c.suffix();
       if constexpr (std::is_same_v<typename std::decay_t<decltype(a)>::value_type, double>) cp.arrays[name] = a;
       else cp.ints[name].assign(a.begin(), a.end());
@@ -60,7 +61,7 @@ Particles<D, X> restore_particles(const Checkpoint& cp, const std::string& prefi
       using T = typename std::decay_t<decltype(a)>::value_type;
       if constexpr (std::is_same_v<T, double>) {
         const auto it = cp.arrays.find(name);
-        if (it == cp.arrays.end() && f.zero_if_absent) return;  // resize() left it 0
+        if (it == cp.arrays.end() && f.optional) return;  // not held by the run that wrote it: empty
         if (it == cp.arrays.end() || it->second.size() != n) throw missing(name);
         a = it->second;
       } else {

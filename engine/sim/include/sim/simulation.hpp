@@ -57,6 +57,7 @@ class Simulation {
                                                      ": shear modulus and yield stress must be >= 0 Pa, the melt energy > 0 J/kg");
       }
       hydro_.sph.strength = true;
+      p_.hold(p_.S);
     }
     p_.shrink_to_fit();
   }
@@ -120,6 +121,7 @@ class Simulation {
     Particles<D> q = restore_particles<D>(cp, prefix + "p.");
     if (q.size() != p_.size()) throw NumericalFailure("checkpoint: particle count differs from the scene's");
     p_ = std::move(q);
+    if (extras_.strength) p_.hold(p_.S);  // 0 where the checkpoint is of a run without strength
     restore_state(cp, prefix, *this);
     if (bins_.max_bin > 0) {
       restore_state(cp, prefix + "bins.", bins_);
