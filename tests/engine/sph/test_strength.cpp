@@ -6,6 +6,7 @@
 // the yield stress, sqrt(3 J2) never above it.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -96,6 +97,7 @@ struct Wave {
   std::vector<double> t, a;
   double energy_error = 0;
   double max_yield_ratio = 0;  ///< largest sqrt(3 J2) / Y over particles and steps
+  double us_per_particle_step = 0;  ///< wall time of the steps, us per particle and step
 };
 
 template <int D>
@@ -130,10 +132,13 @@ Wave<D> standing_wave(bool strength, int n, int dir, int wave_axis, double amp, 
     for (std::size_t i = 0; i < p.size(); ++i) m += p.v[dir][i] * std::sin(2 * std::numbers::pi * p.x[wave_axis][i]);
     return 2.0 * m / static_cast<double>(p.size());
   };
+  double wall = 0;
   while (sim.time() < t_end) {
     w.t.push_back(sim.time());
     w.a.push_back(mode());
+    const auto t0 = std::chrono::steady_clock::now();
     sim.step(t_end, 1e-12);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& p = sim.particles();
     for (std::size_t i = 0; strength && i < p.size(); ++i) {
       sph::Tensor<D> S;
@@ -143,6 +148,7 @@ Wave<D> standing_wave(bool strength, int n, int dir, int wave_axis, double amp, 
     }
   }
   w.energy_error = sim.energy_relative_error();
+  w.us_per_particle_step = 1e6 * wall / static_cast<double>(sim.steps() * static_cast<std::int64_t>(sim.particles().size()));
   return w;
 }
 
@@ -227,6 +233,26 @@ TEST(Strength, ResumesBitForBitWithItsStress) {
   double smax = 0;
   for (double v : straight.particles().S[0][0]) smax = std::max(smax, std::abs(v));
   EXPECT_GT(smax, 1e8);  // the stress is not trivially 0
+}
+
+TEST(Strength, RunsIn3DThroughTheGenericPairLoop) {
+  // 3D with strength takes the per-particle pair loop (not the vectorised blocks): a P wave along x
+  // at 16 a wavelength. At this resolution standard SPH's own error sets the period (the fluid's is
+  // +4.8% long, +1.9% at 24), so the solid's is held to the fluid's: the same relative error within 1%
+  // (measured +5.3% against +4.8%), energy conserved.
+  double rel[2];
+  for (const bool strength : {false, true}) {
+    const double period = 1.0 / std::sqrt((kA + (strength ? 4.0 / 3.0 * kMu : 0.0)) / kRho);
+    const auto w = standing_wave<3>(strength, 16, 0, 0, 0.1, 0.8 * period);
+    const auto z = zero_crossings(w.t, w.a);
+    ASSERT_GE(z.size(), 2u);
+    rel[strength] = 2.0 * (z[1] - z[0]) / period;
+    std::printf("3D P wave, 16 a wavelength, strength %d: period / exact %.5f, energy error %.1e, %.2f us a particle-step\n",
+                strength, rel[strength], w.energy_error, w.us_per_particle_step);
+    EXPECT_LT(w.energy_error, 1e-6);
+  }
+  EXPECT_NEAR(rel[1] / rel[0], 1.0, 0.01);
+  EXPECT_NEAR(rel[0], 1.0, 0.06);
 }
 
 TEST(Strength, PastTheYieldStressTheStressStaysOnTheSurface) {
