@@ -378,6 +378,12 @@ scene::Physics to_engine(const v1::Physics& m) {
   }
   if (m.has_theta()) p.theta = m.theta();
   if (m.has_alpha()) p.alpha = m.alpha();
+  if (!v1::Physics::Strength_IsValid(m.strength()))
+    throw InvalidInput("physics.strength", "unknown value " + std::to_string(m.strength()) + "; allowed: NONE, VON_MISES, FRICTION");
+  p.strength = m.strength() == v1::Physics::VON_MISES ? scene::Physics::Strength::kVonMises
+               : m.strength() == v1::Physics::FRICTION ? scene::Physics::Strength::kFriction
+                                                        : scene::Physics::Strength::kNone;
+  p.fracture = m.has_fracture() && m.fracture();
   return p;
 }
 

@@ -173,6 +173,11 @@ void validate(const Scene& s) {
   }
   check_range("physics.theta", s.physics.theta, 0.0, 1.0, true);
   check_range("physics.alpha", s.physics.alpha, 0.0, 0.1);
+  if (s.physics.strength == Physics::Strength::kFriction)
+    throw InvalidInput("physics.strength", "FRICTION (a pressure-dependent yield) is not built yet; allowed: NONE, VON_MISES");
+  if (s.physics.strength == Physics::Strength::kVonMises && s.solver.scheme != Scheme::kSPH)
+    throw InvalidInput("physics.strength", "VON_MISES needs solver.scheme \"sph\" (Godunov SPH with elastic dynamics is not built yet)");
+  if (s.physics.fracture) throw InvalidInput("physics.fracture", "tensile fracture is not built yet; allowed: false");
 }
 
 long long estimated_particles(const Scene& s) {

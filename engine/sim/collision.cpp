@@ -336,6 +336,9 @@ CollisionRun Collision::run() {
   r.particles = static_cast<std::int64_t>(s_.p.size());
   const eos::TillotsonParams till = material_of(col_.target.material).till;
   ex_ = extras_of(c_);
+  // Strength in the collision only: the bodies settle as fluids (in the strength regime they need no
+  // settling; in the gravity regime the settled state is the strengthless one), S starts at 0.
+  ex_.strength = c_.sc.physics.strength == scene::Physics::Strength::kVonMises;
   ex_.h_max = 3 * c_.eta * s_.tb->spacing;
   const double cs = sound_speed(till);
   t_cross_ = 2 * s_.tb->radius / cs;
@@ -345,6 +348,8 @@ CollisionRun Collision::run() {
   ex_.gravity = c_.gravity && (g_effect >= kHydroGravity || col_.speed < 10 * v_esc ||
                                c_.sc.physics.self_gravity == scene::Physics::Gravity::kOn);
   describe_setup(c_, col_, s_, ex_.gravity, v_esc, g_effect, r);
+  r.physics.push_back(ex_.strength ? describe_strength(s_.mats) + "; the bodies settled without it"
+                                   : "strength: none (strengthless fluids; physics.strength VON_MISES models it)");
   ro_ = analysis::RemnantOptions{c_.grav.G, kLink, c_.grav.theta, 100, false};
 
   // Phase 1: hydro (+ gravity) until the shock has decayed or the outcome is set.

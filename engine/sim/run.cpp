@@ -232,7 +232,10 @@ Result run_dim(const scene::Scene& sc, Observer& obs, const Checkpoint* resume) 
   for (auto f : setup.particles.fixed) moving += f ? 0 : 1;
   r.particles = moving;
 
-  Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), sc.solver, eta);
+  Extras ex;
+  ex.strength = sc.physics.strength == scene::Physics::Strength::kVonMises;
+  if (ex.strength) r.physics.push_back(describe_strength(setup.materials));
+  Simulation<D> sim(std::move(setup.particles), setup.domain, std::move(setup.materials), sc.solver, eta, ex);
   const double dt_min = sc.solver.dt_min > 0 ? sc.solver.dt_min : 1e-9 * sc.t_end;
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   double wall_before = 0;  // wall time of the runs before the last checkpoint, s

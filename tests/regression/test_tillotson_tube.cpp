@@ -96,5 +96,44 @@ TEST(TillotsonTube, EffectiveGammaArithmetic) { check_hugoniot(scene::TillotsonR
 TEST(TillotsonTube, EffectiveGammaGeometric) { check_hugoniot(scene::TillotsonRiemann::kEffectiveGammaGeometric); }
 TEST(TillotsonTube, Acoustic) { check_hugoniot(scene::TillotsonRiemann::kAcoustic); }
 
+// The same tube with strength (physics.strength VON_MISES, standard SPH; docs/physics.md section 10c).
+// Slow (20 m/s): the solid stays elastic, and the wave runs at the longitudinal speed
+// sqrt((A + 4 mu/3)/rho0), not the bulk sqrt(A/rho0) of the fluid (a wave of 10 m/s particle speed
+// runs faster than that by about s u_p, under 1 mm in 5e-5 s).
+sim::Result run_solid_tube(double speed, bool strength, Last& obs, double t_end) {
+  scene::Scene s;
+  s.name = "basalt_tube_solid";
+  s.dimension = 1;
+  s.t_end = t_end;
+  s.solver.scheme = scene::Scheme::kSPH;
+  if (strength) s.physics.strength = scene::Physics::Strength::kVonMises;
+  scene::ShockTube t;
+  t.material = "basalt";
+  t.left = {2700, speed, {}, 0.0};
+  t.right = {2700, 0, {}, 0.0};
+  t.particles = 1600;
+  s.problem = t;
+  return sim::run(s, obs);
+}
+
+TEST(TillotsonTube, StrengthCarriesTheElasticWaveAtTheLongitudinalSpeed) {
+  const double c_bulk = std::sqrt(26.7e9 / 2700), c_long = std::sqrt((26.7e9 + 4.0 / 3.0 * 22.7e9) / 2700);
+  for (const bool strength : {false, true}) {
+    Last obs;
+    const auto r = run_solid_tube(20, strength, obs, 5e-5);
+    ASSERT_TRUE(r.ok) << r.error;
+    const double t = obs.snap.time, c = strength ? c_long : c_bulk;
+    const Plateau pl = mean_over(obs.snap, 0.5 + 0.2 * c * t, 0.5 + 0.7 * c * t);
+    const double front = crossing(obs.snap, 0.5 * pl.p, false);
+    std::printf("20 m/s, strength %d: front %.4f m (c t puts it at %.4f), plateau P %.4g Pa v %.2f m/s, dE %.1e\n", strength,
+                front, 0.5 + c * t, pl.p, pl.v, r.energy_relative_error);
+    EXPECT_NEAR(front, 0.5 + c * t, 4.0 / 1600);
+    EXPECT_NEAR(pl.v, 10.0, 0.2);
+    bool said = false;
+    for (const auto& line : r.physics) said = said || line.find("strength: von Mises") != std::string::npos;
+    EXPECT_EQ(said, strength);
+  }
+}
+
 }  // namespace
 }  // namespace qdstar

@@ -477,6 +477,19 @@ Rows bad_input_table() {
   submit(t, "snapshots -3", collision_with([](S& s) { s.set_snapshots(-3); }), {"snapshots"});
   submit(t, "physics.theta 0", collision_with([](S& s) { s.mutable_physics()->set_theta(0); }), {"physics.theta"});
   submit(t, "physics.alpha NaN", collision_with([](S& s) { s.mutable_physics()->set_alpha(kNaN); }), {"physics.alpha"});
+  submit(t, "physics.strength VON_MISES with GSPH", collision_with([](S& s) { s.mutable_physics()->set_strength(v1::Physics::VON_MISES); }),
+         {"physics.strength", "sph"});
+  submit(t, "physics.strength FRICTION", collision_with([](S& s) {
+           s.mutable_physics()->set_strength(v1::Physics::FRICTION);
+           s.mutable_solver()->set_scheme(v1::Solver::SPH);
+         }),
+         {"physics.strength", "not built yet"});
+  submit(t, "physics.strength 9 (JSON number)", [] {
+    auto s = collision_scene();
+    s.MergeFrom(from_json(R"({"physics": {"strength": 9}})"));
+    return s;
+  }, {"physics.strength", "VON_MISES"});
+  submit(t, "physics.fracture true", collision_with([](S& s) { s.mutable_physics()->set_fracture(true); }), {"physics.fracture"});
 
   // -- shock tubes and the test problems
   auto sod_with = [](auto f) { return std::function<v1::Scene()>([f] { return with(sod_scene(), f); }); };

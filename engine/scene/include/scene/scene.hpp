@@ -161,6 +161,12 @@ struct Physics {
   Gravity self_gravity = Gravity::kAuto;  ///< auto: on for bodies, off for tubes and blasts
   double theta = 0.5;         ///< tree opening angle, (0, 1]
   double alpha = 2e-4;        ///< relative opening criterion, [0, 0.1]
+  /// Material strength (docs/physics.md section 10c): none (strengthless fluids, the default), or
+  /// elastic-perfectly plastic with the von Mises yield; kFriction (pressure-dependent yield) is not
+  /// built yet.
+  enum class Strength { kNone, kVonMises, kFriction };
+  Strength strength = Strength::kNone;
+  bool fracture = false;      ///< tensile fracture (Grady-Kipp flaws): not built yet
 };
 
 using Problem = std::variant<ShockTube, Noh, Sedov, Gresho, Collision, QdstarSearch, Sphere, Evrard>;

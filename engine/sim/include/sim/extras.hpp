@@ -1,7 +1,11 @@
 // qdstar engine: what a scene adds to a simulation's hydro (sim/simulation.hpp).
 #pragma once
+#include <cstdint>
 #include <limits>
+#include <sstream>
+#include <string>
 
+#include "eos/eos.hpp"
 #include "gravity/gravity.hpp"
 
 namespace qdstar::sim {
@@ -25,5 +29,23 @@ struct Extras {
   /// eos::StrengthParams; standard SPH only.
   bool strength = false;
 };
+
+/// The summary's line for a run with strength: each material's parameters, or that it stays a fluid.
+inline std::string describe_strength(const eos::MaterialTable& mats) {
+  std::ostringstream os;
+  os.precision(3);
+  os << "strength: von Mises, elastic-perfectly plastic with thermal softening (standard SPH, docs/physics.md section 10c)";
+  for (std::size_t m = 0; m < mats.size(); ++m) {
+    const eos::Material& mat = mats[static_cast<std::uint16_t>(m)];
+    const eos::StrengthParams& sp = mat.strength;
+    os << "; " << mat.name << ": ";
+    if (sp.shear_modulus > 0)
+      os << "mu " << sp.shear_modulus / 1e9 << " GPa, Y0 " << sp.yield_strength / 1e9 << " GPa, melt energy " << sp.melt_energy / 1e6
+         << " MJ/kg";
+    else
+      os << "no strength parameters, a fluid";
+  }
+  return os.str();
+}
 
 }  // namespace qdstar::sim
