@@ -73,6 +73,30 @@ TEST(Strength, RadialReturnLandsOnTheYieldSurface) {
   EXPECT_DOUBLE_EQ(sph::yield_stress(kY, 5e6, 3.4e6), 0.0);
 }
 
+TEST(Strength, CorrectedGradientIsExactForALinearField) {
+  // Any neighbours, volumes and kernel gradients: the corrected sum returns a linear field's gradient.
+  const sph::Tensor<3> g_true{{{1.0, -2.0, 0.5}, {0.3, 0.0, 4.0}, {-1.5, 2.5, 1.0}}};
+  sph::Tensor<3> G{}, M{};
+  unsigned seed = 12345;
+  auto uni = [&] { seed = seed * 1103515245u + 12345u; return static_cast<double>((seed >> 8) & 0xffff) / 65536.0 - 0.5; };
+  for (int j = 0; j < 40; ++j) {
+    std::array<double, 3> dx, w;  // x_j - x_i and grad_i W_ij
+    for (int k = 0; k < 3; ++k) { dx[k] = uni(); w[k] = -dx[k] * (1 + uni()); }
+    const double vol = 0.5 + uni();
+    for (int k = 0; k < 3; ++k) {
+      double dv = 0;
+      for (int m = 0; m < 3; ++m) dv += g_true[k][m] * dx[m];
+      for (int l = 0; l < 3; ++l) { G[k][l] += vol * dv * w[l]; M[k][l] += vol * w[k] * dx[l]; }
+    }
+  }
+  const auto g = sph::corrected_gradient<3>(G, M);
+  for (int k = 0; k < 3; ++k)
+    for (int m = 0; m < 3; ++m) EXPECT_NEAR(g[k][m], g_true[k][m], 1e-12) << k << m;
+  // A singular M (one neighbour) leaves the raw sum.
+  sph::Tensor<2> m1{{{1.0, 0.0}, {0.0, 0.0}}}, g1{{{2.0, 3.0}, {4.0, 5.0}}};
+  EXPECT_EQ(sph::corrected_gradient<2>(g1, m1), g1);
+}
+
 TEST(Strength, PairTermsConserveEnergy) {
   // The pair's power into both particles' kinetic energy equals minus the power into their u.
   const sph::Tensor<2> Ti{{{1.0, 0.3}, {0.3, -0.7}}}, Tj{{{-0.2, 0.5}, {0.5, 0.4}}};
@@ -178,9 +202,9 @@ TEST(Strength, LongitudinalWaveRunsAtTheElasticSpeedIn1D) {
 TEST(Strength, ShearWaveRunsAtTheShearSpeedIn2DAndAFluidCarriesNone) {
   const double c_shear = std::sqrt(kMu / kRho), period = 1.0 / c_shear;
   // v_x = amp sin(2 pi y): a transverse standing wave, at 20 and 40 particles a wavelength. Its period
-  // is long by the bias of standard SPH's kernel sums on a lattice (the velocity gradient and the
-  // stress divergence, each about 1.5% low at the 2D h factor 1.45): 4.5%, 2.1% and 1.6% at 20, 40
-  // and 80 (docs/physics.md section 10c); the bias shrinks with resolution but not to 0.
+  // is long by the bias of standard SPH's kernel sums on a lattice in the stress divergence (the
+  // velocity gradient is corrected): +3.9% and +1.6% at 20 and 40 (+4.5% and +2.1% with the raw
+  // gradient; docs/physics.md section 10c).
   double err[2];
   for (const int n : {20, 40}) {
     const auto w = standing_wave<2>(true, n, 0, 1, 0.1, 0.8 * period);
@@ -239,7 +263,7 @@ TEST(Strength, RunsIn3DThroughTheGenericPairLoop) {
   // 3D with strength takes the per-particle pair loop (not the vectorised blocks): a P wave along x
   // at 16 a wavelength. At this resolution standard SPH's own error sets the period (the fluid's is
   // +4.8% long, +1.9% at 24), so the solid's is held to the fluid's: the same relative error within 1%
-  // (measured +5.3% against +4.8%), energy conserved.
+  // (measured +5.2% against +4.8%), energy conserved.
   double rel[2];
   for (const bool strength : {false, true}) {
     const double period = 1.0 / std::sqrt((kA + (strength ? 4.0 / 3.0 * kMu : 0.0)) / kRho);

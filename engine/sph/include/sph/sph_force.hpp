@@ -169,7 +169,7 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
     const Vec<D> xi = p.pos(i);
     const SphSide<D> si = sph_side<D>(p, i);
     Vec<D> acc{};
-    Tensor<D> G{};  // -sum_j m_j (v_i - v_j) (x) grad_i W_ij = rho_i grad v_i (strength)
+    Tensor<D> G{}, M{};  // strength: the raw sums of corrected_gradient()
     double vsig = p.c[i], dv = 0;
     for (std::size_t s = nl.begin(i); s < nl.end(i); ++s) {
       const auto j = nl.index[s];
@@ -181,18 +181,24 @@ void sph_force(Particles<D>& p, const Domain<D>& dom, const neighbors::NeighborL
         Vec<D> gwr;
         for (int k = 0; k < D; ++k) gwr[k] = t.gw * r[k];
         const Vec<D> as = stress_pair_accel<D>(T[i], T[j], gwr);
+        const double vj = p.m[j] / p.rho[j];
         for (int k = 0; k < D; ++k) {
           acc[k] += p.m[j] * as[k];
-          for (int l = 0; l < D; ++l) G[k][l] -= p.m[j] * (si.v[k] - p.v[k][j]) * gwr[l];
+          for (int l = 0; l < D; ++l) {
+            G[k][l] += vj * (p.v[k][j] - si.v[k]) * gwr[l];
+            M[k][l] -= vj * gwr[k] * r[l];  // (x_j - x_i) = -r
+          }
         }
       }
       vsig = std::max(vsig, p.c[i] + p.c[j] - 3.0 * std::min(0.0, t.w));
       dv -= p.m[j] * t.vgw;
     }
     for (int k = 0; k < D; ++k) p.a[k][i] = ext ? acc[k] + (*ext)[k][i] : acc[k];
-    if (opt.strength)
+    if (opt.strength) {
+      const Tensor<D> g = corrected_gradient<D>(G, M);
       for (int k = 0; k < D; ++k)
-        for (int l = 0; l < D; ++l) p.grad_v[k][l][i] = G[k][l] / p.rho[i];
+        for (int l = 0; l < D; ++l) p.grad_v[k][l][i] = g[k][l];
+    }
     p.vsig[i] = vsig;
     if (!div_v.empty()) div_v[i] = dv / p.rho[i];
   }

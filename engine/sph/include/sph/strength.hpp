@@ -89,4 +89,46 @@ inline double stress_pair_work(const Tensor<D>& Ti, const std::array<double, D>&
   return e;
 }
 
+/// M^-1 of a D x D matrix (D <= 3) into `inv`; false where M is singular or nearly so (|det M| below
+/// 1e-6 of the product of its diagonal's magnitudes, or not finite).
+template <int D>
+inline bool invert(const Tensor<D>& M, Tensor<D>& inv) {
+  double diag = 1;
+  for (int k = 0; k < D; ++k) diag *= std::abs(M[k][k]);
+  double det;
+  if constexpr (D == 1) {
+    det = M[0][0];
+    inv[0][0] = 1.0 / det;
+  } else if constexpr (D == 2) {
+    det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+    inv = {{{M[1][1] / det, -M[0][1] / det}, {-M[1][0] / det, M[0][0] / det}}};
+  } else {
+    const auto c = [&](int a, int b) {  // cofactor of entry (a, b)
+      const int a1 = (a + 1) % 3, a2 = (a + 2) % 3, b1 = (b + 1) % 3, b2 = (b + 2) % 3;
+      return M[a1][b1] * M[a2][b2] - M[a1][b2] * M[a2][b1];
+    };
+    det = M[0][0] * c(0, 0) + M[0][1] * c(0, 1) + M[0][2] * c(0, 2);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) inv[b][a] = c(a, b) / det;
+  }
+  return std::isfinite(det) && std::abs(det) > 1e-6 * diag && diag > 0;
+}
+
+/// The velocity gradient with the kernel-gradient correction (Randles & Libersky 1996; Bonet & Lok
+/// 1999), 1/s: from the raw sums G_raw[k][l] = sum_j V_j (v_j - v_i)_k (grad_i W_ij)_l and
+/// M[l][m] = sum_j V_j (grad_i W_ij)_l (x_j - x_i)_m (V_j = m_j / rho_j, m^3), G[k] = M^-1 G_raw[k]:
+/// exact for a linear velocity field, where the raw sum is off by the kernel sums' error (about 1.5%
+/// on a 2D lattice at h = 1.45 spacings). Where M cannot be inverted (a particle with few neighbours)
+/// the raw sum is returned.
+template <int D>
+inline Tensor<D> corrected_gradient(const Tensor<D>& G_raw, const Tensor<D>& M) {
+  Tensor<D> inv{};
+  if (!invert<D>(M, inv)) return G_raw;
+  Tensor<D> G{};
+  for (int k = 0; k < D; ++k)
+    for (int m = 0; m < D; ++m)
+      for (int l = 0; l < D; ++l) G[k][m] += G_raw[k][l] * inv[m][l];
+  return G;
+}
+
 }  // namespace qdstar::sph
