@@ -13,7 +13,7 @@ add_library(qdstar::civetweb ALIAS qdstar_civetweb)
 target_include_directories(qdstar_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR})
 target_link_libraries(qdstar_civetweb INTERFACE ${CIVETWEB_LIBRARY})
 
-add_executable(qdstard main.cpp convert.cpp progress.cpp runner.cpp records.cpp jobs.cpp validation.cpp sweeps.cpp curve.cpp
+add_executable(qdstard main.cpp convert.cpp json_check.cpp progress.cpp runner.cpp records.cpp jobs.cpp validation.cpp sweeps.cpp curve.cpp
                        scheduler.cpp attempt.cpp observer.cpp sink.cpp folder_watch.cpp slurm.cpp work.cpp hub.cpp service.cpp auth.cpp limits.cpp watch.cpp metrics.cpp)
 target_compile_definitions(qdstard PRIVATE QDSTAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qdstard PRIVATE qdstar::warnings qdstar::options qdstar::engine qdstar::proto qdstar::storage

@@ -25,7 +25,7 @@ if(TARGET qdstard)
   foreach(name test_validation test_faults test_auth test_sink)
     qdstar_add_test(${name} SOURCES ${name}.cpp ${manager_dir}/jobs.cpp ${manager_dir}/validation.cpp ${manager_dir}/auth.cpp ${manager_dir}/limits.cpp ${manager_dir}/metrics.cpp
       ${manager_dir}/sweeps.cpp ${manager_dir}/curve.cpp ${manager_dir}/scheduler.cpp ${manager_dir}/attempt.cpp ${manager_dir}/observer.cpp ${manager_dir}/sink.cpp ${manager_dir}/folder_watch.cpp ${manager_dir}/slurm.cpp ${manager_dir}/work.cpp ${manager_dir}/runner.cpp ${manager_dir}/progress.cpp
-      ${manager_dir}/hub.cpp ${manager_dir}/records.cpp ${manager_dir}/convert.cpp
+      ${manager_dir}/hub.cpp ${manager_dir}/records.cpp ${manager_dir}/convert.cpp ${manager_dir}/json_check.cpp
       LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage qdstar::cli qdstar::term gRPC::grpc++ nlohmann_json::nlohmann_json qdstar::civetweb
            SQLite::SQLite3 LABELS unit)
     target_include_directories(${name} PRIVATE ${manager_dir})

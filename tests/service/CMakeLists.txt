@@ -8,7 +8,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json CONFIG REQUIRED)
 set(server_dir ${PROJECT_SOURCE_DIR}/server)
 
-qdstar_add_test(test_convert SOURCES test_convert.cpp ${server_dir}/convert.cpp
+qdstar_add_test(test_convert SOURCES test_convert.cpp ${server_dir}/convert.cpp ${server_dir}/json_check.cpp
   LIBS qdstar::options qdstar::engine qdstar::proto nlohmann_json::nlohmann_json LABELS unit)
 target_include_directories(test_convert PRIVATE ${server_dir})
 target_compile_definitions(test_convert PRIVATE QDSTAR_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/docs/examples")
@@ -22,7 +22,7 @@ qdstar_add_test(test_progress SOURCES test_progress.cpp ${server_dir}/progress.c
 target_include_directories(test_progress PRIVATE ${server_dir})
 
 qdstar_add_test(test_runner SOURCES test_runner.cpp ${server_dir}/runner.cpp ${server_dir}/progress.cpp
-  ${server_dir}/convert.cpp LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage qdstar::term qdstar::cli LABELS service)
+  ${server_dir}/convert.cpp ${server_dir}/json_check.cpp LIBS qdstar::options qdstar::engine qdstar::proto qdstar::storage qdstar::term qdstar::cli LABELS service)
 target_include_directories(test_runner PRIVATE ${server_dir})
 
 # Command line, with the Python standard library.
