@@ -497,20 +497,14 @@ class Simulation {
     }
   }
 
-  /// Strength: S += dt dS/dt (Hooke and Jaumann, from grad_v and S of the force pass), then the radial
-  /// return onto the von Mises surface of the yield stress at the new u.
+  /// Strength: particle i's S over dt (sph::advanced_stress) with grad_v of the force pass and the new u.
   void update_stress(std::size_t i, double dt) {
-    const eos::StrengthParams& sp = mats_[p_.mat[i]].strength;
-    if (!(sp.shear_modulus > 0)) return;
     sph::Tensor<D> S, G;
     for (int k = 0; k < D; ++k)
       for (int l = 0; l < D; ++l) { S[k][l] = p_.S[k][l][i]; G[k][l] = p_.grad_v[k][l][i]; }
-    const sph::Tensor<D> dS = sph::stress_rate<D>(S, G, sp.shear_modulus);
+    S = sph::advanced_stress<D>(S, G, mats_[p_.mat[i]].strength, p_.u[i], dt);
     for (int k = 0; k < D; ++k)
-      for (int l = 0; l < D; ++l) S[k][l] += dt * dS[k][l];
-    const double f = sph::von_mises_factor(sph::second_invariant<D>(S), sph::yield_stress(sp.yield_strength, p_.u[i], sp.melt_energy));
-    for (int k = 0; k < D; ++k)
-      for (int l = 0; l < D; ++l) p_.S[k][l][i] = f * S[k][l];
+      for (int l = 0; l < D; ++l) p_.S[k][l][i] = S[k][l];
   }
 
   [[noreturn]] void fail_step(double dt, double dt_min) const {

@@ -14,6 +14,8 @@
 #include <array>
 #include <cmath>
 
+#include "eos/eos.hpp"
+
 namespace qdstar::sph {
 
 template <int D>
@@ -117,9 +119,10 @@ inline bool invert(const Tensor<D>& M, Tensor<D>& inv) {
 /// The velocity gradient with the kernel-gradient correction (Randles & Libersky 1996; Bonet & Lok
 /// 1999), 1/s: from the raw sums G_raw[k][l] = sum_j V_j (v_j - v_i)_k (grad_i W_ij)_l and
 /// M[l][m] = sum_j V_j (grad_i W_ij)_l (x_j - x_i)_m (V_j = m_j / rho_j, m^3), G[k] = M^-1 G_raw[k]:
-/// exact for a linear velocity field, where the raw sum is off by the kernel sums' error (about 1.5%
-/// on a 2D lattice at h = 1.45 spacings). Where M cannot be inverted (a particle with few neighbours)
-/// the raw sum is returned.
+/// exact for a linear velocity field, where the raw sum is off by the kernel sums' error (on a 2D
+/// lattice at h = 1.45 spacings the shear wave's period is +2.1% with the raw sum, +1.6% with this, at
+/// 40 particles a wavelength). Where M cannot be inverted (a particle with few neighbours) the raw sum
+/// is returned.
 template <int D>
 inline Tensor<D> corrected_gradient(const Tensor<D>& G_raw, const Tensor<D>& M) {
   Tensor<D> inv{};
@@ -129,6 +132,22 @@ inline Tensor<D> corrected_gradient(const Tensor<D>& G_raw, const Tensor<D>& M) 
     for (int m = 0; m < D; ++m)
       for (int l = 0; l < D; ++l) G[k][m] += G_raw[k][l] * inv[m][l];
   return G;
+}
+
+/// One particle's stress over a step dt (s): S + dt dS/dt (stress_rate with its velocity gradient G,
+/// 1/s), then the radial return onto the von Mises surface of the yield stress at its specific energy
+/// u (J/kg). A material without shear modulus keeps S (0).
+template <int D>
+inline Tensor<D> advanced_stress(const Tensor<D>& S, const Tensor<D>& G, const eos::StrengthParams& sp, double u, double dt) {
+  if (!(sp.shear_modulus > 0)) return S;
+  const Tensor<D> dS = stress_rate<D>(S, G, sp.shear_modulus);
+  Tensor<D> out;
+  for (int k = 0; k < D; ++k)
+    for (int l = 0; l < D; ++l) out[k][l] = S[k][l] + dt * dS[k][l];
+  const double f = von_mises_factor(second_invariant<D>(out), yield_stress(sp.yield_strength, u, sp.melt_energy));
+  for (auto& row : out)
+    for (double& x : row) x *= f;
+  return out;
 }
 
 }  // namespace qdstar::sph
